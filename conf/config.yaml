@@ -1,0 +1,38 @@
+# lfdkit's main config. Each group below is one pipeline stage; `lfdkit GROUP=OPTION` swaps it
+# and `lfdkit GROUP.KEY=VALUE` changes one of its parameters. `lfdkit plugins` lists the options.
+defaults:
+  - dataset: handwriting
+  - preprocess: planar
+  - representation: bezier
+  - learner: mean
+  - generaliser: none
+  - robot: none
+  - experiment: none
+  - _self_
+
+# Random seed of augmentation and learning.
+seed: 0
+# Class to generate and evaluate (null: the dataset's first label).
+label: null
+split:
+  # Demonstrations per class held out for evaluation (the last ones); 0 evaluates on the
+  # training demonstrations.
+  n_test: 0
+# Metrics of the learned trajectory against each reference demonstration.
+metrics: [mse, rmse, dtw, frechet, dca, jerk, start_error, goal_error]
+# Calls of generate() timed for `generation_ms` (the median is reported).
+timing_repeats: 20
+# Extra plugin modules or .py files to import before the run is built (relative paths: the
+# working directory, then the project root).
+plugins: []
+report:
+  figures: true
+
+hydra:
+  run:
+    dir: outputs/${now:%Y-%m-%d}/${now:%H-%M-%S}
+  sweep:
+    dir: outputs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    subdir: ${hydra.job.num}
+  job:
+    chdir: false

@@ -1,0 +1,2 @@
+# @package _global_
+# No experiment preset: the plain run described by the other groups.

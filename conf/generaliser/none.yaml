@@ -1,0 +1,5 @@
+# No generalisation stage.
+name: none
+start: null
+goal: null
+via_points: []

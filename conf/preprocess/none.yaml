@@ -1,0 +1,2 @@
+# No preprocessing (demonstrations must already have equal lengths for most learners).
+filters: {}

@@ -1,0 +1,11 @@
+# Least-squares Bezier fit (paper eq. 12) used to resample and augment the demonstrations.
+name: bezier
+method: quadratic
+n_segments: 24
+continuity: 1
+degree: 15
+n_points: null
+n_augment: 9
+time_warp: 0.15
+mix: true
+jitter: 0.0

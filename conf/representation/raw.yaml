@@ -1,0 +1,2 @@
+# Demonstrations passed to the learner as they are (no augmentation).
+name: raw

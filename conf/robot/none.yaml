@@ -1,0 +1,2 @@
+# No robot: nothing is executed.
+name: none

@@ -1,0 +1,81 @@
+"""Where the configs live, composing them outside the CLI, and turning nodes into parameters."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from lfdkit.errors import ConfigError
+from lfdkit.registry import RESERVED_KEYS
+
+#: Config groups whose options are registry names (file name == ``name:`` == registry name).
+PLUGIN_GROUPS = ("dataset", "representation", "learner", "generaliser", "robot")
+#: Pipeline-level keys of group nodes, never passed to a plugin's constructor.
+PIPELINE_KEYS = {"learner": ("checkpoint",), "generaliser": ("start", "goal", "via_points")}
+
+
+def project_root() -> Path:
+    """The folder holding ``conf/`` and ``plugins/`` (the repository of an editable install)."""
+    return Path(__file__).resolve().parent.parent
+
+
+def config_dir() -> Path:
+    """``$LFDKIT_CONFIG_DIR`` if set, else the project's ``conf/``."""
+    override = os.environ.get("LFDKIT_CONFIG_DIR")
+    folder = Path(override) if override else project_root() / "conf"
+    if not (folder / "config.yaml").is_file():
+        raise ConfigError(
+            f"no config.yaml in {folder}; install lfdkit from its repository "
+            "(pip install -e .) or set LFDKIT_CONFIG_DIR"
+        )
+    return folder
+
+
+def compose(overrides: Sequence[str] = (), config_name: str = "config") -> Any:
+    """Compose the run config as the CLI would, for the Python API and tests.
+
+    ``compose(["learner=mean", "dataset.shape=A"])`` returns an OmegaConf ``DictConfig``.
+    """
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    if GlobalHydra.instance().is_initialized():
+        GlobalHydra.instance().clear()
+    with initialize_config_dir(str(config_dir()), version_base="1.3"):
+        return hydra_compose(config_name, overrides=list(overrides))
+
+
+def to_plain(node: Any) -> Any:
+    """A DictConfig/ListConfig as plain Python (dicts, lists, scalars), resolved."""
+    from omegaconf import DictConfig, ListConfig, OmegaConf
+
+    if isinstance(node, (DictConfig, ListConfig)):
+        try:
+            return OmegaConf.to_container(node, resolve=True, throw_on_missing=True)
+        except Exception as err:  # MissingMandatoryValue, InterpolationResolutionError
+            raise ConfigError(f"config value missing or unresolvable: {err}") from err
+    return node
+
+
+def plugin_params(group: str, node: Mapping[str, Any]) -> tuple[str, dict[str, Any]]:
+    """``(registry name, constructor parameters)`` of a group node."""
+    node = dict(to_plain(node) or {})
+    if "name" not in node:
+        raise ConfigError(f"config group '{group}' has no 'name:' key naming the plugin")
+    name = str(node["name"])
+    skip = set(RESERVED_KEYS) | set(PIPELINE_KEYS.get(group, ()))
+    return name, {k: v for k, v in node.items() if k not in skip}
+
+
+def plugin_entries(cfg: Any) -> list[str]:
+    """Every ``plugins:`` entry of the config: top level and inside each group node."""
+    plain = to_plain(cfg)
+    entries = list(plain.get("plugins") or [])
+    for group in (*PLUGIN_GROUPS, "preprocess"):
+        node = plain.get(group) or {}
+        if isinstance(node, dict):
+            entries += list(node.get("plugins") or [])
+    return [str(e) for e in entries]

@@ -1,0 +1,31 @@
+"""The library's own error types.
+
+Every error a user can cause (bad data, a bad config value, an unknown plugin) is raised as a
+subclass of :class:`LfdError`. The CLI turns these into a one-line message and exit code 2;
+anything else is a bug and keeps its traceback.
+"""
+
+from __future__ import annotations
+
+
+class LfdError(Exception):
+    """Base class of every error lfdkit raises on purpose."""
+
+
+class ConfigError(LfdError, ValueError):
+    """A configuration value is missing, of the wrong type or out of range."""
+
+
+class DataError(LfdError, ValueError):
+    """Input data (demonstrations, files, trajectories) cannot be used as given."""
+
+
+class PluginError(LfdError, KeyError):
+    """A plugin is unknown, registered twice, or failed to import."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
+
+
+class CheckpointError(LfdError):
+    """A saved model or run directory cannot be loaded."""

@@ -1,0 +1,86 @@
+"""MAD outlier clipping (paper eq. 4-6).
+
+Per demonstration and per axis: ``median``, ``MAD = median(|P - median|)``, bounds
+``median +- a * b * MAD``, and every coordinate outside the bounds is clipped to the bound.
+With ``window`` set, median and MAD are taken over a sliding window of that many samples (a
+Hampel-style local version), which also catches spikes that stay inside the global range of a
+coordinate; ``window: null`` is the paper's global form.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from scipy.ndimage import median_filter
+
+from lfdkit.errors import ConfigError, DataError
+from lfdkit.filters.base import Filter
+from lfdkit.registry import FILTERS
+from lfdkit.types import DemoSet
+
+
+def mad_bounds(
+    positions: np.ndarray, a: float, b: float, window: int | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper bounds (eq. 5), shaped like ``positions`` ``(n_points, n_dims)``."""
+    if window is None:
+        median = np.median(positions, axis=0, keepdims=True)
+        mad = np.median(np.abs(positions - median), axis=0, keepdims=True)
+        median = np.broadcast_to(median, positions.shape)
+        mad = np.broadcast_to(mad, positions.shape)
+    else:
+        size = (window, 1)
+        median = median_filter(positions, size=size, mode="mirror")
+        mad = median_filter(np.abs(positions - median), size=size, mode="mirror")
+    half_width = a * b * mad
+    return median - half_width, median + half_width
+
+
+@FILTERS.register("mad")
+class MadFilter(Filter):
+    """Clip outliers to the MAD bounds.
+
+    Args:
+        a: consistency constant (1.4826 makes ``a * MAD`` estimate a Gaussian's sigma).
+        b: tolerance in those sigmas.
+        window: odd sliding-window length for local bounds, or ``None`` for global bounds.
+    """
+
+    def __init__(self, a: float = 1.4826, b: float = 3.0, window: int | None = None) -> None:
+        if a <= 0 or b <= 0:
+            raise ConfigError(f"filter 'mad': a and b must be > 0, got a={a}, b={b}")
+        if window is not None and (window < 3 or window % 2 == 0):
+            raise ConfigError(f"filter 'mad': window must be an odd integer >= 3, got {window}")
+        self.a, self.b, self.window = a, b, window
+        self.clipped_masks: list[np.ndarray] = []
+        self._n_points = 0
+
+    def _clip(self, positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if self.window is not None and len(positions) < self.window:
+            raise DataError(
+                f"filter 'mad': a demonstration has {len(positions)} points, fewer than the "
+                f"window of {self.window}; lower preprocess.filters.mad.window"
+            )
+        low, high = mad_bounds(positions, self.a, self.b, self.window)
+        clipped = np.clip(positions, low, high)
+        return clipped, np.any(clipped != positions, axis=1)
+
+    def fit(self, demos: DemoSet) -> MadFilter:
+        """Record which training points get clipped (for the report); bounds are per demo."""
+        self.clipped_masks = [self._clip(demo.positions)[1] for demo in demos]
+        self._n_points = sum(d.n_points for d in demos)
+        return self
+
+    def transform(self, demos: DemoSet) -> DemoSet:
+        return demos.replace([d.with_positions(self._clip(d.positions)[0]) for d in demos])
+
+    def forward(self, positions: np.ndarray) -> np.ndarray:
+        return self._clip(positions)[0]
+
+    def report(self) -> dict[str, Any]:
+        n_clipped = int(sum(int(m.sum()) for m in self.clipped_masks))
+        return {
+            "n_clipped": n_clipped,
+            "fraction_clipped": n_clipped / self._n_points if self._n_points else 0.0,
+        }

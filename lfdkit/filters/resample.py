@@ -1,0 +1,48 @@
+"""Resample every demonstration to a fixed number of points, by time or by arc length."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+from lfdkit.errors import ConfigError
+from lfdkit.filters.base import Filter
+from lfdkit.registry import FILTERS
+from lfdkit.types import Demonstration, DemoSet
+
+
+def resample_demo(demo: Demonstration, n_points: int, by: str = "time") -> Demonstration:
+    """``demo`` linearly interpolated at ``n_points`` samples uniform in time or arc length."""
+    if by == "time":
+        times = np.linspace(demo.times[0], demo.times[-1], n_points)
+        source, target = demo.times, times
+    else:
+        steps = np.linalg.norm(np.diff(demo.positions, axis=0), axis=1)
+        arc = np.concatenate([[0.0], np.cumsum(steps)])
+        keep = np.concatenate([[True], steps > 0])  # drop repeated points: arc must increase
+        if keep.sum() < 2:
+            return resample_demo(demo, n_points, "time")
+        source = arc[keep]
+        target = np.linspace(0.0, source[-1], n_points)
+        times = np.interp(target, source, demo.times[keep])
+        demo = Demonstration(
+            demo.positions[keep], demo.times[keep], demo.label, demo.units, demo.source
+        )
+    positions = np.stack(
+        [np.interp(target, source, demo.positions[:, k]) for k in range(demo.n_dims)], axis=1
+    )
+    return demo.with_positions(positions, times)
+
+
+@FILTERS.register("resample")
+class ResampleFilter(Filter):
+    """Args: n_points: samples per demonstration; by: ``time`` or ``arc_length``."""
+
+    def __init__(self, n_points: int = 200, by: Literal["time", "arc_length"] = "time") -> None:
+        if n_points < 2:
+            raise ConfigError(f"filter 'resample': n_points must be >= 2, got {n_points}")
+        self.n_points, self.by = n_points, by
+
+    def transform(self, demos: DemoSet) -> DemoSet:
+        return demos.replace([resample_demo(d, self.n_points, self.by) for d in demos])

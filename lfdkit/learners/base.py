@@ -1,0 +1,46 @@
+"""Learner interface: learn from demonstrations, generate trajectories."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from pathlib import Path
+from typing import Any
+
+from lfdkit.types import Demonstration, DemoSet
+
+
+class Learner(ABC):
+    """Learns one or several motion classes (labels) in the preprocessed space.
+
+    ``fit`` sees the training set produced by the representation; ``generate`` returns a
+    trajectory of the same space and dimensionality (the pipeline maps it back to dataset units).
+    ``save``/``load`` write and read a checkpoint folder that holds all that ``generate`` needs.
+    """
+
+    registry_name: str = ""
+
+    @abstractmethod
+    def fit(self, demos: DemoSet) -> Learner:
+        """Learn from the training demonstrations."""
+
+    @abstractmethod
+    def generate(self, label: str | None = None, n_points: int | None = None) -> Demonstration:
+        """One trajectory of class ``label`` (``None``: the only or first class learnt)."""
+
+    @property
+    @abstractmethod
+    def labels(self) -> list[str | None]:
+        """The classes this learner can generate."""
+
+    @abstractmethod
+    def save(self, path: Path) -> None:
+        """Write a checkpoint into the folder ``path`` (created if missing)."""
+
+    @classmethod
+    @abstractmethod
+    def load(cls, path: Path) -> Learner:
+        """Read a checkpoint written by :meth:`save`."""
+
+    def report(self) -> dict[str, Any]:
+        """Scalars for ``metrics.json`` under ``learner`` (training time, epochs, ...)."""
+        return {}

@@ -1,0 +1,18 @@
+"""Metric interface: compare a candidate trajectory with a reference."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+
+class Metric(ABC):
+    """A scalar score of ``candidate`` against ``reference`` (both ``(n, n_dims)``)."""
+
+    registry_name: str = ""
+    #: True when the metric only looks at the candidate (jerk).
+    candidate_only: bool = False
+
+    @abstractmethod
+    def __call__(self, candidate: np.ndarray, reference: np.ndarray) -> float: ...

@@ -1,0 +1,304 @@
+"""The run: dataset -> filters -> representation -> learner -> generaliser -> robot -> metrics.
+
+Build one from a config (``Pipeline.from_config(lfdkit.compose([...]))``) or from a finished
+run's directory (``Pipeline.from_run_dir("outputs/...")``), then call :meth:`Pipeline.run` to
+write a report, or :meth:`Pipeline.generate` / :meth:`Pipeline.generalise` from other code
+(a ROS node, a notebook). Trajectories going in and out are in the dataset's own units.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lfdkit.config import plugin_entries, plugin_params, project_root, to_plain
+from lfdkit.discovery import load_plugins
+from lfdkit.errors import CheckpointError, ConfigError, DataError
+from lfdkit.filters.chain import FilterChain
+from lfdkit.filters.resample import resample_demo
+from lfdkit.registry import DATASETS, GENERALISERS, LEARNERS, METRICS, REPRESENTATIONS, ROBOTS
+from lfdkit.types import Demonstration, DemoSet
+
+log = logging.getLogger(__name__)
+
+LEARNER_DIR = "learner"
+PREPROCESS_STATE = "preprocess_state.npz"
+CONFIG_FILE = "config.yaml"
+
+
+@dataclass
+class RunResult:
+    """What :meth:`Pipeline.run` produced: nested metrics and named trajectories."""
+
+    output_dir: Path | None
+    metrics: dict[str, Any]
+    trajectories: dict[str, np.ndarray] = field(default_factory=dict)
+    label: str | None = None
+
+
+def _point(value: Any, what: str, n_dims: int) -> np.ndarray:
+    try:
+        point = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError) as err:
+        raise ConfigError(f"{what} = {value!r} is not a list of numbers") from err
+    if point.shape != (n_dims,):
+        raise ConfigError(f"{what} = {value!r} needs {n_dims} coordinates (the dataset's dims)")
+    if not np.all(np.isfinite(point)):
+        raise ConfigError(f"{what} = {value!r} contains NaN or inf")
+    return point
+
+
+def split_demos(demos: DemoSet, n_test: int) -> tuple[DemoSet, DemoSet | None]:
+    """Hold out the last ``n_test`` demonstrations of every class."""
+    if n_test <= 0:
+        return demos, None
+    train, test = [], []
+    for label in demos.labels:
+        chosen = list(demos.with_label(label))
+        if n_test >= len(chosen):
+            raise ConfigError(
+                f"split.n_test={n_test} leaves no training demonstration of class {label!r} "
+                f"({len(chosen)} in all); lower split.n_test"
+            )
+        train += chosen[:-n_test]
+        test += chosen[-n_test:]
+    return demos.replace(train), demos.replace(test)
+
+
+class Pipeline:
+    """A configured run. ``cfg`` is the composed config (DictConfig or plain dict)."""
+
+    def __init__(self, cfg: Any, output_dir: Path | None = None) -> None:
+        self.cfg: dict[str, Any] = to_plain(cfg)
+        self.output_dir = output_dir
+        load_plugins(plugin_entries(self.cfg), search_dirs=[project_root()])
+        c = self.cfg
+        self.seed = int(c.get("seed", 0))
+        self.dataset = DATASETS.build(*plugin_params("dataset", c["dataset"]))
+        self.chain = FilterChain.from_config((c.get("preprocess") or {}).get("filters"))
+        self.representation = REPRESENTATIONS.build(
+            *plugin_params("representation", c["representation"])
+        )
+        learner_name, learner_params = plugin_params("learner", c["learner"])
+        self.learner_cls = LEARNERS.get(learner_name)
+        self.checkpoint = c["learner"].get("checkpoint")
+        self.learner = None if self.checkpoint else LEARNERS.build(learner_name, learner_params)
+        self.generaliser = GENERALISERS.build(*plugin_params("generaliser", c["generaliser"]))
+        self.robot = ROBOTS.build(*plugin_params("robot", c["robot"]))
+        self.metric_names = list(c.get("metrics") or [])
+        self.metrics = {name: METRICS.build(name) for name in self.metric_names}
+        self.raw: DemoSet | None = None
+        self.train: DemoSet | None = None
+        self.test: DemoSet | None = None
+        self.fitted = False
+
+    @classmethod
+    def from_config(cls, cfg: Any, output_dir: Path | str | None = None) -> Pipeline:
+        return cls(cfg, None if output_dir is None else Path(output_dir))
+
+    @classmethod
+    def from_run_dir(cls, run_dir: Path | str) -> Pipeline:
+        """Rebuild a finished run without its training data: config, preprocessing, learner."""
+        import yaml
+
+        run_dir = Path(run_dir)
+        try:
+            cfg = yaml.safe_load((run_dir / CONFIG_FILE).read_text())
+        except OSError as err:
+            raise CheckpointError(f"{run_dir} is not an lfdkit run directory: {err}") from err
+        cfg["learner"]["checkpoint"] = str(run_dir / LEARNER_DIR)
+        pipeline = cls(cfg)
+        pipeline.chain.load(run_dir / PREPROCESS_STATE)
+        pipeline.learner = pipeline.learner_cls.load(run_dir / LEARNER_DIR)
+        pipeline.fitted = True
+        return pipeline
+
+    # -- stages -----------------------------------------------------------------------------
+
+    def _share_output_dir(self) -> None:
+        if self.output_dir is None:
+            return
+        for plugin in (
+            self.dataset,
+            self.representation,
+            self.learner,
+            self.generaliser,
+            self.robot,
+        ):
+            setter = getattr(plugin, "set_output_dir", None)
+            if setter is not None:
+                setter(self.output_dir)
+
+    def fit(self) -> Pipeline:
+        """Load, split, preprocess, represent and learn (or load the learner checkpoint)."""
+        self.raw = self.dataset.load()
+        n_test = int((self.cfg.get("split") or {}).get("n_test", 0))
+        train_raw, test_raw = split_demos(self.raw, n_test)
+        self.train_raw = train_raw
+        self.train = self.chain.fit_transform(train_raw)
+        self.clean_train = self.chain.transform(train_raw)
+        self.test = None if test_raw is None else self.chain.transform(test_raw)
+        self._share_output_dir()
+        started = time.perf_counter()
+        if self.checkpoint:
+            self.learner = self.learner_cls.load(Path(self.checkpoint))
+        else:
+            self.representation.fit(self.train)
+            training = self.representation.training_set(np.random.default_rng(self.seed))
+            self.learner.fit(training)
+        self.fit_seconds = time.perf_counter() - started
+        self.fitted = True
+        return self
+
+    @property
+    def label(self) -> str | None:
+        wanted = self.cfg.get("label")
+        labels = self.learner.labels if self.learner is not None else []
+        if wanted is None:
+            return labels[0] if labels else None
+        wanted = str(wanted)
+        if labels and wanted not in labels:
+            raise ConfigError(f"label={wanted!r} was not learnt; classes learnt: {labels}")
+        return wanted
+
+    def generate(self, label: str | None = None, n_points: int | None = None) -> Demonstration:
+        """A learned trajectory in dataset units (preprocessing undone)."""
+        if not self.fitted:
+            self.fit()
+        made = self.learner.generate(label if label is not None else self.label, n_points)
+        positions = self.chain.inverse(made.positions)
+        units = self.raw.units if self.raw is not None else made.units
+        return Demonstration(positions, made.times, made.label, units, "generated")
+
+    def generalise(
+        self,
+        start: Sequence[float],
+        goal: Sequence[float],
+        via_points: Sequence[Sequence[float]] = (),
+        trajectory: Demonstration | None = None,
+    ) -> Demonstration:
+        """The learned (or given) trajectory adapted to ``start``, ``goal`` and via-points."""
+        trajectory = trajectory if trajectory is not None else self.generate()
+        n_dims = trajectory.n_dims
+        start_point = _point(start, "generaliser.start", n_dims)
+        goal_point = _point(goal, "generaliser.goal", n_dims)
+        vias = [_point(v, f"generaliser.via_points[{i}]", n_dims) for i, v in enumerate(via_points)]
+        demos = None
+        if self.train is not None:
+            demos = self.train.replace(
+                [d.with_positions(self.chain.inverse(d.positions)) for d in self.train]
+            )
+        return self.generaliser.generalise(trajectory, start_point, goal_point, vias, demos=demos)
+
+    # -- the whole run ----------------------------------------------------------------------
+
+    def _in_units(self, demos: DemoSet, n_points: int) -> np.ndarray:
+        return np.stack(
+            [
+                resample_demo(d.with_positions(self.chain.inverse(d.positions)), n_points).positions
+                for d in demos
+            ]
+        )
+
+    def _score(self, candidate: np.ndarray, references: np.ndarray) -> dict[str, float]:
+        scores = {}
+        for name, metric in self.metrics.items():
+            values = [metric(candidate, ref) for ref in references]
+            scores[name] = float(np.mean(values))
+        return scores
+
+    def run(self, output_dir: Path | str | None = None) -> RunResult:
+        """Fit, generate, generalise, execute and score; write the report if a dir is given."""
+        from lfdkit import report
+
+        if output_dir is not None:
+            self.output_dir = Path(output_dir)
+        if not self.fitted:
+            self.fit()
+        label = self.label
+        generated = self.generate(label)
+        repeats = max(int(self.cfg.get("timing_repeats", 20)), 1)
+        durations = []
+        for _ in range(repeats):
+            started = time.perf_counter()
+            self.learner.generate(label)
+            durations.append(time.perf_counter() - started)
+        n_points = generated.n_points
+        reference_set = self.test if self.test is not None else self.clean_train
+        references = self._in_units(reference_set.with_label(label), n_points)
+        metrics: dict[str, Any] = {
+            "label": label,
+            "units": generated.units,
+            "n_demos": {
+                "train": len(self.train),
+                "test": 0 if self.test is None else len(self.test),
+            },
+            "reproduction": self._score(generated.positions, references),
+            "generation_ms": 1000.0 * float(np.median(durations)),
+            "fit_seconds": self.fit_seconds,
+            "preprocess": self.chain.report(),
+            "representation": self.representation.report() if not self.checkpoint else {},
+            "learner": {"name": self.learner.registry_name, **self.learner.report()},
+        }
+        trajectories = {
+            "demos": self._in_units(self.train, n_points),
+            "demo_labels": np.array([str(d.label) for d in self.train]),
+            "reference": references,
+            "generated": generated.positions,
+            "generated_times": generated.times,
+        }
+        final = generated
+        if self.generaliser.active:
+            final = self._run_generaliser(generated, metrics, trajectories)
+        if self.robot.active:
+            execution = self.robot.execute(final)
+            trajectories["commanded"] = execution.commanded
+            trajectories["executed"] = execution.executed
+            trajectories["executed_times"] = execution.times
+            metrics["robot"] = {"name": self.robot.registry_name, **execution.info}
+            self.execution = execution
+        result = RunResult(self.output_dir, metrics, trajectories, label)
+        if self.output_dir is not None:
+            report.write(self, result)
+        return result
+
+    def _run_generaliser(
+        self, generated: Demonstration, metrics: dict[str, Any], trajectories: dict[str, np.ndarray]
+    ) -> Demonstration:
+        node = self.cfg["generaliser"]
+        if node.get("start") is None or node.get("goal") is None:
+            raise ConfigError(
+                f"generaliser '{node['name']}' needs generaliser.start=[...] and "
+                "generaliser.goal=[...] (dataset units)"
+            )
+        via_points = node.get("via_points") or []
+        started = time.perf_counter()
+        generalised = self.generalise(node["start"], node["goal"], via_points, generated)
+        elapsed = time.perf_counter() - started
+        if not np.all(np.isfinite(generalised.positions)):
+            raise DataError(f"generaliser '{node['name']}' returned NaN or inf")
+        from lfdkit.metrics import trajectory as m
+
+        g, base = generalised.positions, generated.positions
+        scores = {
+            "dca": m.dca(g, base),
+            "procrustes": m.procrustes(g, base),
+            "start_error": float(np.linalg.norm(g[0] - np.asarray(node["start"], float))),
+            "goal_error": float(np.linalg.norm(g[-1] - np.asarray(node["goal"], float))),
+            "time_ms": 1000.0 * elapsed,
+            **self.generaliser.report(),
+        }
+        if via_points:
+            distances = [
+                np.min(np.linalg.norm(g - np.asarray(v, float), axis=1)) for v in via_points
+            ]
+            scores["via_point_error"] = float(np.max(distances))
+        metrics["generalisation"] = {"name": node["name"], **scores}
+        trajectories["generalised"] = g
+        return generalised
