@@ -35,4 +35,13 @@ hydra:
     dir: outputs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
     subdir: ${hydra.job.num}
   job:
+    name: lfdkit
     chdir: false
+  help:
+    app_name: lfdkit
+    header: |
+      lfdkit: learning from demonstration composed from plugins.
+      Run the pipeline with Hydra overrides (lfdkit learner=gan dataset.shape=A),
+      sweep with -m. Sub-commands: 'lfdkit plugins' lists every registered plugin,
+      'lfdkit summary DIR' rebuilds an experiment summary, 'lfdkit record' records
+      demonstrations on the simulated UR5e.

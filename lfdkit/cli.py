@@ -70,7 +70,6 @@ def run_job(cfg: Any) -> float | None:
         value = _objective(cfg, result.metrics)
     except LfdError as err:
         (out / "error.txt").write_text(f"{type(err).__name__}: {err}\n")
-        log.error("%s", err)
         sys.exit(fail(str(err)))
     reproduction = result.metrics["reproduction"]
     shown = ", ".join(f"{k}={v:.4g}" for k, v in reproduction.items() if k in ("mse", "dtw", "dca"))

@@ -31,6 +31,13 @@ T = TypeVar("T")
 RESERVED_KEYS = ("name", "plugins")
 
 
+def closest(name: str, options: cabc.Iterable[str]) -> str | None:
+    """The option most like ``name`` (case-insensitive), or ``None`` if none is close."""
+    lowered = {option.lower(): option for option in options}
+    match = difflib.get_close_matches(name.lower(), list(lowered), n=1)
+    return lowered[match[0]] if match else None
+
+
 def _where(obj: object) -> str:
     try:
         path = inspect.getsourcefile(obj)  # type: ignore[arg-type]
@@ -82,8 +89,8 @@ class Registry(Generic[T]):
 
     def _unknown_message(self, name: str) -> str:
         names = sorted(self._entries)
-        close = difflib.get_close_matches(name, names, n=1)
-        hint = f" Did you mean '{close[0]}'?" if close else ""
+        close = closest(name, names)
+        hint = f" Did you mean '{close}'?" if close else ""
         return (
             f"unknown {self.kind} '{name}'.{hint} Available {self.kind}s: {names}. "
             f"To add one, register a class with @{self.kind.upper()}S.register('{name}') in a "
@@ -166,8 +173,8 @@ def check_params(cls: type, name: str, kind: str, params: dict[str, Any]) -> dic
     out: dict[str, Any] = {}
     for key, value in params.items():
         if key not in accepted and not takes_kwargs:
-            close = difflib.get_close_matches(key, list(accepted), n=1)
-            hint = f" Did you mean '{close[0]}'?" if close else ""
+            close = closest(key, accepted)
+            hint = f" Did you mean '{close}'?" if close else ""
             raise ConfigError(
                 f"{kind} '{name}' has no parameter '{key}'.{hint} "
                 f"Its parameters: {sorted(accepted)}"

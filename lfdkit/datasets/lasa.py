@@ -15,7 +15,7 @@ import numpy as np
 
 from lfdkit.datasets.base import Dataset
 from lfdkit.errors import ConfigError, DataError
-from lfdkit.registry import DATASETS
+from lfdkit.registry import DATASETS, closest
 from lfdkit.types import Demonstration, DemoSet
 
 #: The 30 shapes of the LASA handwriting dataset.
@@ -73,10 +73,8 @@ class LasaDataset(Dataset):
         shapes = [str(s) for s in (shape if isinstance(shape, (list, tuple)) else [shape])]
         for s in shapes:
             if s not in SHAPES:
-                import difflib
-
-                close = difflib.get_close_matches(s, SHAPES, n=1)
-                hint = f" Did you mean '{close[0]}'?" if close else ""
+                close = closest(s, SHAPES)
+                hint = f" Did you mean '{close}'?" if close else ""
                 raise ConfigError(
                     f"dataset 'lasa': unknown shape {s!r}.{hint} The 30 shapes: {list(SHAPES)}"
                 )

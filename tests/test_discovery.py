@@ -1,0 +1,112 @@
+"""Plugins from a file, a config search path and an installed entry point; import costs."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lfdkit import Pipeline
+from lfdkit.config import project_root
+from lfdkit.discovery import load_plugins
+from lfdkit.errors import PluginError
+from lfdkit.registry import FILTERS, LEARNERS
+
+PLUGIN = textwrap.dedent(
+    '''
+    import numpy as np
+    from lfdkit.filters.base import Filter
+    from lfdkit.learners.mean import MeanLearner
+    from lfdkit.registry import FILTERS, LEARNERS
+
+    @FILTERS.register("{prefix}_flip")
+    class Flip(Filter):
+        def __init__(self, axis: int = 0):
+            self.axis = axis
+        def transform(self, demos):
+            return demos.replace([d.with_positions(self.forward(d.positions)) for d in demos])
+        def forward(self, positions):
+            out = positions.copy()
+            out[:, self.axis] *= -1
+            return out
+        inverse = forward
+
+    @LEARNERS.register("{prefix}_first")
+    class First(MeanLearner):
+        """Learns the first demonstration only."""
+        def fit(self, demos):
+            return super().fit(demos.replace([demos[0]]))
+    '''
+)
+
+
+def test_plugin_file_and_search_path_config(cfg, tmp_path: Path) -> None:
+    plugin = tmp_path / "my_plugin.py"
+    plugin.write_text(PLUGIN.format(prefix="tmp"))
+    conf = tmp_path / "conf" / "learner"
+    conf.mkdir(parents=True)
+    (conf / "tmp_first.yaml").write_text(f"name: tmp_first\nplugins: ['{plugin}']\n")
+    config = cfg(
+        f"hydra.searchpath=[file://{tmp_path / 'conf'}]",
+        "learner=tmp_first",
+        f"plugins=['{plugin}']",
+        "+preprocess.filters.tmp_flip.axis=1",
+    )
+    result = Pipeline.from_config(config).run()
+    assert "tmp_flip" in FILTERS and "tmp_first" in LEARNERS
+    # Flipped and flipped back: the report is in dataset units again.
+    assert result.trajectories["generated"][:, 1].mean() > 10
+    load_plugins([str(plugin)])  # idempotent: a second load registers nothing twice
+
+
+def test_broken_plugin_is_reported_by_name(tmp_path: Path) -> None:
+    broken = tmp_path / "broken.py"
+    broken.write_text("import not_a_module_anywhere\n")
+    with pytest.raises(PluginError, match=r"broken.py' failed to import: ModuleNotFoundError"):
+        load_plugins([str(broken)])
+    with pytest.raises(PluginError, match="not found"):
+        load_plugins(["missing_plugin.py"])
+    with pytest.raises(PluginError, match="plugin module 'no_such_module' failed to import"):
+        load_plugins(["no_such_module"])
+
+
+def test_entry_point_plugin(tmp_path: Path) -> None:
+    (tmp_path / "ep_plugin_mod.py").write_text(PLUGIN.format(prefix="ep"))
+    dist = tmp_path / "ep_plugin-0.1.dist-info"
+    dist.mkdir()
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: ep-plugin\nVersion: 0.1\n")
+    (dist / "entry_points.txt").write_text("[lfdkit.plugins]\nep = ep_plugin_mod\n")
+    code = (
+        "from lfdkit.discovery import load_plugins; from lfdkit.registry import FILTERS;"
+        "load_plugins(); print('ep_flip' in FILTERS)"
+    )
+    env_path = f"{tmp_path}"
+    out = subprocess.run(
+        [sys.executable, "-c", f"import sys; sys.path.insert(0, {env_path!r}); {code}"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert out.stdout.strip() == "True"
+
+
+def test_example_plugin_runs(cfg) -> None:
+    result = Pipeline.from_config(cfg("preprocess=smooth")).run()
+    assert "savgol" in FILTERS
+    assert result.metrics["reproduction"]["dca"] > 0.95
+    assert (project_root() / "plugins" / "savgol.py").is_file()
+
+
+def test_import_and_discovery_stay_light() -> None:
+    code = (
+        "import sys, lfdkit; from lfdkit.discovery import load_plugins; load_plugins();"
+        "heavy = [m for m in ('torch', 'robosuite', 'mujoco', 'dcor', 'tslearn', 'gmr',"
+        " 'movement_primitives') if m in sys.modules]; print(heavy)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+    assert np is not None

@@ -1,0 +1,114 @@
+"""The Python API end to end on real data, and bad input stopping the run cleanly."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lfdkit import Pipeline
+from lfdkit.errors import ConfigError, DataError, LfdError
+from lfdkit.metrics.trajectory import dtw
+from lfdkit.report import read
+
+
+def test_default_run_writes_the_report(cfg, tmp_path: Path) -> None:
+    result = Pipeline.from_config(cfg(), tmp_path).run()
+    metrics, trajectories = read(tmp_path)
+    assert metrics["label"] == "7" and metrics["units"] == "mm"
+    for key in ("mse", "rmse", "dtw", "frechet", "dca", "jerk", "start_error", "goal_error"):
+        assert np.isfinite(metrics["reproduction"][key])
+    assert metrics["generation_ms"] > 0
+    assert trajectories["demos"].shape == (7, 200, 2)
+    assert trajectories["generated"].shape == (200, 2)
+    # In millimetres again: the '7' is about 40 mm tall, and the mean follows the demos.
+    assert 35 < np.ptp(trajectories["generated"][:, 1]) < 45
+    assert metrics["reproduction"]["dca"] > 0.95
+    assert {"learned.png", "dimensions.png"} <= set(metrics["figures"])
+    assert all((tmp_path / "figures" / f).stat().st_size > 1000 for f in metrics["figures"])
+    assert result.metrics["reproduction"] == metrics["reproduction"]
+
+
+def test_run_dir_rebuilds_the_pipeline_without_data(cfg, tmp_path: Path) -> None:
+    Pipeline.from_config(cfg("dataset.as_3d=true", "preprocess=robot3d"), tmp_path).run()
+    _, trajectories = read(tmp_path)
+    again = Pipeline.from_run_dir(tmp_path)
+    generated = again.generate()
+    np.testing.assert_allclose(generated.positions, trajectories["generated"], atol=1e-9)
+    assert generated.n_dims == 3  # lifted back from the plane
+    plane = again.chain.find("svd_plane")
+    assert np.abs((generated.positions - plane.centre) @ plane.normal).max() < 1e-9
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert metrics["preprocess"]["mad"]["n_clipped"] > 0
+    assert metrics["preprocess"]["svd_plane"]["residual_rms"] < 0.5
+    assert "preprocess_3d.png" in metrics["figures"]
+
+
+def test_checkpoint_skips_training(cfg, tmp_path: Path) -> None:
+    first = Pipeline.from_config(cfg("dataset.shape=A"), tmp_path / "a").run()
+    loaded = Pipeline.from_config(
+        cfg("dataset.shape=A", f"learner.checkpoint={tmp_path / 'a' / 'learner'}"), tmp_path / "b"
+    ).run()
+    np.testing.assert_allclose(loaded.trajectories["generated"], first.trajectories["generated"])
+
+
+def test_held_out_split_and_multi_class(cfg) -> None:
+    result = Pipeline.from_config(
+        cfg("dataset=lasa", "dataset.shape=[Angle,GShape]", "split.n_test=2", "label=GShape")
+    ).run()
+    assert result.metrics["n_demos"] == {"train": 10, "test": 4}
+    assert result.label == "GShape" and result.trajectories["reference"].shape == (2, 200, 2)
+    # The mean of the training demos is close to the held-out ones.
+    assert result.metrics["reproduction"]["dtw"] < 60
+    with pytest.raises(ConfigError, match="lower split.n_test"):
+        Pipeline.from_config(cfg("dataset=lasa", "split.n_test=7")).run()
+    with pytest.raises(ConfigError, match="was not learnt"):
+        Pipeline.from_config(cfg("label=9")).run()
+
+
+def test_lasa_reproduction_in_dataset_units(cfg) -> None:
+    result = Pipeline.from_config(cfg("dataset=lasa", "dataset.shape=Sshape")).run()
+    generated = result.trajectories["generated"]
+    assert np.linalg.norm(generated[-1]) < 2.0  # LASA motions end at the origin
+    assert dtw(generated, result.trajectories["reference"][0]) < 80
+
+
+def write_demo(folder: Path, name: str, positions: np.ndarray) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    np.save(folder / name, positions)
+
+
+@pytest.mark.parametrize(
+    "case,overrides,error,match",
+    [
+        ("nan", [], DataError, "NaN or inf"),
+        ("short", ["preprocess=robot3d"], DataError, "fewer than the window"),
+        ("dims", [], DataError, "mixes dimensions"),
+        ("empty", [], DataError, "no .csv, .npy or .npz"),
+        ("ok", ["representation.n_segments=0"], ConfigError, "n_segments"),
+        ("ok", ["learner.n_points=1"], ConfigError, "n_points must be >= 2"),
+        ("ok", ["preprocess.filters.resample.by=distance"], ConfigError, "by"),
+    ],
+)
+def test_bad_input_stops_with_a_clear_error(cfg, tmp_path, case, overrides, error, match) -> None:
+    data = tmp_path / "data"
+    data.mkdir()
+    line = np.column_stack([np.linspace(0, 1, 50), np.sin(np.linspace(0, 3, 50))])
+    if case in ("ok", "nan", "dims"):
+        write_demo(data, "a_0.npy", line)
+        write_demo(data, "a_1.npy", line + 0.01)
+    if case == "nan":
+        bad = line.copy()
+        bad[10] = np.nan
+        write_demo(data, "a_2.npy", bad)
+    if case == "dims":
+        write_demo(data, "a_2.npy", np.column_stack([line, line[:, :1]]))
+    if case == "short":
+        write_demo(data, "a_0.npy", np.zeros((8, 3)) + np.arange(8)[:, None])
+    out = tmp_path / "run"
+    with pytest.raises(error, match=match) as info:
+        Pipeline.from_config(cfg("dataset=files", f"dataset.path={data}", *overrides), out).run()
+    assert isinstance(info.value, LfdError) and "\n" not in str(info.value)
+    assert not (out / "metrics.json").exists()
