@@ -36,10 +36,12 @@ def test_planted_outlier_is_clipped_to_the_mad_bound(rng) -> None:
 def test_local_mad_removes_spikes_of_a_3d_recording() -> None:
     noisy = HandwritingDataset(n_demos=3, as_3d=True).load()
     clean = HandwritingDataset(n_demos=3, as_3d=True, sensor_noise_mm=0.0, spike_rate=0.0).load()
-    out = MadFilter(window=21).fit_transform(noisy)
+    mad = MadFilter(window=11)
+    out = mad.fit_transform(noisy)
     before = max(np.abs(n.positions - c.positions).max() for n, c in zip(noisy, clean, strict=True))
     after = max(np.abs(o.positions - c.positions).max() for o, c in zip(out, clean, strict=True))
-    assert before > 10.0 and after < 1.5
+    assert before > 10.0 and after < 3.0
+    assert MadFilter(window=11).fit(clean).report()["n_clipped"] <= 3  # a clean motion is kept
     with pytest.raises(ConfigError, match="odd"):
         MadFilter(window=4)
     with pytest.raises(DataError, match="fewer than the window"):

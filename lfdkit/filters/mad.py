@@ -12,7 +12,6 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from scipy.ndimage import median_filter
 
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.filters.base import Filter
@@ -30,9 +29,11 @@ def mad_bounds(
         median = np.broadcast_to(median, positions.shape)
         mad = np.broadcast_to(mad, positions.shape)
     else:
-        size = (window, 1)
-        median = median_filter(positions, size=size, mode="mirror")
-        mad = median_filter(np.abs(positions - median), size=size, mode="mirror")
+        half = window // 2
+        padded = np.pad(positions, ((half, half), (0, 0)), mode="reflect")
+        windows = np.lib.stride_tricks.sliding_window_view(padded, window, axis=0)
+        median = np.median(windows, axis=-1)  # (n_points, n_dims, window) -> (n_points, n_dims)
+        mad = np.median(np.abs(windows - median[..., None]), axis=-1)
     half_width = a * b * mad
     return median - half_width, median + half_width
 
