@@ -7,8 +7,9 @@ defaults:
   - learner: mean
   - generaliser: none
   - robot: none
-  - experiment: none
+  # _self_ before experiment: an experiment preset may override top-level keys (split, metrics).
   - _self_
+  - experiment: none
 
 # Random seed of augmentation and learning.
 seed: 0

@@ -33,6 +33,13 @@ BUILTIN_MODULES: tuple[str, ...] = (
     "lfdkit.generalisers.none",
     "lfdkit.robots.none",
     "lfdkit.metrics.trajectory",
+    "lfdkit.learners.dmp",
+    "lfdkit.learners.promp",
+    "lfdkit.learners.gmr",
+    "lfdkit.generalisers.affine",
+    "lfdkit.generalisers.dmp",
+    "lfdkit.generalisers.promp",
+    "lfdkit.filters.noise",
 )
 
 ENTRY_POINT_GROUP = "lfdkit.plugins"

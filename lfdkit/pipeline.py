@@ -185,16 +185,24 @@ class Pipeline:
     ) -> Demonstration:
         """The learned (or given) trajectory adapted to ``start``, ``goal`` and via-points."""
         trajectory = trajectory if trajectory is not None else self.generate()
-        n_dims = trajectory.n_dims
+        task = self._task(trajectory.n_dims, start, goal, via_points)
+        return self.generaliser.generalise(trajectory, *task, demos=self._demos_in_units())
+
+    def _task(
+        self, n_dims: int, start: Any, goal: Any, via_points: Sequence[Any]
+    ) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
         start_point = _point(start, "generaliser.start", n_dims)
         goal_point = _point(goal, "generaliser.goal", n_dims)
         vias = [_point(v, f"generaliser.via_points[{i}]", n_dims) for i, v in enumerate(via_points)]
-        demos = None
-        if self.train is not None:
-            demos = self.train.replace(
-                [d.with_positions(self.chain.inverse(d.positions)) for d in self.train]
-            )
-        return self.generaliser.generalise(trajectory, start_point, goal_point, vias, demos=demos)
+        return start_point, goal_point, vias
+
+    def _demos_in_units(self) -> DemoSet | None:
+        """The training demonstrations, preprocessed, mapped back to dataset units."""
+        if self.train is None:
+            return None
+        return self.train.replace(
+            [d.with_positions(self.chain.inverse(d.positions)) for d in self.train]
+        )
 
     # -- the whole run ----------------------------------------------------------------------
 
@@ -278,9 +286,14 @@ class Pipeline:
                 "generaliser.goal=[...] (dataset units)"
             )
         via_points = node.get("via_points") or []
-        started = time.perf_counter()
-        generalised = self.generalise(node["start"], node["goal"], via_points, generated)
-        elapsed = time.perf_counter() - started
+        task = self._task(generated.n_dims, node["start"], node["goal"], via_points)
+        demos = self._demos_in_units()
+        durations = []
+        for _ in range(max(int(self.cfg.get("timing_repeats", 20)), 1)):
+            started = time.perf_counter()
+            generalised = self.generaliser.generalise(generated, *task, demos=demos)
+            durations.append(time.perf_counter() - started)
+        elapsed = float(np.median(durations))
         if not np.all(np.isfinite(generalised.positions)):
             raise DataError(f"generaliser '{node['name']}' returned NaN or inf")
         from lfdkit.metrics import trajectory as m

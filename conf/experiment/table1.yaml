@@ -1,0 +1,46 @@
+# @package _global_
+# Table 1 of the paper: reproduction of LASA shapes by every learner, trained on clean and on
+# noisy demonstrations (Gaussian noise sigma in LASA units, training demonstrations only) and
+# scored on held-out clean demonstrations: MSE, DTW and generation time.
+#   lfdkit -m experiment=table1            (summary.md/csv and summary_grid.png in the sweep dir)
+#   lfdkit summary outputs/multirun/table1/<date>   rebuilds the summary
+defaults:
+  - override /dataset: lasa
+  - override /preprocess: none
+  - override /learner: mean
+  - override /generaliser: none
+
+# Noise goes on the resampled demonstrations, before normalisation: sigma is in the dataset's
+# units and is the noise the learners see.
+preprocess:
+  filters:
+    resample: {n_points: 200, by: time}
+    noise: {sigma: 0.0, seed: 0}
+    normalize: {mode: minmax}
+split:
+  # 5 demonstrations of each shape train, the last 2 are the test set.
+  n_test: 2
+metrics: [mse, dtw]
+
+summary:
+  title: "Table 1: reproduction of LASA shapes (held-out demonstrations)"
+  rows: learner.name
+  order: [gan, dmp, promp, gmr, mean]
+  columns: preprocess.filters.noise.sigma
+  metrics:
+    MSE: reproduction.mse
+    DTW: reproduction.dtw
+    Generation (ms): generation_ms
+  panels: [dataset.shape, preprocess.filters.noise.sigma]
+
+hydra:
+  sweep:
+    dir: outputs/multirun/table1/${now:%Y-%m-%d_%H-%M-%S}
+  sweeper:
+    params:
+      learner: gan,dmp,promp,gmr,mean
+      dataset.shape: Angle,CShape,GShape,Sshape
+      preprocess.filters.noise.sigma: 0.0,3.0
+  callbacks:
+    summary:
+      _target_: lfdkit.experiments.summary.SummaryCallback

@@ -1,0 +1,321 @@
+"""One summary per experiment multirun: a table with methods as rows, a CSV and a figure grid.
+
+A multirun directory holds one folder per job (Hydra's ``<sweep dir>/<job number>``), each with
+``.hydra/config.yaml`` and, when the job finished, the report's ``metrics.json`` and
+``trajectories.npz`` (a failed job leaves ``error.txt``). The experiment's config says how to
+summarise in a ``summary`` node::
+
+    summary:
+      title: Table 1 ...
+      rows: learner.name            # config key(s) naming the method of a job: one row each
+      order: [gan, dmp, promp, gmr, mean]
+      columns: preprocess.filters.noise.sigma   # optional key splitting every metric column
+      metrics: {MSE: reproduction.mse, Generation (ms): generation_ms}   # label -> metric
+      panels: [dataset.shape]       # figure grid: one row per value combination
+
+Every cell is the mean over the jobs sharing that method (and column value): the shapes,
+tasks and seeds of the sweep. Written next to the job folders:
+
+* ``summary.md``: the table (means), the jobs it averages and any failed jobs;
+* ``summary.csv``: the same table with the standard deviation and count of every cell;
+* ``jobs.csv``: one line per job with its swept values and metrics;
+* ``summary_grid.png``: demonstrations (grey), learned (red) and generalised (blue dashed)
+  trajectories, one panel per method and ``panels`` combination.
+
+``lfdkit summary DIR`` rebuilds them from an existing multirun directory; the Hydra callback
+:class:`SummaryCallback` writes them when an experiment's multirun ends.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import logging
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from hydra.experimental.callback import Callback
+
+from lfdkit.errors import DataError
+
+log = logging.getLogger(__name__)
+
+SUMMARY_FILES = ("summary.md", "summary.csv", "jobs.csv", "summary_grid.png")
+
+
+@dataclass
+class Job:
+    """One job of the multirun: its folder, config, metrics (None if it failed) and error."""
+
+    folder: Path
+    config: dict[str, Any]
+    metrics: dict[str, Any] | None
+    error: str | None
+
+
+def lookup(node: Any, dotted: str) -> Any:
+    """``node["a"]["b"]`` for ``"a.b"``; None when a key is missing."""
+    for key in dotted.split("."):
+        if not isinstance(node, dict) or key not in node:
+            return None
+        node = node[key]
+    return node
+
+
+def show(value: Any) -> str:
+    """A config value as a table label: ``0.0``, ``Sshape``, ``[-120, 100]``."""
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(show(v) for v in value) + "]"
+    return str(value)
+
+
+def method_of(job: Job, spec: dict[str, Any]) -> str:
+    """The row label of ``job``: the values of the ``rows`` key(s) that are set, joined."""
+    keys = spec["rows"] if isinstance(spec["rows"], list) else [spec["rows"]]
+    return " ".join(show(v) for v in (lookup(job.config, k) for k in keys) if v is not None)
+
+
+def load_jobs(sweep_dir: Path) -> list[Job]:
+    """The jobs under ``sweep_dir``, in job-number order."""
+    if not sweep_dir.is_dir():
+        raise DataError(f"{sweep_dir} is not a directory; give a multirun directory")
+    jobs = []
+    for folder in sorted(sweep_dir.iterdir(), key=lambda p: (len(p.name), p.name)):
+        config_file = folder / ".hydra" / "config.yaml"
+        if not config_file.is_file():
+            config_file = folder / "config.yaml"
+        if not folder.is_dir() or not config_file.is_file():
+            continue
+        config = yaml.safe_load(config_file.read_text()) or {}
+        metrics_file, error_file = folder / "metrics.json", folder / "error.txt"
+        metrics = json.loads(metrics_file.read_text()) if metrics_file.is_file() else None
+        error = error_file.read_text().strip() if error_file.is_file() else None
+        if metrics is None and error is None:
+            error = "no metrics.json (the job did not finish)"
+        jobs.append(Job(folder, config, metrics, error))
+    if not jobs:
+        raise DataError(
+            f"{sweep_dir} holds no job folders (<job>/.hydra/config.yaml); "
+            "give the directory of a multirun (outputs/multirun/...)"
+        )
+    return jobs
+
+
+def summary_spec(jobs: Sequence[Job]) -> dict[str, Any]:
+    """The experiment's ``summary`` node (from the first job's config)."""
+    spec = jobs[0].config.get("summary")
+    if not isinstance(spec, dict) or "rows" not in spec or "metrics" not in spec:
+        raise DataError(
+            f"the jobs in {jobs[0].folder.parent} have no 'summary' node with 'rows' and "
+            "'metrics' in their config; run an experiment (lfdkit -m experiment=table1)"
+        )
+    return spec
+
+
+def _ordered(values: Sequence[str], order: Sequence[str]) -> list[str]:
+    distinct = list(dict.fromkeys(values))
+    known = [v for v in order if v in distinct]
+    return known + [v for v in distinct if v not in known]
+
+
+@dataclass
+class Table:
+    """Aggregated cells: ``cells[(method, column label)] = (mean, std, count)``."""
+
+    methods: list[str]
+    columns: list[str]
+    cells: dict[tuple[str, str], tuple[float, float, int]]
+
+
+def _column_label(metric: str, split_key: str | None, value: str | None) -> str:
+    if split_key is None:
+        return metric
+    return f"{metric} ({split_key.rsplit('.', 1)[-1]}={value})"
+
+
+def aggregate(jobs: Sequence[Job], spec: dict[str, Any]) -> Table:
+    """Mean, standard deviation and count of every metric per method and column value."""
+    split_key = spec.get("columns")
+    done = [j for j in jobs if j.metrics is not None]
+    methods = _ordered([method_of(j, spec) for j in jobs], spec.get("order", []))
+    split_values = (
+        list(dict.fromkeys(show(lookup(j.config, split_key)) for j in jobs))
+        if split_key
+        else [None]
+    )
+    columns, cells = [], {}
+    for metric, metric_key in spec["metrics"].items():
+        for value in split_values:
+            label = _column_label(metric, split_key, value)
+            columns.append(label)
+            for method in methods:
+                numbers = [
+                    float(lookup(j.metrics, metric_key))
+                    for j in done
+                    if method_of(j, spec) == method
+                    and (split_key is None or show(lookup(j.config, split_key)) == value)
+                    and isinstance(lookup(j.metrics, metric_key), (int, float))
+                ]
+                if numbers:
+                    cells[(method, label)] = (
+                        float(np.mean(numbers)),
+                        float(np.std(numbers)),
+                        len(numbers),
+                    )
+    return Table(methods, columns, cells)
+
+
+def _number(value: float) -> str:
+    if not math.isfinite(value):
+        return str(value)
+    return f"{value:.4g}" if abs(value) >= 1e-3 or value == 0 else f"{value:.2e}"
+
+
+def markdown(table: Table, jobs: Sequence[Job], spec: dict[str, Any]) -> str:
+    """The summary table (means) with what it averages over and any failed jobs."""
+    lines = [f"# {spec.get('title', 'Experiment summary')}", ""]
+    lines.append("| Method | " + " | ".join(table.columns) + " |")
+    lines.append("|---|" + "---|" * len(table.columns))
+    for method in table.methods:
+        cells = [table.cells.get((method, c)) for c in table.columns]
+        shown = [_number(cell[0]) if cell else "n/a" for cell in cells]
+        lines.append(f"| {method} | " + " | ".join(shown) + " |")
+    lines.append("")
+    for key in spec.get("panels", []):
+        if key != spec.get("columns"):
+            swept = list(dict.fromkeys(show(lookup(j.config, key)) for j in jobs))
+            lines.append(f"Mean over {key} in {{{', '.join(swept)}}}.")
+    failed = [j for j in jobs if j.metrics is None]
+    lines.append(f"{len(jobs) - len(failed)} of {len(jobs)} jobs finished.")
+    for job in failed:
+        lines.append(f"- job {job.folder.name} failed: {job.error}")
+    return "\n".join(lines) + "\n"
+
+
+def write_tables(table: Table, jobs: Sequence[Job], spec: dict[str, Any], out: Path) -> None:
+    """``summary.csv`` (mean, std, n per cell) and ``jobs.csv`` (one line per job)."""
+    with (out / "summary.csv").open("w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(
+            ["method", *[f"{c} {part}" for c in table.columns for part in ("mean", "std", "n")]]
+        )
+        for method in table.methods:
+            row: list[Any] = [method]
+            for column in table.columns:
+                row += list(table.cells.get((method, column), ("", "", 0)))
+            writer.writerow(row)
+    keys = list(dict.fromkeys([*filter(None, [spec.get("columns")]), *spec.get("panels", [])]))
+    with (out / "jobs.csv").open("w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(["job", "status", "method", *keys, *spec["metrics"]])
+        for job in jobs:
+            values = [method_of(job, spec), *(show(lookup(job.config, k)) for k in keys)]
+            metrics = [
+                lookup(job.metrics, key) if job.metrics else "" for key in spec["metrics"].values()
+            ]
+            writer.writerow([job.folder.name, "ok" if job.metrics else "failed", *values, *metrics])
+
+
+def plot_grid(jobs: Sequence[Job], spec: dict[str, Any], path: Path) -> bool:
+    """Panels of trajectories: one row per ``panels`` combination, one column per method."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    done = [j for j in jobs if j.metrics is not None and (j.folder / "trajectories.npz").is_file()]
+    if not done:
+        return False
+    panel_keys = list(spec.get("panels", []))
+    methods = _ordered([method_of(j, spec) for j in done], spec.get("order", []))
+    combos = list(dict.fromkeys(tuple(show(lookup(j.config, k)) for k in panel_keys) for j in done))
+    fig, axes = plt.subplots(
+        len(combos),
+        len(methods),
+        figsize=(2.6 * len(methods), 2.4 * len(combos)),
+        squeeze=False,
+    )
+    for r, combo in enumerate(combos):
+        for c, method in enumerate(methods):
+            ax = axes[r, c]
+            ax.set_xticks([])
+            ax.set_yticks([])
+            matching = [
+                j
+                for j in done
+                if method_of(j, spec) == method
+                and tuple(show(lookup(j.config, k)) for k in panel_keys) == combo
+            ]
+            for i, job in enumerate(matching):
+                with np.load(job.folder / "trajectories.npz") as saved:
+                    if i == 0:
+                        for demo in saved["demos"]:
+                            ax.plot(demo[:, 0], demo[:, 1], color="0.7", lw=0.6)
+                        ax.plot(*saved["generated"][:, :2].T, color="tab:red", lw=1.4)
+                    if "generalised" in saved.files:
+                        ax.plot(*saved["generalised"][:, :2].T, color="tab:blue", lw=1.2, ls="--")
+            ax.set_aspect("equal", adjustable="datalim")
+            if r == 0:
+                ax.set_title(method, fontsize=10)
+            if c == 0:
+                names = [key.rsplit(".", 1)[-1] for key in panel_keys]
+                ax.set_ylabel(
+                    "\n".join(f"{n}={v}" for n, v in zip(names, combo, strict=True)), fontsize=8
+                )
+    fig.suptitle(spec.get("title", ""), fontsize=10)
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.35 / fig.get_figheight()))
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return True
+
+
+def write_summary(sweep_dir: Path) -> str:
+    """Write every summary file into ``sweep_dir``; return the markdown table."""
+    jobs = load_jobs(sweep_dir)
+    spec = summary_spec(jobs)
+    table = aggregate(jobs, spec)
+    text = markdown(table, jobs, spec)
+    (sweep_dir / "summary.md").write_text(text)
+    write_tables(table, jobs, spec, sweep_dir)
+    plot_grid(jobs, spec, sweep_dir / "summary_grid.png")
+    return text
+
+
+def main(argv: list[str]) -> int:
+    """``lfdkit summary DIR``: rebuild the summary of the multirun in ``DIR``."""
+    parser = argparse.ArgumentParser(
+        prog="lfdkit summary",
+        description="Rebuild summary.md, summary.csv, jobs.csv and summary_grid.png of a multirun.",
+    )
+    parser.add_argument("directory", type=Path, help="the multirun directory (its job folders)")
+    args = parser.parse_args(argv)
+    print(write_summary(args.directory), end="")
+    print(f"written to {args.directory}: {', '.join(SUMMARY_FILES)}")
+    return 0
+
+
+class SummaryCallback(Callback):
+    """Hydra callback: write the summary next to the job folders when the multirun ends.
+
+    Enable it in an experiment config::
+
+        hydra:
+          callbacks:
+            summary:
+              _target_: lfdkit.experiments.summary.SummaryCallback
+    """
+
+    def on_multirun_end(self, config: Any, **kwargs: Any) -> None:
+        sweep_dir = Path(str(config.hydra.sweep.dir))
+        try:
+            write_summary(sweep_dir)
+        except DataError as err:
+            log.error("no experiment summary written: %s", err)
+            return
+        log.info("experiment summary in %s", sweep_dir / "summary.md")

@@ -1,0 +1,258 @@
+"""Affine generalisation to a new start, goal and via-points (paper section 3.4, eq. 18-22).
+
+An affine map of the plane has six degrees of freedom, fixed by three point pairs. Two are the
+trajectory's start ``a`` and goal ``b``, sent to the new start ``a'`` and goal ``b'``. The third
+is found as in the paper, with vector geometry instead of slopes so vertical and horizontal
+chords work alike:
+
+1. ``c`` is the trajectory point nearest the perpendicular bisector of ``a b`` (eq. 20). Write it
+   as ``c = m + s e + h n`` with ``m`` the chord's midpoint, ``e`` the unit chord direction and
+   ``n`` its left normal: ``|s|`` is the distance to the bisector, ``|h|`` to the chord line.
+2. ``c' = m' + s' e' + h' n'`` in the new chord's frame: the same side of the new chord and of
+   the new bisector, so the map keeps orientation (the determinant condition of eq. 21; no
+   reflection can happen). With ``off_chord="kept"`` (the paper) ``s' = s`` and ``h' = h``; with
+   ``off_chord="scaled"`` both are multiplied by ``|a'b'| / |ab|``, which makes the map a
+   similarity: the shape is preserved at any size.
+3. The 6x6 linear system of eq. 22 gives the map ``M``, applied to every point (eq. 18).
+
+In 3D the trajectory must lie in a plane (after ``svd_plane``, mapped back to dataset units).
+The new plane contains the new chord and is tilted as little as possible from the old one; the
+2D construction runs in plane coordinates and any residual out-of-plane offset is carried along
+the new normal (scaled like ``h``).
+
+Via-points split the trajectory at the points nearest to them on the start-goal generalisation
+(in order); each piece gets its own map from its end points to the neighbouring anchors, so the
+pieces join continuously and the result passes through every via-point.
+
+Degenerate input:
+
+* a trajectory whose start equals its goal (a closed curve) has no chord: if the new start also
+  equals the new goal it is translated there (documented fallback); otherwise no affine map can
+  pull start and goal apart and a DataError says so (add via-points to open the curve);
+* a new start equal to the new goal for an open trajectory raises a ConfigError;
+* if the third point lies on the chord (a straight-line trajectory; eq. 22 is then singular)
+  the map uses a virtual third point on the bisector at half a chord length from the chord,
+  the limit of eq. 21 as ``s -> 0``; for points on the chord line the result is exact, since
+  every affine map through the two point pairs agrees there;
+* a via-point equal to its predecessor, or a NaN coordinate, raises a ConfigError.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+
+from lfdkit.errors import ConfigError, DataError
+from lfdkit.generalisers._points import check_point, check_via_points, via_point_indices
+from lfdkit.generalisers.base import Generaliser
+from lfdkit.registry import GENERALISERS
+from lfdkit.types import Demonstration, DemoSet
+
+#: Relative size (of the trajectory's extent) under which a length counts as zero.
+_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class AffineMap:
+    """``p' = linear @ p + offset`` for points ``p`` of shape ``(n_dims,)``.
+
+    Attributes:
+        linear: ``(n_dims, n_dims)`` matrix, positive determinant.
+        offset: ``(n_dims,)`` translation in dataset units.
+        third_point: index of the third point ``c`` in the fitted points, ``-1`` when the virtual
+            point on the bisector was used, ``-2`` for the translation of a closed curve.
+    """
+
+    linear: np.ndarray
+    offset: np.ndarray
+    third_point: int
+
+    def apply(self, positions: np.ndarray) -> np.ndarray:
+        """Map ``(n_points, n_dims)`` positions (eq. 18)."""
+        return positions @ self.linear.T + self.offset
+
+
+def solve_eq22(source: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """The 2D affine map sending three points to three others (paper eq. 22).
+
+    Args:
+        source: ``(3, 2)`` points ``a, b, c``, not collinear.
+        target: ``(3, 2)`` points ``a', b', c'``.
+
+    Returns:
+        ``(2, 3)`` matrix ``[[M00, M01, M02], [M10, M11, M12]]``.
+    """
+    system = np.zeros((6, 6))
+    system[0::2, 0:2] = source
+    system[0::2, 2] = 1.0
+    system[1::2, 3:5] = source
+    system[1::2, 5] = 1.0
+    return np.linalg.solve(system, target.reshape(-1)).reshape(2, 3)
+
+
+def plane_normal(positions: np.ndarray) -> np.ndarray:
+    """Unit normal ``(3,)`` of the best-fitting plane (least singular direction, eq. 10)."""
+    centred = positions - positions.mean(axis=0)
+    return np.linalg.svd(centred, full_matrices=False)[2][-1]
+
+
+def _left_normal(direction: np.ndarray) -> np.ndarray:
+    return np.array([-direction[1], direction[0]])
+
+
+def _tilted_normal(normal: np.ndarray, chord: np.ndarray, new_chord: np.ndarray) -> np.ndarray:
+    """Normal of the plane through ``new_chord`` closest to the plane with ``normal``.
+
+    All arguments are unit ``(3,)`` vectors and ``normal`` is orthogonal to ``chord``. When the
+    new chord is along the old normal, the old plane is turned by the smallest rotation taking
+    ``chord`` to ``new_chord`` instead.
+    """
+    projected = normal - (normal @ new_chord) * new_chord
+    length = np.linalg.norm(projected)
+    if length > 1e-6:
+        return projected / length
+    axis = np.cross(chord, new_chord)
+    sine, cosine = np.linalg.norm(axis), chord @ new_chord
+    axis = axis / sine
+    return normal * cosine + np.cross(axis, normal) * sine + axis * (axis @ normal) * (1 - cosine)
+
+
+def fit_affine(
+    points: np.ndarray,
+    start: np.ndarray,
+    goal: np.ndarray,
+    off_chord: Literal["kept", "scaled"] = "kept",
+    normal: np.ndarray | None = None,
+) -> AffineMap:
+    """The map sending ``points[0]`` to ``start`` and ``points[-1]`` to ``goal`` (eq. 19-22).
+
+    Args:
+        points: ``(n_points, n_dims)`` trajectory, 2D or planar 3D, dataset units.
+        start, goal: ``(n_dims,)`` new end points, same units.
+        off_chord: ``"kept"`` (paper) or ``"scaled"`` (similarity), see the module docstring.
+        normal: for 3D, the unit normal of the trajectory's plane (:func:`plane_normal`).
+    """
+    a, b = points[0], points[-1]
+    chord, new_chord = b - a, goal - start
+    length, new_length = math.sqrt(chord @ chord), math.sqrt(new_chord @ new_chord)
+    extent = max(float(np.abs(points - a).max()), 1e-300)  # size of the trajectory
+    if length <= _TOLERANCE * extent:
+        if new_length <= _TOLERANCE * extent:
+            return AffineMap(np.eye(points.shape[1]), start - a, -2)
+        raise DataError(
+            f"the trajectory (or its piece between via-points) starts and ends at the same point "
+            f"{a.tolist()} (a closed curve), "
+            "so no affine map can send its start and goal to different points "
+            f"{start.tolist()} and {goal.tolist()}; give start == goal to move the curve, or "
+            "add a via-point to open it"
+        )
+    if new_length <= _TOLERANCE * extent:
+        raise ConfigError(
+            f"generaliser 'affine': start {start.tolist()} equals goal {goal.tolist()} but the "
+            "trajectory's own start and goal differ; an affine map would collapse it. "
+            "Give distinct start and goal"
+        )
+    direction, new_direction = chord / length, new_chord / new_length
+    if normal is None:
+        side, new_side = _left_normal(direction), _left_normal(new_direction)
+    else:
+        normal = normal - (normal @ direction) * direction
+        normal = normal / np.linalg.norm(normal)
+        new_normal = _tilted_normal(normal, direction, new_direction)
+        side, new_side = np.cross(normal, direction), np.cross(new_normal, new_direction)
+    middle, new_middle = (a + b) / 2, (start + goal) / 2
+    along = points @ direction - middle @ direction
+    third = int(np.argmin(np.abs(along)))  # eq. 20: nearest the perpendicular bisector
+    s, h = along[third], (points[third] - middle) @ side
+    if abs(h) <= _TOLERANCE * extent:
+        third, s, h = -1, 0.0, length / 2
+    scale = 1.0 if off_chord == "kept" else new_length / length
+    c = middle + s * direction + h * side
+    new_c = new_middle + scale * (s * new_direction + h * new_side)  # eq. 21
+    if normal is None:
+        matrix = solve_eq22(np.stack([a, b, c]), np.stack([start, goal, new_c]))
+        return AffineMap(matrix[:, :2], matrix[:, 2], third)
+    basis, new_basis = np.stack([direction, side], 1), np.stack([new_direction, new_side], 1)
+    source = (np.stack([a, b, c]) - a) @ basis
+    target = (np.stack([start, goal, new_c]) - start) @ new_basis
+    matrix = solve_eq22(source, target)
+    linear = new_basis @ matrix[:, :2] @ basis.T + scale * np.outer(new_normal, normal)
+    offset = start + new_basis @ matrix[:, 2] - linear @ a
+    return AffineMap(linear, offset, third)
+
+
+@GENERALISERS.register("affine")
+class AffineGeneraliser(Generaliser):
+    """Generalise by an affine map of the whole trajectory, piecewise between via-points.
+
+    Args:
+        off_chord: how the distance of the third point from the chord follows a change of
+            chord length: ``"kept"`` as in the paper (eq. 21: the shape stretches along the
+            chord only), or ``"scaled"`` with the chord (a similarity map: the shape is
+            preserved at any size, DCA 1 and Procrustes error 0).
+    """
+
+    def __init__(self, off_chord: Literal["kept", "scaled"] = "kept") -> None:
+        if off_chord not in ("kept", "scaled"):
+            raise ConfigError(
+                f"generaliser 'affine': off_chord = {off_chord!r} should be 'kept' or 'scaled'"
+            )
+        self.off_chord = off_chord
+        self._last: dict[str, Any] = {}
+
+    def generalise(
+        self,
+        trajectory: Demonstration,
+        start: np.ndarray,
+        goal: np.ndarray,
+        via_points: Sequence[np.ndarray] = (),
+        demos: DemoSet | None = None,
+    ) -> Demonstration:
+        """``trajectory`` mapped to run from ``start`` through ``via_points`` to ``goal``.
+
+        Args:
+            trajectory: ``(n_points, n_dims)`` positions, 2D or planar 3D, dataset units.
+            start, goal: ``(n_dims,)`` in dataset units.
+            via_points: ``(n_dims,)`` points in dataset units, visited in order.
+            demos: unused (the method is geometric).
+
+        Returns:
+            The generalised trajectory with the same time stamps.
+        """
+        positions, n_dims = trajectory.positions, trajectory.n_dims
+        if n_dims not in (2, 3):
+            raise DataError(
+                f"generaliser 'affine' works on 2D or planar 3D trajectories, got {n_dims}D; "
+                "add an 'svd_plane' filter or pick another generaliser"
+            )
+        start = check_point("affine", "start", start, n_dims)
+        goal = check_point("affine", "goal", goal, n_dims)
+        via = check_via_points("affine", via_points, n_dims, start, goal)
+        normal = plane_normal(positions) if n_dims == 3 else None
+        whole = fit_affine(positions, start, goal, self.off_chord, normal)
+        generalised = whole.apply(positions)
+        maps = [whole]
+        if via:
+            bounds = [0, *via_point_indices(generalised, via).tolist(), len(positions) - 1]
+            anchors = [start, *via, goal]
+            maps = []
+            for j in range(len(anchors) - 1):
+                piece = positions[bounds[j] : bounds[j + 1] + 1]
+                piece_map = fit_affine(piece, anchors[j], anchors[j + 1], self.off_chord, normal)
+                generalised[bounds[j] : bounds[j + 1] + 1] = piece_map.apply(piece)
+                maps.append(piece_map)
+        self._last = {
+            "n_pieces": len(maps),
+            "third_point_index": maps[0].third_point,
+            "virtual_third_points": sum(m.third_point == -1 for m in maps),
+            "min_det": float(min(np.linalg.det(m.linear) for m in maps)),
+        }
+        return trajectory.with_positions(generalised)
+
+    def report(self) -> dict[str, Any]:
+        """The last call's pieces, first third-point index, virtual points and smallest det."""
+        return {"off_chord": self.off_chord, **self._last}

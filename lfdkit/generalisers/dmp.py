@@ -1,0 +1,95 @@
+"""DMP generalisation baseline: a new start and goal through the DMP itself.
+
+The DMP (``movement_primitives``, paper eq. 1) imitates the trajectory to generalise, the same
+input the affine generaliser gets, then integrates open loop from the new start towards the new
+goal. A DMP cannot be told to pass through intermediate points, so via-points are refused.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from lfdkit.errors import ConfigError
+from lfdkit.generalisers._points import check_point
+from lfdkit.generalisers.base import Generaliser
+from lfdkit.learners._mp import LIBRARY, check_dmp_params, dmp_rollout, dmp_weights
+from lfdkit.learners._per_label import library_version
+from lfdkit.registry import GENERALISERS
+from lfdkit.types import Demonstration, DemoSet
+
+
+@GENERALISERS.register("dmp")
+class DmpGeneraliser(Generaliser):
+    """Fit a DMP to the trajectory and roll it out to the new start and goal.
+
+    Args:
+        n_weights_per_dim: radial basis functions of the forcing term per dimension.
+        alpha_y, beta_y: gains of the transformation system (``beta_y = alpha_y / 4``:
+            critically damped).
+        regularization: ridge coefficient of the weight regression.
+        smooth_scaling: the library's variant that scales the trajectory smoothly towards a
+            moved goal (Pastor et al. 2009) instead of the plain eq. 1.
+    """
+
+    def __init__(
+        self,
+        n_weights_per_dim: int = 30,
+        alpha_y: float = 25.0,
+        beta_y: float = 6.25,
+        regularization: float = 0.0,
+        smooth_scaling: bool = False,
+    ) -> None:
+        check_dmp_params("generaliser", "dmp", n_weights_per_dim, alpha_y, beta_y, regularization)
+        self.n_weights_per_dim = n_weights_per_dim
+        self.alpha_y, self.beta_y = alpha_y, beta_y
+        self.regularization = regularization
+        self.smooth_scaling = smooth_scaling
+
+    def generalise(
+        self,
+        trajectory: Demonstration,
+        start: np.ndarray,
+        goal: np.ndarray,
+        via_points: Sequence[np.ndarray] = (),
+        demos: DemoSet | None = None,
+    ) -> Demonstration:
+        """``trajectory``'s DMP integrated from ``start`` to ``goal`` (dataset units).
+
+        Args:
+            trajectory: ``(n_points, n_dims)`` positions with time stamps in seconds.
+            start, goal: ``(n_dims,)`` dataset units.
+            via_points: must be empty.
+            demos: unused (the DMP imitates ``trajectory``).
+        """
+        if len(via_points):
+            raise ConfigError(
+                "generaliser 'dmp' cannot pass through via-points (a DMP only takes a start and "
+                "a goal); set generaliser.via_points=[] or use generaliser=affine or promp"
+            )
+        start = check_point("dmp", "start", start, trajectory.n_dims)
+        goal = check_point("dmp", "goal", goal, trajectory.n_dims)
+        weights = dmp_weights(
+            trajectory.times,
+            trajectory.positions,
+            self.n_weights_per_dim,
+            self.alpha_y,
+            self.beta_y,
+            self.regularization,
+            self.smooth_scaling,
+        )
+        positions = dmp_rollout(
+            weights,
+            start,
+            goal,
+            trajectory.times,
+            self.alpha_y,
+            self.beta_y,
+            self.smooth_scaling,
+        )
+        return trajectory.with_positions(positions)
+
+    def report(self) -> dict[str, Any]:
+        return {"library": library_version(LIBRARY), "n_weights_per_dim": self.n_weights_per_dim}

@@ -1,0 +1,128 @@
+"""ProMP generalisation baseline: condition a trajectory distribution on start, goal, via-points.
+
+The prior over ProMP weights (``movement_primitives``) is centred on the trajectory to generalise
+(its own regression weights, so the input is the same as the affine generaliser's) with the
+covariance of the training demonstrations' weights: the directions in which the demonstrations
+vary are the ones the trajectory bends in. An isotropic term ``(prior_std * radius)^2`` (radius:
+the trajectory's RMS distance from its centroid) keeps the conditioning well posed where the
+demonstrations do not vary (LASA demonstrations all end at the same point); with no demonstrations
+it is the whole covariance. The result is the conditioned mean, passing exactly through the new
+start (phase 0), goal (phase 1) and via-points (at the phases of the nearest points of the
+start-goal conditioned mean, in order).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from lfdkit.errors import ConfigError, DataError
+from lfdkit.generalisers._points import check_point, check_via_points, via_point_indices
+from lfdkit.generalisers.base import Generaliser
+from lfdkit.learners._mp import (
+    LIBRARY,
+    phases,
+    promp_condition,
+    promp_mean,
+    promp_weight_distribution,
+    promp_weights,
+)
+from lfdkit.learners._per_label import library_version
+from lfdkit.registry import GENERALISERS
+from lfdkit.types import Demonstration, DemoSet
+
+
+@GENERALISERS.register("promp")
+class PrompGeneraliser(Generaliser):
+    """Condition a ProMP centred on the trajectory on the new start, goal and via-points.
+
+    Args:
+        n_weights_per_dim: radial basis functions per dimension.
+        regularization: ridge coefficient of the weight regressions.
+        prior_std: isotropic prior standard deviation of the weights, as a fraction of the
+            trajectory's RMS radius (> 0).
+    """
+
+    def __init__(
+        self, n_weights_per_dim: int = 30, regularization: float = 1e-8, prior_std: float = 0.1
+    ) -> None:
+        if n_weights_per_dim < 2:
+            raise ConfigError(
+                f"generaliser 'promp': n_weights_per_dim must be >= 2, got {n_weights_per_dim}"
+            )
+        if regularization < 0:
+            raise ConfigError(
+                f"generaliser 'promp': regularization must be >= 0, got {regularization}"
+            )
+        if prior_std <= 0:
+            raise ConfigError(f"generaliser 'promp': prior_std must be > 0, got {prior_std}")
+        self.n_weights_per_dim = n_weights_per_dim
+        self.regularization = regularization
+        self.prior_std = prior_std
+        self._n_demos = 0
+
+    def _prior(
+        self, trajectory: Demonstration, demos: DemoSet | None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        positions = trajectory.positions
+        mean = promp_weights(
+            trajectory.times, positions, self.n_weights_per_dim, self.regularization
+        )
+        radius = float(np.sqrt(np.mean(np.sum((positions - positions.mean(0)) ** 2, axis=1))))
+        cov = (self.prior_std * max(radius, 1e-12)) ** 2 * np.eye(len(mean))
+        self._n_demos = 0 if demos is None else len(demos)
+        if demos is not None and len(demos) > 1:
+            if demos.n_dims != trajectory.n_dims:
+                raise DataError(
+                    f"generaliser 'promp': demonstrations are {demos.n_dims}D but the trajectory "
+                    f"is {trajectory.n_dims}D; pass the demonstrations in dataset units"
+                )
+            cov = (
+                cov
+                + promp_weight_distribution(
+                    [(d.times, d.positions) for d in demos],
+                    self.n_weights_per_dim,
+                    self.regularization,
+                )[1]
+            )
+        return mean, cov
+
+    def generalise(
+        self,
+        trajectory: Demonstration,
+        start: np.ndarray,
+        goal: np.ndarray,
+        via_points: Sequence[np.ndarray] = (),
+        demos: DemoSet | None = None,
+    ) -> Demonstration:
+        """The conditioned mean trajectory, sampled at ``trajectory``'s time stamps.
+
+        Args:
+            trajectory: ``(n_points, n_dims)`` positions, dataset units.
+            start, goal: ``(n_dims,)`` dataset units.
+            via_points: ``(n_dims,)`` points, visited in order.
+            demos: training demonstrations in dataset units (their weight covariance shapes
+                the prior; ``None``: isotropic prior only).
+        """
+        n_dims = trajectory.n_dims
+        start = check_point("promp", "start", start, n_dims)
+        goal = check_point("promp", "goal", goal, n_dims)
+        via = check_via_points("promp", via_points, n_dims, start, goal)
+        at_phases = phases(trajectory.times)
+        mean, cov = self._prior(trajectory, demos)
+        mean, cov = promp_condition(
+            mean, cov, n_dims, np.array([0.0, 1.0]), np.stack([start, goal])
+        )
+        if via:
+            indices = via_point_indices(promp_mean(mean, n_dims, at_phases), via)
+            mean, cov = promp_condition(mean, cov, n_dims, at_phases[indices], np.stack(via))
+        return trajectory.with_positions(promp_mean(mean, n_dims, at_phases))
+
+    def report(self) -> dict[str, Any]:
+        return {
+            "library": library_version(LIBRARY),
+            "n_weights_per_dim": self.n_weights_per_dim,
+            "n_demos": self._n_demos,
+        }

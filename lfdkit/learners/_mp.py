@@ -1,0 +1,193 @@
+"""Thin helpers over ``movement_primitives`` (DMP, ProMP), shared by learners and generalisers.
+
+The library is imported inside each function: it takes a quarter of a second and is an
+optional extra (``pip install 'lfdkit[baselines]'``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from lfdkit.errors import ConfigError
+
+LIBRARY = "movement_primitives"
+
+
+def _import(module: str) -> Any:
+    import importlib
+
+    try:
+        return importlib.import_module(f"movement_primitives.{module}")
+    except ImportError as err:
+        raise ConfigError(
+            "the DMP and ProMP baselines need movement-primitives and pytransform3d: "
+            "pip install 'lfdkit[baselines]'"
+        ) from err
+
+
+def check_dmp_params(
+    kind: str,
+    name: str,
+    n_weights_per_dim: int,
+    alpha_y: float,
+    beta_y: float,
+    regularization: float,
+) -> None:
+    """Range checks of the DMP parameters shared by the learner and the generaliser."""
+    if n_weights_per_dim < 2:
+        raise ConfigError(
+            f"{kind} '{name}': n_weights_per_dim must be >= 2, got {n_weights_per_dim}"
+        )
+    if alpha_y <= 0 or beta_y <= 0:
+        raise ConfigError(
+            f"{kind} '{name}': alpha_y and beta_y must be > 0 (critical damping: "
+            f"beta_y = alpha_y / 4), got {alpha_y}, {beta_y}"
+        )
+    if regularization < 0:
+        raise ConfigError(f"{kind} '{name}': regularization must be >= 0, got {regularization}")
+
+
+def dmp_weights(
+    times: np.ndarray,
+    positions: np.ndarray,
+    n_weights_per_dim: int,
+    alpha_y: float,
+    beta_y: float,
+    regularization: float,
+    smooth_scaling: bool = False,
+) -> np.ndarray:
+    """Forcing-term weights ``(n_dims, n_weights_per_dim)`` of a discrete DMP (paper eq. 1).
+
+    Args:
+        times: ``(n_points,)`` seconds.
+        positions: ``(n_points, n_dims)`` demonstration.
+    """
+    dmp_module = _import("dmp")
+    times = times - times[0]
+    dmp = dmp_module.DMP(
+        positions.shape[1],
+        execution_time=float(times[-1]),
+        n_weights_per_dim=n_weights_per_dim,
+        smooth_scaling=smooth_scaling,
+        alpha_y=alpha_y,
+        beta_y=beta_y,
+    )
+    dmp.imitate(times, positions, regularization_coefficient=regularization)
+    return dmp.forcing_term.weights_.copy()
+
+
+def dmp_rollout(
+    weights: np.ndarray,
+    start: np.ndarray,
+    goal: np.ndarray,
+    times: np.ndarray,
+    alpha_y: float,
+    beta_y: float,
+    smooth_scaling: bool = False,
+) -> np.ndarray:
+    """Integrate the DMP open loop from ``start`` to ``goal``.
+
+    Args:
+        weights: ``(n_dims, n_weights_per_dim)`` from :func:`dmp_weights`.
+        times: ``(n_points,)`` seconds, increasing; the duration is ``times[-1] - times[0]``.
+
+    Returns:
+        ``(n_points, n_dims)`` positions at ``times``.
+    """
+    dmp_module = _import("dmp")
+    n_dims, n_weights_per_dim = weights.shape
+    times = times - times[0]
+    duration = float(times[-1])
+    dmp = dmp_module.DMP(
+        n_dims,
+        execution_time=duration,
+        dt=duration / (len(times) - 1),
+        n_weights_per_dim=n_weights_per_dim,
+        smooth_scaling=smooth_scaling,
+        alpha_y=alpha_y,
+        beta_y=beta_y,
+    )
+    dmp.forcing_term.weights_[:, :] = weights
+    dmp.configure(start_y=np.asarray(start, float), goal_y=np.asarray(goal, float))
+    # open_loop samples arange(0, T + dt, dt) (n_points or n_points + 1 instants): interpolate.
+    integration_times, positions = dmp.open_loop()
+    return np.stack(
+        [np.interp(times, integration_times, positions[:, k]) for k in range(n_dims)], 1
+    )
+
+
+def promp(n_dims: int, n_weights_per_dim: int) -> Any:
+    """An empty ``movement_primitives.promp.ProMP``."""
+    return _import("promp").ProMP(n_dims, n_weights_per_dim)
+
+
+def phases(times: np.ndarray) -> np.ndarray:
+    """``times`` rescaled to ``[0, 1]`` (a fresh array: the library rescales its input in place)."""
+    return (times - times[0]) / (times[-1] - times[0])
+
+
+def promp_weights(
+    times: np.ndarray, positions: np.ndarray, n_weights_per_dim: int, regularization: float
+) -> np.ndarray:
+    """ProMP weights ``(n_dims * n_weights_per_dim,)`` of one trajectory (ridge regression).
+
+    Args:
+        times: ``(n_points,)`` seconds (only their normalised phase matters).
+        positions: ``(n_points, n_dims)``.
+    """
+    model = promp(positions.shape[1], n_weights_per_dim)
+    return model.weights(phases(times), positions, lmbda=regularization)
+
+
+def promp_weight_distribution(
+    trajectories: Sequence[tuple[np.ndarray, np.ndarray]],
+    n_weights_per_dim: int,
+    regularization: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Mean ``(n_dims * n_weights_per_dim,)`` and covariance of the trajectories' weights.
+
+    Args:
+        trajectories: ``(times, positions)`` pairs as for :func:`promp_weights`.
+
+    Returns:
+        The weights' mean and (unbiased) covariance; zero covariance for one trajectory.
+    """
+    weights = np.stack(
+        [promp_weights(t, p, n_weights_per_dim, regularization) for t, p in trajectories]
+    )
+    mean = weights.mean(axis=0)
+    centred = weights - mean
+    return mean, centred.T @ centred / max(len(weights) - 1, 1)
+
+
+def promp_mean(weight_mean: np.ndarray, n_dims: int, at_phases: np.ndarray) -> np.ndarray:
+    """The ``(len(at_phases), n_dims)`` trajectory of the weights at phases in ``[0, 1]``."""
+    model = promp(n_dims, len(weight_mean) // n_dims)
+    return model.trajectory_from_weights(np.array(at_phases, dtype=float), weight_mean)
+
+
+def promp_condition(
+    weight_mean: np.ndarray,
+    weight_cov: np.ndarray,
+    n_dims: int,
+    at_phases: np.ndarray,
+    points: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Condition the weight distribution on passing through ``points`` at ``at_phases``.
+
+    Args:
+        at_phases: ``(k,)`` normalised times in ``[0, 1]``.
+        points: ``(k, n_dims)`` positions, exactly (no observation noise).
+
+    Returns:
+        The conditioned weight mean and covariance.
+    """
+    promp_module = _import("promp")
+    model = promp(n_dims, len(weight_mean) // n_dims).from_weight_distribution(
+        weight_mean, weight_cov
+    )
+    model = promp_module.via_points(model, np.asarray(at_phases, float), np.asarray(points, float))
+    return model.weight_mean, model.weight_cov
