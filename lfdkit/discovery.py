@@ -32,6 +32,8 @@ BUILTIN_MODULES: tuple[str, ...] = (
     "lfdkit.learners.mean",
     "lfdkit.generalisers.none",
     "lfdkit.robots.none",
+    "lfdkit.robots.kinematic",
+    "lfdkit.robots.ur5e",
     "lfdkit.metrics.trajectory",
     "lfdkit.learners.dmp",
     "lfdkit.learners.promp",

@@ -270,6 +270,9 @@ class Pipeline:
             trajectories["executed"] = execution.executed
             trajectories["executed_times"] = execution.times
             metrics["robot"] = {"name": self.robot.registry_name, **execution.info}
+            score_against = getattr(self.robot, "score_against", None)
+            if score_against is not None:
+                metrics["robot"].update(score_against(final, execution, references))
             self.execution = execution
         result = RunResult(self.output_dir, metrics, trajectories, label)
         if self.output_dir is not None:

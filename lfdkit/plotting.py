@@ -116,7 +116,6 @@ def draw_all(pipeline: Pipeline, result: RunResult, folder: Path) -> list[str]:
     robot_plot = getattr(pipeline.robot, "plot", None)
     execution = getattr(pipeline, "execution", None)
     if robot_plot is not None and execution is not None:
-        robot_plot(execution, folder / "robot.png")
-        made.append("robot.png")
+        made += [p.name for p in robot_plot(execution, folder / "robot.png")]
     made += sorted(p.name for p in folder.glob("*.png") if p.name not in made)
     return made

@@ -1,0 +1,26 @@
+# A simulated UR5e (robosuite 1.5.2, MuJoCo; needs the sim extra) draws the trajectory on a plane
+# above its table with absolute end-effector pose control, the pen perpendicular to the plane.
+# The dataset origin goes to `origin` (metres, world frame); the plane's axes are rotated by
+# `orientation_deg` (roll, pitch, yaw; the default maps dataset x to world +y and y to -x, so
+# letters read upright from the front camera); `scale` is metres per dataset unit (2 mm per mm
+# doubles the built-in 40 mm handwriting). Every point is checked against the arm's reach first.
+name: ur5e
+origin: [0.0, 0.0, 0.805]
+orientation_deg: [0.0, 0.0, 90.0]
+scale: 0.002
+# Pen speed limit (m/s) and tangential/centripetal acceleration limit (m/s^2).
+max_speed: 0.08
+max_acceleration: 0.5
+# max_speed: as fast as the limits allow; demonstration: the trajectory's own pace, slowed to
+# max_speed where needed.
+timing: max_speed
+control_freq: 50
+# OSC stiffness (1/s^2) and damping ratio; feedforward cancels the controller's lag.
+kp: 2000.0
+damping_ratio: 1.5
+feedforward: true
+settle_s: 0.5
+# Offscreen frames of the arm writing (figures/robot_frames.png and robot.gif); 0 = no OpenGL.
+camera_frames: 16
+frame_size: [320, 240]
+camera_view: [180.0, -45.0, 0.4]

@@ -1,0 +1,453 @@
+"""What the drawing robots share: plane mapping, reach check, timing, path comparison, figures.
+
+A trajectory in dataset units is drawn on a plane in the arm's workspace. The plane frame has
+its origin at ``origin`` (metres, world frame) and axes given by ``orientation_deg`` (roll,
+pitch, yaw, extrinsic x-y-z, degrees): the dataset's x and y run along the plane's x and y
+axes, and a 3D trajectory's third coordinate runs along the plane normal (the plane's z axis).
+``scale`` gives metres per dataset unit, so ``world = origin + scale * R @ p``.
+
+Every mapped point is checked against the UR5e's reach in the simulated cell
+(:data:`UR5E_CELL`) before anything moves. The path is then timed for a maximum end-effector
+speed and sampled at the control rate.
+"""
+
+from __future__ import annotations
+
+from abc import abstractmethod
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from lfdkit.errors import ConfigError, DataError
+from lfdkit.robots.base import Execution, Robot
+from lfdkit.types import Demonstration
+
+Timing = Literal["max_speed", "demonstration"]
+#: The simulator's physics rate (robosuite's SIMULATION_TIMESTEP of 2 ms).
+SIMULATION_HZ = 500
+
+
+@dataclass(frozen=True)
+class DrawingPlane:
+    """A plane frame in the world.
+
+    Attributes:
+        origin: ``(3,)`` world position of the dataset origin, metres.
+        rotation: ``(3, 3)`` columns are the plane's x axis, y axis and normal in the world.
+        scale: metres per dataset unit.
+    """
+
+    origin: np.ndarray
+    rotation: np.ndarray
+    scale: float
+
+    @classmethod
+    def from_config(
+        cls, origin: Sequence[float], orientation_deg: Sequence[float], scale: float
+    ) -> DrawingPlane:
+        rotation = Rotation.from_euler("xyz", list(orientation_deg), degrees=True).as_matrix()
+        return cls(np.asarray(origin, dtype=float), rotation, float(scale))
+
+    @property
+    def normal(self) -> np.ndarray:
+        return self.rotation[:, 2]
+
+    def to_world(self, positions: np.ndarray) -> np.ndarray:
+        """``(n, 2)`` or ``(n, 3)`` dataset units -> ``(n, 3)`` metres, world frame."""
+        positions = np.asarray(positions, dtype=float)
+        if positions.ndim != 2 or positions.shape[1] not in (2, 3):
+            raise DataError(
+                f"a robot draws 2D or 3D trajectories; got positions of shape {positions.shape}"
+            )
+        if positions.shape[1] == 2:
+            positions = np.column_stack([positions, np.zeros(len(positions))])
+        return self.origin + self.scale * positions @ self.rotation.T
+
+    def to_plane(self, world: np.ndarray) -> np.ndarray:
+        """``(n, 3)`` world metres -> ``(n, 3)`` plane coordinates in dataset units."""
+        return (np.asarray(world, dtype=float) - self.origin) @ self.rotation / self.scale
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """Where the pen can go.
+
+    The pen is held perpendicular to the drawing plane, its tip ``pen_length`` from the flange.
+    The flange must lie within ``max_reach`` of the shoulder and at least ``min_axis_distance``
+    from the base's vertical axis (the wrist cannot pass over the base); the tip must stay
+    above ``min_height`` (the table top plus a clearance).
+
+    Attributes:
+        shoulder: ``(3,)`` world position of the shoulder-lift joint, metres.
+        max_reach, min_axis_distance, min_height, pen_length: metres.
+    """
+
+    shoulder: tuple[float, float, float]
+    max_reach: float
+    min_axis_distance: float
+    min_height: float
+    pen_length: float
+
+    def problems(self, tips: np.ndarray, normal: np.ndarray) -> list[tuple[int, str]]:
+        """``(index, reason)`` for the pen tips ``(n, 3)`` m that cannot be reached when the
+        pen points along ``-normal``."""
+        shoulder = np.asarray(self.shoulder)
+        flanges = tips + self.pen_length * np.asarray(normal)
+        reach = np.linalg.norm(flanges - shoulder, axis=1)
+        axis = np.linalg.norm(flanges[:, :2] - shoulder[:2], axis=1)
+        found = []
+        for index in range(len(tips)):
+            if reach[index] > self.max_reach:
+                reason = (
+                    f"its flange {reach[index]:.3f} m from the shoulder (reach {self.max_reach} m)"
+                )
+            elif axis[index] < self.min_axis_distance:
+                reason = (
+                    f"its flange {axis[index]:.3f} m from the base axis "
+                    f"(at least {self.min_axis_distance} m)"
+                )
+            elif tips[index, 2] < self.min_height:
+                reason = f"below the lowest pen height z = {self.min_height} m (table top)"
+            else:
+                continue
+            found.append((index, reason))
+        return found
+
+    def check(self, tips: np.ndarray, normal: np.ndarray, robot: str, hint: str) -> None:
+        """Raise :class:`DataError` naming the first unreachable pen tip of ``tips``."""
+        found = self.problems(tips, normal)
+        if not found:
+            return
+        index, reason = found[0]
+        point = ", ".join(f"{c:.3f}" for c in tips[index])
+        raise DataError(
+            f"robot '{robot}': {len(found)} of {len(tips)} points are out of reach; point "
+            f"{index} maps to world ({point}) m, {reason}. {hint}"
+        )
+
+
+#: Length of the pen on the UR5e's flange, metres.
+PEN_LENGTH = 0.12
+
+#: The simulated cell: the UR5e's shoulder where robosuite places it at a table's edge
+#: (a test checks this against the simulator). The UR5e reaches 0.85 m; 0.80 m keeps the arm
+#: away from full stretch. The table top is at z = 0.80 m; the pen tip keeps 2 mm above it.
+UR5E_CELL = Workspace(
+    shoulder=(-0.56, 0.0, 1.075),
+    max_reach=0.80,
+    min_axis_distance=0.15,
+    min_height=0.802,
+    pen_length=PEN_LENGTH,
+)
+
+
+def arc_length(points: np.ndarray) -> np.ndarray:
+    """``(n,)`` cumulative path length of ``points`` ``(n, d)``."""
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+
+
+def _interpolate(query: np.ndarray, knots: np.ndarray, points: np.ndarray) -> np.ndarray:
+    return np.stack([np.interp(query, knots, points[:, k]) for k in range(points.shape[1])], 1)
+
+
+def speed_profile(
+    points: np.ndarray, max_speed: float, max_acceleration: float, spacing: float = 5e-4
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fastest rest-to-rest speed along the path ``points`` ``(n, 3)`` m within the limits.
+
+    The path is resampled every ``spacing`` m. The speed is at most ``max_speed``, at most
+    ``sqrt(max_acceleration / curvature)`` in bends (curvature taken over about 2 mm, so noise
+    does not stall the pen), and changes along the path by at most ``max_acceleration``
+    (forward and backward passes).
+
+    Returns ``(distance along the path (k,) m, speed there (k,) m/s, samples (k, 3) m)``.
+    """
+    progress = arc_length(points)
+    n_samples = int(np.clip(np.ceil(progress[-1] / spacing), 2, 20000)) + 1
+    along = np.linspace(0.0, progress[-1], n_samples)
+    samples = _interpolate(along, progress, points)
+    step = along[1]
+    offset = max(1, int(round(5e-4 / step)))
+    index = np.arange(n_samples)
+    ahead, behind = np.minimum(index + offset, n_samples - 1), np.maximum(index - offset, 0)
+    tangents = samples[ahead] - samples[behind]
+    tangents /= np.maximum(np.linalg.norm(tangents, axis=1, keepdims=True), 1e-12)
+    turning = np.linalg.norm(tangents[ahead] - tangents[behind], axis=1)
+    curvature = turning / ((ahead - behind) * step)
+    speed = np.minimum(max_speed, np.sqrt(max_acceleration / np.maximum(curvature, 1e-12)))
+    speed[0] = speed[-1] = 0.0
+    for k in range(1, n_samples):
+        speed[k] = min(speed[k], np.sqrt(speed[k - 1] ** 2 + 2.0 * max_acceleration * step))
+    for k in range(n_samples - 2, -1, -1):
+        speed[k] = min(speed[k], np.sqrt(speed[k + 1] ** 2 + 2.0 * max_acceleration * step))
+    return along, speed, samples
+
+
+def sample_progress(
+    along: np.ndarray, speed: np.ndarray, rate_hz: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Distance along the path every ``1 / rate_hz`` s for the speed profile ``speed`` at
+    ``along`` (constant acceleration between knots, so ramps stay exact between samples).
+
+    Returns ``(sample_times (m,) s, distance (m,) m)``.
+    """
+    durations = 2.0 * np.diff(along) / (speed[1:] + speed[:-1])
+    elapsed = np.concatenate([[0.0], np.cumsum(durations)])
+    n_steps = max(int(np.ceil(elapsed[-1] * rate_hz - 1e-9)), 1)
+    sample_times = np.arange(n_steps + 1) / rate_hz
+    knot = np.clip(np.searchsorted(elapsed, sample_times, side="right") - 1, 0, len(along) - 2)
+    since = np.clip(sample_times - elapsed[knot], 0.0, durations[knot])
+    acceleration = (speed[knot + 1] - speed[knot]) / durations[knot]
+    distance = along[knot] + speed[knot] * since + 0.5 * acceleration * since**2
+    return sample_times, np.minimum(distance, along[-1])
+
+
+def time_path(
+    points: np.ndarray,
+    times: np.ndarray,
+    rate_hz: float,
+    max_speed: float,
+    max_acceleration: float,
+    timing: Timing = "max_speed",
+) -> tuple[np.ndarray, np.ndarray]:
+    """Time ``points`` ``(n, 3)`` metres for the robot and sample them every ``1 / rate_hz`` s.
+
+    ``max_speed``: as fast as :func:`speed_profile` allows. ``demonstration``: the
+    trajectory's own time stamps ``times`` ``(n,)``, slowed down uniformly where they would
+    exceed ``max_speed`` (never sped up).
+
+    Returns ``(sample_times (m,) s from 0, waypoints (m, 3) metres)``; the last waypoint is the
+    path's end.
+    """
+    if timing == "max_speed":
+        along, speed, samples = speed_profile(points, max_speed, max_acceleration)
+        sample_times, distance = sample_progress(along, speed, rate_hz)
+        return sample_times, _interpolate(distance, along, samples)
+    elapsed = np.asarray(times, dtype=float) - float(times[0])
+    speeds = np.linalg.norm(np.diff(points, axis=0), axis=1) / np.diff(elapsed)
+    elapsed = elapsed * max(1.0, float(speeds.max()) / max_speed)
+    n_steps = max(int(np.ceil(elapsed[-1] * rate_hz - 1e-9)), 1)
+    sample_times = np.arange(n_steps + 1) / rate_hz
+    return sample_times, _interpolate(np.minimum(sample_times, elapsed[-1]), elapsed, points)
+
+
+def distance_to_polyline(points: np.ndarray, polyline: np.ndarray, chunk: int = 512) -> np.ndarray:
+    """``(n,)`` distance of each of ``points`` ``(n, d)`` to the polyline ``(m, d)``."""
+    starts, segments = polyline[:-1], np.diff(polyline, axis=0)
+    lengths2 = np.maximum(np.sum(segments**2, axis=1), 1e-300)
+    out = np.empty(len(points))
+    for first in range(0, len(points), chunk):
+        block = points[first : first + chunk, None, :] - starts[None]
+        along = np.clip(np.sum(block * segments[None], axis=2) / lengths2, 0.0, 1.0)
+        gaps = block - along[..., None] * segments[None]
+        out[first : first + chunk] = np.sqrt(np.min(np.sum(gaps**2, axis=2), axis=1))
+    return out
+
+
+def compare_paths(commanded: np.ndarray, executed: np.ndarray) -> dict[str, float]:
+    """Tracking scores of ``executed`` against ``commanded`` (both ``(n, 3)`` m, same instants).
+
+    ``tracking_rms_mm`` / ``tracking_max_mm``: distance between the two at the same instant
+    (lag counts). ``path_deviation_mm`` / ``path_deviation_max_mm``: distance of each executed
+    point to the commanded path as a curve (lag does not count). ``dca``: distance correlation
+    of the paired samples (1 for the same shape).
+    """
+    from lfdkit.metrics.trajectory import dca
+
+    tracking = np.linalg.norm(executed - commanded, axis=1)
+    deviation = distance_to_polyline(executed, commanded)
+    return {
+        "tracking_rms_mm": 1000.0 * float(np.sqrt(np.mean(tracking**2))),
+        "tracking_max_mm": 1000.0 * float(tracking.max()),
+        "path_deviation_mm": 1000.0 * float(deviation.mean()),
+        "path_deviation_max_mm": 1000.0 * float(deviation.max()),
+        "dca": dca(executed, commanded),
+    }
+
+
+class DrawingRobot(Robot):
+    """A robot that draws a trajectory on a plane and records the pen's path.
+
+    Subclasses implement :meth:`_track`; everything before it (mapping, reach check, timing) and
+    after it (scores, figures) is shared, so the ``kinematic`` robot tests the same code path as
+    the simulated ``ur5e``.
+
+    Args:
+        origin: world position (m) of the dataset origin on the plane.
+        orientation_deg: roll, pitch, yaw (degrees, extrinsic x-y-z) of the plane frame.
+        scale: metres per dataset unit.
+        max_speed: largest pen speed, m/s.
+        max_acceleration: largest tangential and centripetal pen acceleration, m/s^2.
+        timing: ``max_speed`` (as fast as the limits allow, slower in bends) or
+            ``demonstration`` (the trajectory's own time stamps, slowed where they exceed
+            ``max_speed``).
+        control_freq: waypoints per second; must divide the simulator's 500 Hz.
+    """
+
+    workspace: Workspace = UR5E_CELL
+
+    def __init__(
+        self,
+        origin: Sequence[float],
+        orientation_deg: Sequence[float],
+        scale: float,
+        max_speed: float,
+        max_acceleration: float,
+        timing: Timing,
+        control_freq: int,
+    ) -> None:
+        name = self.registry_name
+        if len(origin) != 3 or len(orientation_deg) != 3:
+            raise ConfigError(
+                f"robot '{name}': origin needs [x, y, z] metres and orientation_deg "
+                f"[roll, pitch, yaw] degrees; got {list(origin)} and {list(orientation_deg)}"
+            )
+        for key, value in (
+            ("scale", scale),
+            ("max_speed", max_speed),
+            ("max_acceleration", max_acceleration),
+        ):
+            if not value > 0:
+                raise ConfigError(f"robot '{name}': {key} must be > 0, got {value}")
+        if timing not in ("max_speed", "demonstration"):
+            raise ConfigError(
+                f"robot '{name}': timing must be 'max_speed' or 'demonstration', got {timing!r}"
+            )
+        if control_freq < 1 or SIMULATION_HZ % control_freq:
+            divisors = [f for f in range(1, SIMULATION_HZ + 1) if SIMULATION_HZ % f == 0]
+            raise ConfigError(
+                f"robot '{name}': control_freq must divide the simulator's {SIMULATION_HZ} Hz, "
+                f"one of {divisors}; got {control_freq}"
+            )
+        self.plane = DrawingPlane.from_config(origin, orientation_deg, scale)
+        self.max_speed, self.max_acceleration = float(max_speed), float(max_acceleration)
+        self.timing: Timing = timing
+        self.control_freq = int(control_freq)
+
+    def plan(self, trajectory: Demonstration) -> tuple[np.ndarray, np.ndarray]:
+        """Map, check and time ``trajectory``: ``(times (m,) s, waypoints (m, 3) m, world)``."""
+        world = self.plane.to_world(trajectory.positions)
+        where = f" ({trajectory.source})" if trajectory.source else ""
+        if arc_length(world)[-1] <= 0.0:
+            raise DataError(f"robot '{self.registry_name}': the trajectory{where} has no length")
+        origin = ", ".join(f"{c:g}" for c in self.plane.origin)
+        self.workspace.check(
+            world,
+            self.plane.normal,
+            self.registry_name,
+            f"Move robot.origin (now [{origin}]) towards the arm or lower robot.scale "
+            f"(now {self.plane.scale:g} m per {trajectory.units}).",
+        )
+        return time_path(
+            world,
+            trajectory.times,
+            self.control_freq,
+            self.max_speed,
+            self.max_acceleration,
+            self.timing,
+        )
+
+    def execute(self, trajectory: Demonstration) -> Execution:
+        """Draw ``trajectory`` (dataset units, 2D or 3D) and record the pen's path (m, world)."""
+        times, commanded = self.plan(trajectory)
+        executed, frames, info = self._track(times, commanded)
+        scores = compare_paths(commanded, executed)
+        return Execution(commanded, executed, times, frames, {**scores, **info})
+
+    def on_trajectory(self, trajectory: Demonstration, execution: Execution) -> np.ndarray:
+        """The executed path at ``trajectory``'s own samples, ``(n, d)`` in dataset units.
+
+        Each sample of the trajectory is paired with where the pen was when the commanded path
+        passed it (matched by distance along the path), so the path can be compared sample by
+        sample with demonstrations like the learned trajectory is, whatever the robot's pace.
+        """
+        along_input = arc_length(self.plane.to_world(trajectory.positions))
+        along_commanded = arc_length(execution.commanded)
+        moving = np.concatenate([[True], np.diff(along_commanded) > 0])
+        query = along_input * along_commanded[-1] / along_input[-1]
+        executed = _interpolate(query, along_commanded[moving], execution.executed[moving])
+        return self.plane.to_plane(executed)[:, : trajectory.n_dims]
+
+    def score_against(
+        self, trajectory: Demonstration, execution: Execution, references: np.ndarray
+    ) -> dict[str, float]:
+        """Shape scores of the executed path against demonstrations ``(k, n, d)`` (dataset
+        units), for the ``execution`` of ``trajectory``.
+
+        Returns the means over the ``k`` references of ``demo_dca`` (distance correlation, 1 for
+        the same shape) and ``demo_procrustes`` (residual after the best similarity alignment,
+        0 for the same shape) of :meth:`on_trajectory`.
+        """
+        from lfdkit.metrics.trajectory import dca, procrustes
+
+        executed = self.on_trajectory(trajectory, execution)
+        return {
+            "demo_dca": float(np.mean([dca(executed, ref) for ref in references])),
+            "demo_procrustes": float(np.mean([procrustes(executed, ref) for ref in references])),
+        }
+
+    @abstractmethod
+    def _track(
+        self, times: np.ndarray, commanded: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray | None, dict[str, Any]]:
+        """Follow ``commanded`` ``(m, 3)`` m at ``times`` ``(m,)``.
+
+        Returns ``(executed (m, 3) m at the same instants, frames or None, info scalars)``.
+        """
+
+    def plot(self, execution: Execution, path: Path) -> list[Path]:
+        """Draw the commanded and executed paths to ``path`` (a .png).
+
+        Left: both paths in plane coordinates (dataset units); right: the tracking error over
+        time. With camera frames, also writes ``<stem>_frames.png`` (a strip of up to 8) and
+        ``<stem>.gif`` (all of them) beside it. Returns the files written.
+        """
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        commanded = self.plane.to_plane(execution.commanded)
+        executed = self.plane.to_plane(execution.executed)
+        error_mm = 1000.0 * np.linalg.norm(execution.executed - execution.commanded, axis=1)
+        figure, (left, right) = plt.subplots(1, 2, figsize=(10, 4.2))
+        left.plot(commanded[:, 0], commanded[:, 1], "k--", lw=1.2, label="commanded")
+        left.plot(executed[:, 0], executed[:, 1], "C3", lw=1.5, label="executed")
+        left.plot(*commanded[0, :2], "go", label="start")
+        left.set_aspect("equal", adjustable="datalim")
+        left.set_xlabel("plane x (dataset units)")
+        left.set_ylabel("plane y (dataset units)")
+        left.legend(loc="best", fontsize=8)
+        left.set_title(f"robot '{self.registry_name}': drawn path")
+        right.plot(execution.times, error_mm, "C3")
+        right.set_xlabel("time (s)")
+        right.set_ylabel("tracking error (mm)")
+        rms = execution.info.get("tracking_rms_mm", float(np.sqrt(np.mean(error_mm**2))))
+        right.set_title(f"tracking error (RMS {rms:.2f} mm)")
+        figure.tight_layout()
+        figure.savefig(path, dpi=120)
+        plt.close(figure)
+        written = [path]
+        if execution.frames is not None and len(execution.frames):
+            written += save_frames(execution.frames, execution.times[-1], path)
+        return written
+
+
+def save_frames(frames: np.ndarray, duration_s: float, path: Path) -> list[Path]:
+    """Write a strip of up to 8 of ``frames`` ``(k, h, w, 3)`` uint8 and a GIF of all of them."""
+    from PIL import Image
+
+    chosen = np.linspace(0, len(frames) - 1, min(len(frames), 8)).round().astype(int)
+    strip_path = path.with_name(f"{path.stem}_frames.png")
+    Image.fromarray(np.concatenate(list(frames[chosen]), axis=1)).save(strip_path)
+    gif_path = path.with_suffix(".gif")
+    images = [Image.fromarray(frame) for frame in frames]
+    frame_ms = max(int(1000.0 * duration_s / len(frames)), 20)
+    images[0].save(gif_path, save_all=True, append_images=images[1:], duration=frame_ms, loop=0)
+    return [strip_path, gif_path]

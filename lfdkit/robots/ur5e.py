@@ -1,0 +1,151 @@
+"""The ``ur5e`` robot: a simulated UR5e (robosuite 1.5.2, MuJoCo) drawing the trajectory.
+
+Needs the ``sim`` extra (``pip install -e '.[sim]'``). The trajectory is mapped onto the drawing
+plane and checked against the arm's reach (:mod:`lfdkit.robots._drawing`), then the arm moves
+to the start, holds it for ``settle_s`` and tracks the timed path with absolute end-effector
+pose control, the pen held perpendicular to the plane. The pen tip's path is read at every
+control step.
+
+robosuite's OSC servoes to the set-point with zero target velocity, so on a moving set-point it
+lags by ``2 * damping_ratio / sqrt(kp)`` seconds and cuts bends by ``acceleration / kp``. With
+``feedforward`` the set-point is shifted by these amounts (:meth:`Ur5eRobot.setpoints`); the
+commanded path that is reported and scored stays the planned one.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from lfdkit.errors import ConfigError
+from lfdkit.registry import ROBOTS
+from lfdkit.robots._drawing import DrawingRobot, Timing
+
+
+@ROBOTS.register("ur5e")
+class Ur5eRobot(DrawingRobot):
+    """A UR5e in robosuite drawing on a plane above its table.
+
+    Args (and those of :class:`lfdkit.robots._drawing.DrawingRobot`):
+        kp: OSC stiffness (position and orientation), 1/s^2.
+        damping_ratio: OSC damping ratio; above 1 because the simulated loop rings at 1.
+        feedforward: lead the set-point by the controller's lag (see the module docstring).
+        settle_s: seconds the pen holds the start before drawing.
+        camera_frames: offscreen frames over the drawing (0: no rendering, no OpenGL needed).
+        frame_size: ``[width, height]`` of a frame, pixels.
+        camera_view: ``[azimuth, elevation, distance]`` (degrees, degrees, m) of the camera,
+            which looks at the middle of the drawn path from at least 3 times its size.
+    """
+
+    def __init__(
+        self,
+        origin: Sequence[float] = (0.0, 0.0, 0.805),
+        orientation_deg: Sequence[float] = (0.0, 0.0, 90.0),
+        scale: float = 0.002,
+        max_speed: float = 0.08,
+        max_acceleration: float = 0.5,
+        timing: Timing = "max_speed",
+        control_freq: int = 50,
+        kp: float = 2000.0,
+        damping_ratio: float = 1.5,
+        feedforward: bool = True,
+        settle_s: float = 0.5,
+        camera_frames: int = 16,
+        frame_size: Sequence[int] = (320, 240),
+        camera_view: Sequence[float] = (180.0, -45.0, 0.4),
+    ) -> None:
+        super().__init__(
+            origin, orientation_deg, scale, max_speed, max_acceleration, timing, control_freq
+        )
+        if not 0 < kp <= 5000 or not 0 < damping_ratio <= 5:
+            raise ConfigError(
+                f"robot 'ur5e': kp must be in (0, 5000] and damping_ratio in (0, 5]; got "
+                f"{kp} and {damping_ratio}"
+            )
+        if settle_s < 0 or camera_frames < 0:
+            raise ConfigError(
+                f"robot 'ur5e': settle_s and camera_frames must be >= 0, got {settle_s} "
+                f"and {camera_frames}"
+            )
+        if len(frame_size) != 2 or min(frame_size) < 16 or len(camera_view) != 3:
+            raise ConfigError(
+                "robot 'ur5e': frame_size needs [width, height] >= 16 pixels and camera_view "
+                f"[azimuth, elevation, distance]; got {list(frame_size)} and {list(camera_view)}"
+            )
+        self.kp, self.damping_ratio = float(kp), float(damping_ratio)
+        self.feedforward, self.settle_s = feedforward, float(settle_s)
+        self.camera_frames = int(camera_frames)
+        self.frame_size, self.camera_view = tuple(frame_size), tuple(camera_view)
+        self._sim = None
+
+    @property
+    def sim(self) -> Any:
+        """The simulated cell (:class:`lfdkit.robots._ur5e_sim.Ur5eSim`), built on first use."""
+        if self._sim is None:
+            from lfdkit.robots._ur5e_sim import Ur5eSim
+
+            self._sim = Ur5eSim(self.control_freq, self.kp, self.damping_ratio)
+        return self._sim
+
+    def setpoints(self, times: np.ndarray, commanded: np.ndarray) -> np.ndarray:
+        """The ``(m, 3)`` positions sent at ``times`` to follow ``commanded`` ``(m, 3)`` m.
+
+        With ``feedforward``: ``p + 2 * damping_ratio / sqrt(kp) * v + a / kp``, the set-point
+        for which the controller's ideal closed loop (``a = kp (s - p) - kd v``) follows
+        ``p(t)`` exactly, taken half a control step ahead because each set-point is held for a
+        step.
+        """
+        if not self.feedforward:
+            return commanded
+        step = 1.0 / self.control_freq
+        velocity = np.gradient(commanded, step, axis=0)
+        acceleration = np.gradient(velocity, step, axis=0)
+        lag_s = 2.0 * self.damping_ratio / np.sqrt(self.kp)
+        ideal = commanded + lag_s * velocity + acceleration / self.kp
+        ahead = np.minimum(times + 0.5 * step, times[-1])
+        return np.stack([np.interp(ahead, times, ideal[:, d]) for d in range(3)], axis=1)
+
+    def _track(
+        self, times: np.ndarray, commanded: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray | None, dict[str, Any]]:
+        from lfdkit.robots._ur5e_sim import Camera, pen_rotvec
+
+        started = time.perf_counter()
+        sim = self.sim
+        rotvec = pen_rotvec(sim.home_rotation, self.plane.normal)
+        sim.move_to(commanded[0], rotvec, self.max_speed, self.max_acceleration, self.settle_s)
+        camera = None
+        frame_steps = np.zeros(0, dtype=int)
+        if self.camera_frames:
+            low, high = commanded.min(axis=0), commanded.max(axis=0)
+            azimuth, elevation, distance = self.camera_view
+            view = (azimuth, elevation, max(distance, 3.0 * float(np.max(high - low))))
+            camera = Camera(sim.model, self.frame_size, 0.5 * (low + high), view)
+            frame_steps = np.linspace(0, len(times) - 1, self.camera_frames).round().astype(int)
+        substeps_before = sim.n_substeps
+        drawing_started = time.perf_counter()
+        try:
+            executed, frames, tilt = sim.follow(
+                self.setpoints(times, commanded), rotvec, camera, frame_steps
+            )
+        finally:
+            if camera is not None:
+                camera.close()
+        drawing_s = time.perf_counter() - drawing_started
+        if camera is not None:
+            drawing_s -= camera.render_s
+        substeps = sim.n_substeps - substeps_before
+        info = {
+            "duration_s": float(times[-1]),
+            "pen_tilt_max_deg": tilt,
+            "wall_s": time.perf_counter() - started,
+            "sim_wall_s": drawing_s,
+            "render_s": camera.render_s if camera is not None else 0.0,
+            "sim_steps_per_s": substeps / drawing_s,
+            "realtime_factor": float(times[-1]) / drawing_s,
+            "env_create_s": sim.create_s,
+        }
+        return executed, frames, info
