@@ -12,12 +12,20 @@ from conftest import ROOT, run_cli
 
 README = (ROOT / "README.md").read_text()
 BLOCKS = re.findall(r"```(\w+)\n(.*?)```", README, flags=re.S)
-COMMANDS = [
-    line.strip()
-    for lang, body in BLOCKS
+#: The ``lfdkit`` commands of each ```bash block (continuation lines joined), run in order in
+#: one folder, so a block can record data and then learn from it. ```console blocks are shown,
+#: not run (long sweeps; their code paths are tested in the experiment tests).
+COMMAND_BLOCKS = [
+    commands
+    for lang, body in BLOCKS[2:]
     if lang == "bash"
-    for line in body.splitlines()
-    if line.strip().startswith("lfdkit")
+    and (
+        commands := [
+            line.strip()
+            for line in body.replace("\\\n", " ").splitlines()
+            if line.strip().startswith("lfdkit")
+        ]
+    )
 ]
 #: Python examples that run as they are (the plugin skeleton has `...` bodies).
 SNIPPETS = [body for lang, body in BLOCKS if lang == "python" and "..." not in body]
@@ -32,11 +40,12 @@ def test_readme_starts_with_install_and_test_commands() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("command", COMMANDS)
-def test_readme_command(command: str, tmp_path: Path) -> None:
-    args = shlex.split(command)[1:]
-    done = run_cli(args, tmp_path)
-    assert done.returncode == 0, f"{command}\n{done.stderr[-3000:]}"
+@pytest.mark.parametrize("commands", COMMAND_BLOCKS, ids=lambda c: c[0][:60])
+def test_readme_commands(commands: list[str], tmp_path: Path) -> None:
+    for command in commands:
+        args = shlex.split(command, comments=True)[1:]
+        done = run_cli(args, tmp_path)
+        assert done.returncode == 0, f"{command}\n{done.stderr[-3000:]}"
 
 
 @pytest.mark.slow
