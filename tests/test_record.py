@@ -11,9 +11,10 @@ import yaml
 from scipy.spatial.transform import Rotation
 
 from lfdkit.datasets.files import FilesDataset
+from lfdkit.datasets.handwriting import corrupt
 from lfdkit.errors import ConfigError
 from lfdkit.filters.chain import FilterChain
-from lfdkit.robots.record import corrupt, main
+from lfdkit.robots.record import main
 from lfdkit.types import DemoSet
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -300,11 +300,26 @@ class HandwritingDataset(Dataset):
     def _record_3d(self, positions: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         flat = np.column_stack([positions, np.zeros(len(positions))])
         world = flat @ self.plane_rotation().T + self.plane_origin_mm
-        world += self.sensor_noise_mm * rng.standard_normal(world.shape)
-        n_spikes = rng.binomial(len(world), self.spike_rate)
-        if n_spikes:
-            where = rng.choice(len(world), size=n_spikes, replace=False)
-            direction = rng.standard_normal((n_spikes, 3))
-            direction /= np.linalg.norm(direction, axis=1, keepdims=True)
-            world[where] += self.spike_mm * (1.0 + rng.random((n_spikes, 1))) * direction
-        return world
+        return corrupt(world, rng, self.sensor_noise_mm, self.spike_rate, self.spike_mm)
+
+
+def corrupt(
+    positions: np.ndarray,
+    rng: np.random.Generator,
+    noise_mm: float,
+    spike_rate: float,
+    spike_mm: float,
+) -> np.ndarray:
+    """``positions`` ``(n, 3)`` mm as a sensor reads them.
+
+    White noise of ``noise_mm`` standard deviation on every coordinate, and a fraction
+    ``spike_rate`` of the samples displaced in a random direction by ``spike_mm`` to twice that.
+    """
+    reading = positions + noise_mm * rng.standard_normal(positions.shape)
+    n_spikes = rng.binomial(len(reading), spike_rate)
+    if n_spikes:
+        where = rng.choice(len(reading), size=n_spikes, replace=False)
+        direction = rng.standard_normal((n_spikes, 3))
+        direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+        reading[where] += spike_mm * (1.0 + rng.random((n_spikes, 1))) * direction
+    return reading

@@ -34,28 +34,6 @@ DEFAULT_ORIENTATION_DEG = (20.0, -15.0, 90.0)
 DEMO_SUFFIXES = (".npz", ".csv", ".npy")
 
 
-def corrupt(
-    positions: np.ndarray,
-    rng: np.random.Generator,
-    noise_mm: float,
-    spike_rate: float,
-    spike_mm: float,
-) -> np.ndarray:
-    """``positions`` ``(n, 3)`` mm as a sensor reads them.
-
-    White noise of ``noise_mm`` standard deviation on every coordinate, and a fraction
-    ``spike_rate`` of the samples displaced in a random direction by ``spike_mm`` to twice that.
-    """
-    reading = positions + noise_mm * rng.standard_normal(positions.shape)
-    n_spikes = rng.binomial(len(reading), spike_rate)
-    if n_spikes:
-        where = rng.choice(len(reading), size=n_spikes, replace=False)
-        direction = rng.standard_normal((n_spikes, 3))
-        direction /= np.linalg.norm(direction, axis=1, keepdims=True)
-        reading[where] += spike_mm * (1.0 + rng.random((n_spikes, 1))) * direction
-    return reading
-
-
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="lfdkit record",
@@ -155,7 +133,7 @@ def _check_out(out: Path, names: list[str], overwrite: bool) -> None:
 
 def main(argv: list[str]) -> int:
     """Record demonstrations as ``<out>/<label>_<index>.npz``; returns the exit code."""
-    from lfdkit.datasets.handwriting import template, vary
+    from lfdkit.datasets.handwriting import corrupt, template, vary
     from lfdkit.discovery import load_plugins
     from lfdkit.registry import ROBOTS
 
