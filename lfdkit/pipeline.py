@@ -22,6 +22,7 @@ from lfdkit.discovery import load_plugins
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.filters.chain import FilterChain
 from lfdkit.filters.resample import resample_demo
+from lfdkit.learners.base import Learner
 from lfdkit.registry import DATASETS, GENERALISERS, LEARNERS, METRICS, REPRESENTATIONS, ROBOTS
 from lfdkit.types import Demonstration, DemoSet
 
@@ -88,13 +89,16 @@ class Pipeline:
         learner_name, learner_params = plugin_params("learner", c["learner"])
         self.learner_cls = LEARNERS.get(learner_name)
         self.checkpoint = c["learner"].get("checkpoint")
-        self.learner = None if self.checkpoint else LEARNERS.build(learner_name, learner_params)
+        self.learner: Learner | None = (
+            None if self.checkpoint else LEARNERS.build(learner_name, learner_params)
+        )
         self.generaliser = GENERALISERS.build(*plugin_params("generaliser", c["generaliser"]))
         self.robot = ROBOTS.build(*plugin_params("robot", c["robot"]))
         self.metric_names = list(c.get("metrics") or [])
         self.metrics = {name: METRICS.build(name) for name in self.metric_names}
         self.raw: DemoSet | None = None
-        self.train: DemoSet | None = None
+        self.train: DemoSet | None = None  # preprocessed, as the learner sees them
+        self.clean_train: DemoSet | None = None  # preprocessed without train-only steps
         self.test: DemoSet | None = None
         self.fitted = False
 
@@ -151,10 +155,17 @@ class Pipeline:
         else:
             self.representation.fit(self.train)
             training = self.representation.training_set(np.random.default_rng(self.seed))
-            self.learner.fit(training)
+            self.model.fit(training)
         self.fit_seconds = time.perf_counter() - started
         self.fitted = True
         return self
+
+    @property
+    def model(self) -> Learner:
+        """The learner, once built or loaded."""
+        if self.learner is None:
+            raise RuntimeError("the learner is loaded by fit(); call fit() or run() first")
+        return self.learner
 
     @property
     def label(self) -> str | None:
@@ -171,7 +182,7 @@ class Pipeline:
         """A learned trajectory in dataset units (preprocessing undone)."""
         if not self.fitted:
             self.fit()
-        made = self.learner.generate(label if label is not None else self.label, n_points)
+        made = self.model.generate(label if label is not None else self.label, n_points)
         positions = self.chain.inverse(made.positions)
         units = self.raw.units if self.raw is not None else made.units
         return Demonstration(positions, made.times, made.label, units, "generated")
@@ -235,16 +246,18 @@ class Pipeline:
         durations = []
         for _ in range(repeats):
             started = time.perf_counter()
-            self.learner.generate(label)
+            self.model.generate(label)
             durations.append(time.perf_counter() - started)
         n_points = generated.n_points
-        reference_set = self.test if self.test is not None else self.clean_train
+        train, clean_train = self.train, self.clean_train
+        assert train is not None and clean_train is not None  # set by fit()
+        reference_set = self.test if self.test is not None else clean_train
         references = self._in_units(reference_set.with_label(label), n_points)
         metrics: dict[str, Any] = {
             "label": label,
             "units": generated.units,
             "n_demos": {
-                "train": len(self.train),
+                "train": len(train),
                 "test": 0 if self.test is None else len(self.test),
             },
             "reproduction": self._score(generated.positions, references),
@@ -252,11 +265,11 @@ class Pipeline:
             "fit_seconds": self.fit_seconds,
             "preprocess": self.chain.report(),
             "representation": self.representation.report() if not self.checkpoint else {},
-            "learner": {"name": self.learner.registry_name, **self.learner.report()},
+            "learner": {"name": self.model.registry_name, **self.model.report()},
         }
         trajectories = {
-            "demos": self._in_units(self.train, n_points),
-            "demo_labels": np.array([str(d.label) for d in self.train]),
+            "demos": self._in_units(train, n_points),
+            "demo_labels": np.array([str(d.label) for d in train]),
             "reference": references,
             "generated": generated.positions,
             "generated_times": generated.times,

@@ -84,12 +84,15 @@ def plot_preprocessing_3d(pipeline: Pipeline, path: Path) -> bool:
     ax = fig.add_subplot(projection="3d")
     points = np.concatenate([d.positions for d in raw])
     ax.scatter(*points.T, s=1, color="0.5", alpha=0.5, label="raw points")
+    from lfdkit.filters.mad import MadFilter
+    from lfdkit.filters.svd_plane import SvdPlaneFilter
+
     mad = pipeline.chain.find("mad")
-    if mad is not None and mad.clipped_masks:
+    if isinstance(mad, MadFilter) and mad.clipped_masks:
         mask = np.concatenate(mad.clipped_masks)
         ax.scatter(*points[mask].T, s=6, color="tab:red", label=f"clipped ({int(mask.sum())})")
     plane = pipeline.chain.find("svd_plane")
-    if plane is not None:
+    if isinstance(plane, SvdPlaneFilter):
         coords = (points - plane.centre) @ plane.basis
         lo, hi = coords.min(0), coords.max(0)
         u, v = np.meshgrid(np.linspace(lo[0], hi[0], 2), np.linspace(lo[1], hi[1], 2))

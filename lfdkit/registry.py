@@ -159,9 +159,10 @@ def _matches(value: Any, annotation: Any) -> bool:
 
 def check_params(cls: type, name: str, kind: str, params: dict[str, Any]) -> dict[str, Any]:
     """Validate ``params`` against ``cls.__init__``; return them with ints widened to floats."""
-    signature = inspect.signature(cls.__init__)
+    init = cls.__init__  # type: ignore[misc]
+    signature = inspect.signature(init)
     try:
-        hints = typing.get_type_hints(cls.__init__)
+        hints = typing.get_type_hints(init)
     except Exception:  # unresolvable forward references: skip type checks
         hints = {}
     accepted = {

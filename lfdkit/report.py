@@ -71,13 +71,15 @@ def write(pipeline: Pipeline, result: RunResult) -> None:
     """Write every report file of ``result`` into ``result.output_dir``."""
     import yaml
 
+    if result.output_dir is None:
+        raise ValueError("report.write needs a result with an output_dir")
     out = Path(result.output_dir)
     out.mkdir(parents=True, exist_ok=True)
     (out / METRICS_FILE).unlink(missing_ok=True)  # a rerun into the same dir is unfinished
     learner_dir = out / "learner"
     staging = out / ".learner.tmp"
     shutil.rmtree(staging, ignore_errors=True)
-    pipeline.learner.save(staging)
+    pipeline.model.save(staging)
     shutil.rmtree(learner_dir, ignore_errors=True)
     os.replace(staging, learner_dir)
     pipeline.chain.save(out / "preprocess_state.npz")

@@ -79,7 +79,7 @@ class Ur5eRobot(DrawingRobot):
         self.feedforward, self.settle_s = feedforward, float(settle_s)
         self.camera_frames = int(camera_frames)
         self.frame_size, self.camera_view = tuple(frame_size), tuple(camera_view)
-        self._sim = None
+        self._sim: Any = None  # built on first use: importing robosuite takes seconds
 
     @property
     def sim(self) -> Any:
