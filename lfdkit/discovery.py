@@ -30,6 +30,7 @@ BUILTIN_MODULES: tuple[str, ...] = (
     "lfdkit.representations.raw",
     "lfdkit.representations.bezier",
     "lfdkit.learners.mean",
+    "lfdkit.learners.gan",
     "lfdkit.generalisers.none",
     "lfdkit.robots.none",
     "lfdkit.robots.kinematic",

@@ -1,0 +1,16 @@
+# @package _global_
+# The GAN learner in a few seconds: fewer samples and steps, for tests and quick looks. Quality
+# is not the point: use learner=gan for results.
+#   lfdkit experiment=gan_fast
+defaults:
+  - override /learner: gan
+
+learner:
+  n_points: 16
+  width: 128
+  epochs: 20
+  steps_per_epoch: 2
+  batch_size: 32
+  min_epochs: 5
+  patience: 5
+  progress: false

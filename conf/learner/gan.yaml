@@ -1,0 +1,49 @@
+# The paper's GAN (section 3.3): conditional MLP generator and discriminator over whole
+# trajectories; generator loss a1 * adversarial + a2 * DILATE + a3 * jerk (eq. 13-16).
+# Positions are normalised inside the learner (centre 0, RMS radius 1), so gamma and the weights
+# mean the same on every dataset; generate() undoes it.
+name: gan
+# Samples of the trajectories the networks see and produce. Generation resamples (cubic
+# spline) to the length of the training demonstrations or to the n_points asked for. Few
+# samples keep the jerk term well conditioned for Adam and a step cheap.
+n_points: 32
+# Latent noise vector; 0 = the paper's generator, whose only input is the class ("one cell").
+latent_dim: 0
+width: 512
+depth: 1
+# Training (paper: Adam, lr 1e-4, batches of 64, 300 epochs). 5 steps per epoch: 1500 steps.
+epochs: 300
+batch_size: 64
+# Batches per epoch (null: training-set size / batch_size).
+steps_per_epoch: 5
+lr: 1.0e-4
+# Loss weights a1, a2, a3 of eq. 16. The jerk is the mean squared third derivative in
+# normalised time and normalised units (about 1e5 for a smooth letter).
+alpha_adversarial: 0.01
+alpha_dilate: 1.0
+alpha_jerk: 1.0e-7
+# DILATE: beta weighs the shape term (soft-DTW) against the temporal term; gamma is the
+# soft-min smoothing in squared normalised units. Small gamma: sharp shapes, weak timing
+# gradient; gamma 0.003-0.01 with beta 0.5-0.8 follows the demonstrations' timing more closely.
+beta: 0.9
+gamma: 0.001
+# Early stop: discriminator accuracy within accuracy_tolerance of 0.5 for `patience` epochs
+# while DILATE improves by less than min_delta (relative); never before min_epochs.
+accuracy_tolerance: 0.1
+patience: 20
+min_delta: 1.0e-3
+min_epochs: 20
+# A generator loss this many times the first epoch's counts as diverged: training stops and
+# keeps the last good weights.
+divergence_factor: 10000.0
+# The generator kept is the moving average of its weights (decay per step; 0: last weights).
+ema_decay: 0.99
+seed: 0
+device: auto
+# soft-DTW kernels: auto (numba on CPU, torch on GPU), numba or torch.
+backend: auto
+# CPU threads of torch and numba while training (more threads fight over 2 cores).
+threads: 1
+progress: true
+# Load a saved learner folder instead of training.
+checkpoint: null

@@ -1,0 +1,61 @@
+"""The training log of the GAN: a per-epoch CSV and a figure of the loss curves."""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Sequence
+from pathlib import Path
+
+from lfdkit.learners.gan.training import HISTORY_COLUMNS
+
+CSV_NAME = "gan_training.csv"
+FIGURE_NAME = "gan_losses.png"
+
+
+def write_csv(history: Sequence[dict[str, float]], path: Path) -> Path:
+    """One row per epoch with :data:`HISTORY_COLUMNS`."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(HISTORY_COLUMNS))
+        writer.writeheader()
+        for row in history:
+            writer.writerow({key: int(row[key]) if key == "epoch" else row[key] for key in row})
+    return path
+
+
+def plot_losses(history: Sequence[dict[str, float]], path: Path, title: str = "") -> Path:
+    """Three panels: adversarial losses, the generator's reconstruction terms, and the
+    discriminator's accuracy against the 0.5 it should settle at."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    epochs = [row["epoch"] for row in history]
+    series = {key: [row[key] for row in history] for key in HISTORY_COLUMNS if key != "epoch"}
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
+    for key, label in (("loss_d", "discriminator"), ("adversarial", "generator (adversarial)")):
+        axes[0].plot(epochs, series[key], label=label)
+    axes[0].set_title("adversarial losses")
+    for key, label in (
+        ("dilate", "DILATE"),
+        ("shape", "shape (soft-DTW)"),
+        ("temporal", "temporal"),
+    ):
+        axes[1].plot(epochs, series[key], label=label)
+    axes[1].set_yscale("symlog", linthresh=1e-2)  # soft-DTW can be negative
+    axes[1].set_title("reconstruction terms")
+    axes[2].plot(epochs, series["d_accuracy"], label="discriminator accuracy")
+    axes[2].axhline(0.5, color="grey", linestyle="--", linewidth=1)
+    axes[2].set_ylim(0.0, 1.05)
+    axes[2].set_title("discriminator accuracy")
+    for ax in axes:
+        ax.set_xlabel("epoch")
+        ax.legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -1,0 +1,469 @@
+"""The ``gan`` learner: a conditional MLP GAN trained with DILATE and jerk (paper section 3.3).
+
+One model holds every class of its training set (a template library): ``generate(label)``
+returns the trajectory of any learnt class. The learner resamples the demonstrations to its own
+working resolution ``n_points`` and normalises them (one centre and one isotropic scale for all
+classes, so DILATE's ``gamma`` means the same on any dataset); :meth:`generate` undoes both, so
+trajectories come back in the space and at the length the learner was given.
+
+torch is imported when the learner is fitted or loaded, not when this module is imported.
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+
+from lfdkit.errors import CheckpointError, ConfigError, DataError
+from lfdkit.filters.resample import resample_demo
+from lfdkit.learners.base import Learner
+from lfdkit.registry import LEARNERS
+from lfdkit.types import Demonstration, DemoSet
+
+if TYPE_CHECKING:
+    import torch
+
+    from lfdkit.learners.gan.networks import Discriminator, Generator
+    from lfdkit.learners.gan.training import TrainingConfig
+
+WEIGHTS_FILE = "gan.pt"
+META_FILE = "learner.json"
+
+
+@contextmanager
+def _threads(n_threads: int) -> Iterator[None]:
+    """torch and numba limited to ``n_threads`` CPU threads inside the block."""
+    import numba
+    import torch
+
+    torch_before, numba_before = torch.get_num_threads(), numba.get_num_threads()
+    torch.set_num_threads(n_threads)
+    numba.set_num_threads(min(n_threads, numba.config.NUMBA_NUM_THREADS))
+    try:
+        yield
+    finally:
+        torch.set_num_threads(torch_before)
+        numba.set_num_threads(numba_before)
+
+
+def _check(condition: bool, key: str, expected: str, value: Any) -> None:
+    if not condition:
+        raise ConfigError(f"learner 'gan': {key} must be {expected}, got {value!r}")
+
+
+@LEARNERS.register("gan")
+class GanLearner(Learner):
+    """Conditional GAN over whole trajectories (paper eq. 13-17).
+
+    Args:
+        n_points: samples of the trajectories the networks see and produce (the demonstrations
+            are resampled to it; generation resamples back to the length asked for).
+        latent_dim: size of the generator's latent noise vector; 0 (the paper: the class is the
+            generator's only input) makes the generator deterministic.
+        width: hidden units per layer of both networks.
+        depth: hidden layers of both networks.
+        epochs: maximum training epochs (one epoch: ``steps_per_epoch`` batches).
+        batch_size: demonstrations per batch (drawn with replacement).
+        steps_per_epoch: batches per epoch (``None``: training-set size / ``batch_size``).
+        lr: Adam learning rate of both networks.
+        alpha_adversarial: weight ``a1`` of the adversarial term of the generator's loss.
+        alpha_dilate: weight ``a2`` of DILATE.
+        alpha_jerk: weight ``a3`` of the mean squared jerk (third derivative in normalised time,
+            positions in the learner's normalised units).
+        beta: DILATE's weight of the shape term against the temporal term, in [0, 1].
+        gamma: soft-DTW smoothing, in squared normalised position units.
+        accuracy_tolerance: training stops early once the discriminator's accuracy has stayed
+            within this of 0.5 for ``patience`` epochs, while DILATE has improved by less than
+            the relative ``min_delta`` over those epochs.
+        patience: epochs of the early-stopping window.
+        min_delta: relative improvement of DILATE that counts as progress.
+        min_epochs: never stop before this many epochs.
+        divergence_factor: a generator loss this many times the first epoch's counts as
+            diverged (training stops and keeps the last good weights).
+        seed: seed of initialisation, batches and latent noise.
+        device: ``auto`` (CUDA when available), ``cpu`` or ``cuda``.
+        backend: soft-DTW kernels: ``auto`` (numba on CPU, torch on GPU), ``numba`` or ``torch``.
+        threads: CPU threads of torch and numba while training (restored afterwards). The
+            networks and batches are small, and torch's and numba's thread pools spin against
+            each other (and against other processes) when both have several threads on few cores.
+        ema_decay: the generator kept for generation is the exponential moving average of its
+            weights (this decay per step; 0: the last weights), which removes the optimiser's
+            step-to-step jitter from the generated trajectories.
+        progress: show a progress bar while training.
+    """
+
+    def __init__(
+        self,
+        n_points: int = 32,
+        latent_dim: int = 0,
+        width: int = 512,
+        depth: int = 1,
+        epochs: int = 300,
+        batch_size: int = 64,
+        steps_per_epoch: int | None = 5,
+        lr: float = 1e-4,
+        alpha_adversarial: float = 0.01,
+        alpha_dilate: float = 1.0,
+        alpha_jerk: float = 1e-7,
+        beta: float = 0.9,
+        gamma: float = 0.001,
+        accuracy_tolerance: float = 0.1,
+        patience: int = 20,
+        min_delta: float = 1e-3,
+        min_epochs: int = 20,
+        divergence_factor: float = 1e4,
+        seed: int = 0,
+        device: Literal["auto", "cpu", "cuda"] = "auto",
+        backend: Literal["auto", "numba", "torch"] = "auto",
+        threads: int = 1,
+        ema_decay: float = 0.99,
+        progress: bool = True,
+    ) -> None:
+        _check(n_points >= 4, "n_points", "an integer >= 4", n_points)
+        _check(latent_dim >= 0, "latent_dim", "an integer >= 0", latent_dim)
+        _check(width >= 1 and depth >= 1, "width and depth", "integers >= 1", (width, depth))
+        _check(epochs >= 1, "epochs", "an integer >= 1", epochs)
+        _check(batch_size >= 1, "batch_size", "an integer >= 1", batch_size)
+        _check(
+            steps_per_epoch is None or steps_per_epoch >= 1,
+            "steps_per_epoch",
+            "null or an integer >= 1",
+            steps_per_epoch,
+        )
+        _check(lr > 0, "lr", "a number > 0", lr)
+        for key, value in (
+            ("alpha_adversarial", alpha_adversarial),
+            ("alpha_dilate", alpha_dilate),
+            ("alpha_jerk", alpha_jerk),
+        ):
+            _check(value >= 0 and np.isfinite(value), key, "a finite number >= 0", value)
+        _check(0.0 <= beta <= 1.0, "beta", "in [0, 1]", beta)
+        _check(gamma > 0 and np.isfinite(gamma), "gamma", "a finite number > 0", gamma)
+        _check(
+            0.0 <= accuracy_tolerance <= 0.5,
+            "accuracy_tolerance",
+            "in [0, 0.5]",
+            accuracy_tolerance,
+        )
+        _check(patience >= 1, "patience", "an integer >= 1", patience)
+        _check(min_delta >= 0, "min_delta", "a number >= 0", min_delta)
+        _check(min_epochs >= 0, "min_epochs", "an integer >= 0", min_epochs)
+        _check(divergence_factor > 1, "divergence_factor", "a number > 1", divergence_factor)
+        _check(threads >= 1, "threads", "an integer >= 1", threads)
+        _check(0.0 <= ema_decay < 1.0, "ema_decay", "in [0, 1)", ema_decay)
+        self.params = {
+            "n_points": n_points,
+            "latent_dim": latent_dim,
+            "width": width,
+            "depth": depth,
+            "epochs": epochs,
+            "batch_size": batch_size,
+            "steps_per_epoch": steps_per_epoch,
+            "lr": lr,
+            "alpha_adversarial": alpha_adversarial,
+            "alpha_dilate": alpha_dilate,
+            "alpha_jerk": alpha_jerk,
+            "beta": beta,
+            "gamma": gamma,
+            "accuracy_tolerance": accuracy_tolerance,
+            "patience": patience,
+            "min_delta": min_delta,
+            "min_epochs": min_epochs,
+            "divergence_factor": divergence_factor,
+            "seed": seed,
+            "device": device,
+            "backend": backend,
+            "threads": threads,
+            "ema_decay": ema_decay,
+            "progress": progress,
+        }
+        self.output_dir: Path | None = None
+        self._labels: list[str | None] = []
+        self._generator: Generator | None = None
+        self._discriminator: Discriminator | None = None
+        self._meta: dict[str, Any] = {}
+        self._training: dict[str, Any] = {}
+        #: Per-epoch losses of the last :meth:`fit` (empty when loaded from a checkpoint).
+        self.history: list[dict[str, float]] = []
+        self._upsampling: dict[int, np.ndarray] = {}
+
+    # -- pipeline hooks ---------------------------------------------------------------------
+
+    def set_output_dir(self, path: Path) -> None:
+        """Where :meth:`fit` writes ``gan_training.csv`` and ``figures/gan_losses.png``."""
+        self.output_dir = Path(path)
+
+    @property
+    def labels(self) -> list[str | None]:
+        return list(self._labels)
+
+    # -- training ---------------------------------------------------------------------------
+
+    def _device(self) -> torch.device:
+        import torch
+
+        wanted = self.params["device"]
+        if wanted == "auto":
+            wanted = "cuda" if torch.cuda.is_available() else "cpu"
+        if wanted == "cuda" and not torch.cuda.is_available():
+            raise ConfigError("learner 'gan': device=cuda but torch sees no CUDA device")
+        return torch.device(wanted)
+
+    def _training_arrays(self, demos: DemoSet) -> tuple[np.ndarray, np.ndarray]:
+        """Demonstrations resampled to ``n_points`` and normalised, and their class indices."""
+        n = self.params["n_points"]
+        positions = np.stack([resample_demo(d, n).positions for d in demos])
+        points = positions.reshape(-1, positions.shape[-1])
+        centre = points.mean(axis=0)
+        scale = float(np.sqrt(np.mean(np.sum((points - centre) ** 2, axis=1))))
+        if not scale > 0:
+            raise DataError(
+                "learner 'gan': every demonstration point is the same; nothing to learn"
+            )
+        index = {label: i for i, label in enumerate(self._labels)}
+        classes = np.array([index[d.label] for d in demos])
+        self._meta.update(centre=centre.tolist(), scale=scale, n_dims=int(positions.shape[-1]))
+        return (positions - centre) / scale, classes
+
+    def _build_networks(self) -> tuple[Generator, Discriminator]:
+        from lfdkit.learners.gan.networks import Discriminator, Generator
+
+        p, n_classes, n_dims = self.params, len(self._labels), self._meta["n_dims"]
+        generator = Generator(
+            n_classes, p["latent_dim"], p["n_points"], n_dims, p["width"], p["depth"]
+        )
+        discriminator = Discriminator(n_classes, p["n_points"], n_dims, p["width"], p["depth"])
+        return generator, discriminator
+
+    def _training_config(self) -> TrainingConfig:
+        from lfdkit.learners.gan.training import TrainingConfig
+
+        p = self.params
+        return TrainingConfig(
+            max_epochs=p["epochs"],
+            batch_size=p["batch_size"],
+            steps_per_epoch=p["steps_per_epoch"],
+            lr=p["lr"],
+            adversarial_weight=p["alpha_adversarial"],
+            dilate_weight=p["alpha_dilate"],
+            jerk_weight=p["alpha_jerk"],
+            beta=p["beta"],
+            gamma=p["gamma"],
+            accuracy_tolerance=p["accuracy_tolerance"],
+            patience=p["patience"],
+            min_delta=p["min_delta"],
+            min_epochs=p["min_epochs"],
+            divergence_factor=p["divergence_factor"],
+            ema_decay=p["ema_decay"],
+            backend=p["backend"],
+        )
+
+    def fit(self, demos: DemoSet) -> GanLearner:
+        """Train on ``demos`` (any lengths; one class per label)."""
+        import torch
+
+        from lfdkit.learners.gan import history
+        from lfdkit.learners.gan.training import train
+
+        started = time.perf_counter()
+        self._labels = demos.labels
+        self._meta = {
+            "units": demos.units,
+            "durations": [
+                float(np.mean([d.times[-1] - d.times[0] for d in demos.with_label(label)]))
+                for label in self._labels
+            ],
+            "output_points": [
+                int(np.median([d.n_points for d in demos.with_label(label)]))
+                for label in self._labels
+            ],
+        }
+        positions, classes = self._training_arrays(demos)
+        device = self._device()
+        cuda_devices = [torch.cuda.current_device()] if device.type == "cuda" else []
+        with _threads(self.params["threads"]), torch.random.fork_rng(devices=cuda_devices):
+            torch.manual_seed(self.params["seed"])
+            generator, discriminator = self._build_networks()
+            result = train(
+                generator.to(device),
+                discriminator.to(device),
+                torch.as_tensor(positions, dtype=torch.float32, device=device),
+                torch.as_tensor(classes, dtype=torch.long, device=device),
+                len(self._labels),
+                self._training_config(),
+                progress=self.params["progress"],
+            )
+        self._generator = generator.cpu().eval()
+        self._discriminator = discriminator.cpu().eval()
+        self.history = result.history
+        last = result.history[-1]
+        self._training = {
+            "epochs": result.epochs,
+            "stopped": result.stopped,
+            "message": result.message,
+            "train_seconds": result.seconds,
+            "fit_time_s": time.perf_counter() - started,
+            "device": str(device),
+            "final": {
+                key: last[key] for key in ("dilate", "shape", "temporal", "jerk", "d_accuracy")
+            },
+        }
+        if self.output_dir is not None:
+            history.write_csv(result.history, self.output_dir / history.CSV_NAME)
+            history.plot_losses(
+                result.history,
+                self.output_dir / "figures" / history.FIGURE_NAME,
+                title=f"GAN training ({result.epochs} epochs, {result.stopped})",
+            )
+        return self
+
+    # -- generation -------------------------------------------------------------------------
+
+    def _label_index(self, label: str | None) -> int:
+        if self._generator is None:
+            raise DataError("learner 'gan' has not been fitted; call fit or load a checkpoint")
+        if label is None:
+            return 0
+        label = str(label)
+        if label not in self._labels:
+            raise ConfigError(
+                f"learner 'gan' has not learnt label {label!r}; labels learnt: {self._labels}"
+            )
+        return self._labels.index(label)
+
+    def _resampling_matrix(self, n_points: int) -> np.ndarray:
+        """``(n_points, internal points)`` cubic-spline interpolation in normalised time, so
+        resampled trajectories stay smooth (linear interpolation would put kinks, i.e. jerk
+        spikes, at every internal sample)."""
+        if n_points not in self._upsampling:
+            from scipy.interpolate import CubicSpline
+
+            n_internal = self.params["n_points"]
+            spline = CubicSpline(np.linspace(0.0, 1.0, n_internal), np.eye(n_internal))
+            self._upsampling[n_points] = spline(np.linspace(0.0, 1.0, n_points))
+        return self._upsampling[n_points]
+
+    def _generate(self, index: int, n: int, n_points: int | None, seed: int | None) -> np.ndarray:
+        """``(n, n_points, n_dims)`` trajectories of class ``index`` in the input space."""
+        import torch
+
+        assert self._generator is not None
+        n_points = self._meta["output_points"][index] if n_points is None else int(n_points)
+        if n_points < 2:
+            raise DataError(f"learner 'gan': n_points must be at least 2, got {n_points}")
+        latent = self._generator.latent_dim
+        with torch.inference_mode():
+            condition = torch.zeros(n, len(self._labels))
+            condition[:, index] = 1.0
+            if seed is None or latent == 0:
+                z = torch.zeros(n, latent)
+            else:
+                z = torch.randn(n, latent, generator=torch.Generator().manual_seed(seed))
+            positions = self._generator(condition, z).numpy().astype(np.float64)
+        if n_points != positions.shape[1]:
+            positions = self._resampling_matrix(n_points) @ positions
+        return positions * self._meta["scale"] + np.asarray(self._meta["centre"])
+
+    def generate(self, label: str | None = None, n_points: int | None = None) -> Demonstration:
+        """The trajectory of class ``label`` (latent vector 0: the class's template),
+        ``n_points`` long (default: the length of that class's training demonstrations)."""
+        index = self._label_index(label)
+        positions = self._generate(index, 1, n_points, None)[0]
+        times = np.linspace(0.0, self._meta["durations"][index], len(positions))
+        name = self._labels[index]
+        return Demonstration(positions, times, name, self._meta["units"], f"gan:{name}")
+
+    def generate_batch(
+        self,
+        label: str | None = None,
+        n: int = 1,
+        n_points: int | None = None,
+        seed: int | None = 0,
+    ) -> np.ndarray:
+        """``n`` trajectories ``(n, n_points, n_dims)`` of class ``label`` in one call.
+
+        With ``latent_dim > 0`` each has its own latent vector drawn with ``seed`` (``None``: all
+        zero, the template); with ``latent_dim = 0`` all are the template.
+        """
+        if n < 1:
+            raise DataError(f"learner 'gan': generate_batch needs n >= 1, got {n}")
+        return self._generate(self._label_index(label), n, n_points, seed)
+
+    # -- checkpoints ------------------------------------------------------------------------
+
+    def save(self, path: Path) -> None:
+        """``learner.json`` (parameters, labels, normalisation) and ``gan.pt`` (weights)."""
+        import torch
+
+        if self._generator is None or self._discriminator is None:
+            raise DataError("learner 'gan' has not been fitted; nothing to save")
+        path = Path(path)
+        path.mkdir(parents=True, exist_ok=True)
+        meta = {
+            "learner": "gan",
+            "params": self.params,
+            "labels": self._labels,
+            **self._meta,
+            "training": self._training,
+        }
+        (path / META_FILE).write_text(json.dumps(meta, indent=2))
+        weights = {
+            "generator": self._generator.state_dict(),
+            "discriminator": self._discriminator.state_dict(),
+        }
+        torch.save(weights, path / WEIGHTS_FILE)
+
+    @classmethod
+    def load(cls, path: Path) -> GanLearner:
+        """A learner ready to generate from a folder written by :meth:`save`."""
+        import torch
+
+        path = Path(path)
+        try:
+            meta = json.loads((path / META_FILE).read_text())
+        except (OSError, ValueError) as err:
+            raise CheckpointError(f"cannot read a 'gan' checkpoint in {path}: {err}") from err
+        if meta.get("learner") != "gan":
+            raise CheckpointError(
+                f"checkpoint {path} holds learner '{meta.get('learner')}', not 'gan'; "
+                f"load it with learner={meta.get('learner')}"
+            )
+        try:
+            weights = torch.load(path / WEIGHTS_FILE, map_location="cpu", weights_only=True)
+        except (OSError, RuntimeError, EOFError, ValueError, pickle.UnpicklingError) as err:
+            raise CheckpointError(
+                f"cannot read the GAN weights {path / WEIGHTS_FILE}: {err}"
+            ) from err
+        learner = cls(**meta["params"])
+        learner._labels = list(meta["labels"])
+        learner._meta = {
+            key: meta[key]
+            for key in ("units", "durations", "output_points", "centre", "scale", "n_dims")
+        }
+        learner._training = meta.get("training", {})
+        generator, discriminator = learner._build_networks()
+        try:
+            generator.load_state_dict(weights["generator"])
+            discriminator.load_state_dict(weights["discriminator"])
+        except (KeyError, RuntimeError) as err:
+            raise CheckpointError(
+                f"the weights in {path / WEIGHTS_FILE} do not fit the networks described in "
+                f"{path / META_FILE}: {err}"
+            ) from err
+        learner._generator, learner._discriminator = generator.eval(), discriminator.eval()
+        return learner
+
+    def report(self) -> dict[str, Any]:
+        """Training summary (epochs, why it stopped, final losses, time) for ``metrics.json``."""
+        return {
+            **self._training,
+            "n_labels": len(self._labels),
+            "n_points_internal": self.params["n_points"],
+        }

@@ -1,0 +1,60 @@
+"""The generator and discriminator: two MLPs with a symmetric structure (paper section 3.3).
+
+The generator maps a class condition (one-hot over the learnt labels: the paper's "one cell"
+when there is a single class) and an optional latent vector to a whole trajectory
+``(n_points, n_dims)``; the discriminator maps a whole trajectory and the same condition to one
+logit (real vs generated). Both have ``depth`` hidden layers of ``width`` units.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+
+def mlp(n_in: int, n_out: int, width: int, depth: int, slope: float = 0.2) -> nn.Sequential:
+    """``depth`` hidden layers of ``width`` LeakyReLU units between ``n_in`` and ``n_out``."""
+    layers: list[nn.Module] = []
+    size = n_in
+    for _ in range(depth):
+        layers += [nn.Linear(size, width), nn.LeakyReLU(slope)]
+        size = width
+    layers.append(nn.Linear(size, n_out))
+    return nn.Sequential(*layers)
+
+
+#: The generator's output layer starts with weights this much smaller than PyTorch's default:
+#: the first trajectories are then nearly constant, not white noise (whose jerk would swamp
+#: every other term of the loss), and the losses shape them from there.
+OUTPUT_INIT_SCALE = 1e-2
+
+
+class Generator(nn.Module):
+    """``(condition (batch, n_classes), z (batch, latent_dim)) -> (batch, n_points, n_dims)``."""
+
+    def __init__(
+        self, n_classes: int, latent_dim: int, n_points: int, n_dims: int, width: int, depth: int
+    ) -> None:
+        super().__init__()
+        self.n_points, self.n_dims, self.latent_dim = n_points, n_dims, latent_dim
+        self.net = mlp(n_classes + latent_dim, n_points * n_dims, width, depth)
+        output = self.net[-1]
+        with torch.no_grad():
+            output.weight.mul_(OUTPUT_INIT_SCALE)
+            output.bias.zero_()
+
+    def forward(self, condition: torch.Tensor, z: torch.Tensor | None = None) -> torch.Tensor:
+        inputs = condition if z is None or self.latent_dim == 0 else torch.cat([condition, z], 1)
+        return self.net(inputs).view(-1, self.n_points, self.n_dims)
+
+
+class Discriminator(nn.Module):
+    """``(trajectory (batch, n_points, n_dims), condition (batch, n_classes)) -> logit (batch,)``."""
+
+    def __init__(self, n_classes: int, n_points: int, n_dims: int, width: int, depth: int) -> None:
+        super().__init__()
+        self.net = mlp(n_points * n_dims + n_classes, 1, width, depth)
+
+    def forward(self, trajectory: torch.Tensor, condition: torch.Tensor) -> torch.Tensor:
+        flat = trajectory.reshape(trajectory.shape[0], -1)
+        return self.net(torch.cat([flat, condition], dim=1)).squeeze(1)

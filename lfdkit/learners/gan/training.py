@@ -1,0 +1,260 @@
+"""The GAN training loop: eq. 16 for the generator, the standard GAN loss for the discriminator.
+
+Each step draws ``batch_size`` demonstrations (with replacement) from the training set,
+updates the discriminator on them and on as many generated trajectories of the same classes,
+then updates the generator with
+
+    L_G = a1 * adversarial + a2 * DILATE(G(c, z), x) + a3 * jerk(G(c, z))
+
+where ``adversarial`` is the non-saturating ``-log D(G(c, z))`` and each generated trajectory
+is compared with the real one of the same class it was drawn beside. Training stops after
+``max_epochs`` or earlier, once the discriminator's accuracy has stayed within
+``accuracy_tolerance`` of 0.5 for ``patience`` epochs and the DILATE term has not improved by a
+relative ``min_delta`` for as long. A NaN or exploding loss stops training and restores the
+weights of the last good epoch.
+"""
+
+from __future__ import annotations
+
+import copy
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import torch
+import torch.nn.functional as F
+
+from lfdkit.errors import LfdError
+from lfdkit.learners.gan.dilate import dilate, jerk
+from lfdkit.learners.gan.networks import Discriminator, Generator
+
+log = logging.getLogger(__name__)
+
+#: Per-epoch columns of :attr:`TrainingResult.history` (and of the CSV log).
+HISTORY_COLUMNS = (
+    "epoch",
+    "loss_d",
+    "loss_g",
+    "adversarial",
+    "dilate",
+    "shape",
+    "temporal",
+    "jerk",
+    "d_accuracy",
+    "seconds",
+)
+
+
+class TrainingDivergedError(LfdError):
+    """The losses became NaN or exploded before a single epoch completed."""
+
+
+@dataclass(frozen=True)
+class TrainingConfig:
+    """Hyperparameters of :func:`train`; the ``gan`` learner's parameters of the same meaning
+    (``conf/learner/gan.yaml``) fill them."""
+
+    max_epochs: int
+    batch_size: int
+    steps_per_epoch: int | None
+    lr: float
+    adversarial_weight: float
+    dilate_weight: float
+    jerk_weight: float
+    beta: float
+    gamma: float
+    accuracy_tolerance: float
+    patience: int
+    min_delta: float
+    min_epochs: int
+    divergence_factor: float
+    ema_decay: float
+    backend: str
+
+
+@dataclass
+class TrainingResult:
+    history: list[dict[str, float]] = field(default_factory=list)
+    stopped: str = "max_epochs"  # "converged", "max_epochs" or "diverged"
+    message: str = ""
+    seconds: float = 0.0
+
+    @property
+    def epochs(self) -> int:
+        return len(self.history)
+
+
+def _one_hot(labels: torch.Tensor, n_classes: int) -> torch.Tensor:
+    return F.one_hot(labels, n_classes).to(torch.float32)
+
+
+def _settled(history: list[dict[str, float]], cfg: TrainingConfig) -> bool:
+    """Discriminator accuracy near 0.5 and DILATE not improving, over the last ``patience``."""
+    if len(history) < max(cfg.min_epochs, cfg.patience + 1):
+        return False
+    window = history[-cfg.patience :]
+    if max(abs(row["d_accuracy"] - 0.5) for row in window) > cfg.accuracy_tolerance:
+        return False
+    best_before = min(row["dilate"] for row in history[: -cfg.patience])
+    best_recent = min(row["dilate"] for row in window)
+    return best_recent > best_before - cfg.min_delta * abs(best_before)
+
+
+class _Trainer:
+    def __init__(
+        self,
+        generator: Generator,
+        discriminator: Discriminator,
+        data: torch.Tensor,
+        labels: torch.Tensor,
+        n_classes: int,
+        cfg: TrainingConfig,
+    ) -> None:
+        self.G, self.D, self.data, self.labels = generator, discriminator, data, labels
+        self.n_classes, self.cfg = n_classes, cfg
+        self.opt_g = torch.optim.Adam(generator.parameters(), lr=cfg.lr)
+        self.opt_d = torch.optim.Adam(discriminator.parameters(), lr=cfg.lr)
+        self.ema = copy.deepcopy(generator).requires_grad_(False)
+
+    def update_ema(self) -> None:
+        with torch.no_grad():
+            for averaged, current in zip(self.ema.parameters(), self.G.parameters(), strict=True):
+                averaged.lerp_(current, 1.0 - self.cfg.ema_decay)
+
+    def step(self) -> dict[str, float]:
+        cfg = self.cfg
+        index = torch.randint(len(self.data), (cfg.batch_size,), device=self.data.device)
+        real, condition = self.data[index], _one_hot(self.labels[index], self.n_classes)
+        z = torch.randn(cfg.batch_size, self.G.latent_dim, device=real.device)
+
+        fake = self.G(condition, z)
+        logit_real = self.D(real, condition)
+        logit_fake = self.D(fake.detach(), condition)
+        loss_d = F.binary_cross_entropy_with_logits(
+            logit_real, torch.ones_like(logit_real)
+        ) + F.binary_cross_entropy_with_logits(logit_fake, torch.zeros_like(logit_fake))
+        self.opt_d.zero_grad(set_to_none=True)
+        loss_d.backward()
+        self.opt_d.step()
+        accuracy = 0.5 * ((logit_real > 0).float().mean() + (logit_fake < 0).float().mean())
+
+        logit = self.D(fake, condition)
+        adversarial = F.binary_cross_entropy_with_logits(logit, torch.ones_like(logit))
+        terms = dilate(fake, real, cfg.beta, cfg.gamma, cfg.backend)  # type: ignore[arg-type]
+        dilate_loss, jerk_loss = terms.loss.mean(), jerk(fake).mean()
+        loss_g = (
+            cfg.adversarial_weight * adversarial
+            + cfg.dilate_weight * dilate_loss
+            + cfg.jerk_weight * jerk_loss
+        )
+        self.opt_g.zero_grad(set_to_none=True)
+        loss_g.backward()
+        self.opt_g.step()
+        self.update_ema()
+        values = {
+            "loss_d": loss_d,
+            "loss_g": loss_g,
+            "adversarial": adversarial,
+            "dilate": dilate_loss,
+            "shape": terms.shape.mean(),
+            "temporal": terms.temporal.mean(),
+            "jerk": jerk_loss,
+            "d_accuracy": accuracy,
+        }
+        return {key: float(value.detach()) for key, value in values.items()}
+
+    def state(self) -> dict[str, Any]:
+        return copy.deepcopy(
+            {
+                "G": self.G.state_dict(),
+                "ema": self.ema.state_dict(),
+                "D": self.D.state_dict(),
+                "opt_g": self.opt_g.state_dict(),
+                "opt_d": self.opt_d.state_dict(),
+            }
+        )
+
+    def restore(self, state: dict[str, Any]) -> None:
+        self.G.load_state_dict(state["G"])
+        self.ema.load_state_dict(state["ema"])
+        self.D.load_state_dict(state["D"])
+        self.opt_g.load_state_dict(state["opt_g"])
+        self.opt_d.load_state_dict(state["opt_d"])
+
+
+def _divergence(row: dict[str, float], reference: float | None, factor: float) -> str | None:
+    """Why ``row`` counts as diverged (``None`` if it does not)."""
+    bad = [key for key in ("loss_d", "loss_g", "dilate") if not math.isfinite(row[key])]
+    if bad:
+        return f"{', '.join(bad)} became NaN or infinite"
+    if reference is not None and abs(row["loss_g"]) > factor * (abs(reference) + 1.0):
+        return (
+            f"the generator loss exploded to {row['loss_g']:.3g} "
+            f"(first epoch: {reference:.3g}, limit: {factor:g} times that)"
+        )
+    return None
+
+
+def train(
+    generator: Generator,
+    discriminator: Discriminator,
+    data: torch.Tensor,
+    labels: torch.Tensor,
+    n_classes: int,
+    cfg: TrainingConfig,
+    progress: bool = False,
+) -> TrainingResult:
+    """Train in place on ``data`` ``(n_demos, n_points, n_dims)`` with class indices ``labels``
+    ``(n_demos,)``; uses (and advances) torch's global random state."""
+    from tqdm.auto import tqdm
+
+    trainer = _Trainer(generator, discriminator, data, labels, n_classes, cfg)
+    steps = cfg.steps_per_epoch or max(1, math.ceil(len(data) / cfg.batch_size))
+    result = TrainingResult()
+    started = time.perf_counter()
+    good_state = None
+    reference = None
+    # disable=None: a bar on terminals only, not in logs and captured output.
+    bar = tqdm(
+        range(1, cfg.max_epochs + 1), desc="gan", unit="epoch", disable=None if progress else True
+    )
+    for epoch in bar:
+        epoch_started = time.perf_counter()
+        rows = [trainer.step() for _ in range(steps)]
+        row = {key: sum(r[key] for r in rows) / steps for key in rows[0]}
+        row = {"epoch": float(epoch), **row, "seconds": time.perf_counter() - epoch_started}
+        reason = _divergence(row, reference, cfg.divergence_factor)
+        if reason is not None:
+            if good_state is None:
+                bar.close()
+                raise TrainingDivergedError(
+                    f"GAN training diverged in its first epoch: {reason}. Lower learner.lr, "
+                    "raise learner.gamma or lower the loss weights"
+                )
+            trainer.restore(good_state)
+            result.stopped = "diverged"
+            result.message = (
+                f"GAN training diverged at epoch {epoch}: {reason}; kept the weights of "
+                f"epoch {epoch - 1}"
+            )
+            log.warning(result.message)
+            break
+        reference = row["loss_g"] if reference is None else reference
+        result.history.append(row)
+        good_state = trainer.state()
+        bar.set_postfix(
+            d_acc=f"{row['d_accuracy']:.2f}", dilate=f"{row['dilate']:.3g}", refresh=False
+        )
+        if _settled(result.history, cfg):
+            result.stopped = "converged"
+            result.message = (
+                f"stopped at epoch {epoch}: discriminator accuracy within "
+                f"{cfg.accuracy_tolerance} of 0.5 and DILATE flat for {cfg.patience} epochs"
+            )
+            break
+    bar.close()
+    generator.load_state_dict(trainer.ema.state_dict())
+    result.seconds = time.perf_counter() - started
+    return result

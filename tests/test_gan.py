@@ -1,0 +1,282 @@
+"""The ``gan`` learner: configuration, training loop, checkpoints, pipeline hooks and quality.
+
+Unit tests train for real with the ``gan_fast`` preset (seconds). The quality tests (slow) train
+the default learner on the handwriting '7' and on LASA shapes and compare it with the ``mean``
+learner on held-out clean demonstrations.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+
+from lfdkit.config import config_dir
+from lfdkit.errors import CheckpointError, ConfigError, DataError
+from lfdkit.learners.gan import GanLearner, training
+from lfdkit.pipeline import Pipeline
+from lfdkit.registry import DATASETS, LEARNERS
+from lfdkit.types import DemoSet
+
+FAST = yaml.safe_load((config_dir() / "experiment" / "gan_fast.yaml").read_text())["learner"]
+
+
+def fast_learner(**overrides: Any) -> GanLearner:
+    return LEARNERS.build("gan", {**FAST, **overrides})
+
+
+@pytest.fixture(scope="module")
+def sevens() -> DemoSet:
+    return DATASETS.build("handwriting", {"shape": "7", "n_demos": 5, "n_points": 300}).load()
+
+
+@pytest.fixture(scope="module")
+def fitted(sevens: DemoSet) -> GanLearner:
+    return fast_learner().fit(sevens)
+
+
+def test_config_file_lists_every_parameter() -> None:
+    node = yaml.safe_load((config_dir() / "learner" / "gan.yaml").read_text())
+    node.pop("name"), node.pop("checkpoint")
+    learner = LEARNERS.build("gan", node)
+    assert learner.params == node
+
+
+@pytest.mark.parametrize(
+    "key,value",
+    [("beta", 1.5), ("gamma", 0.0), ("n_points", 3), ("ema_decay", 1.0), ("alpha_jerk", -1.0)],
+)
+def test_out_of_range_values_name_the_key(key: str, value: Any) -> None:
+    with pytest.raises(ConfigError, match=f"learner 'gan': {key}"):
+        LEARNERS.build("gan", {key: value})
+
+
+def test_generates_in_the_input_space(fitted: GanLearner, sevens: DemoSet) -> None:
+    made = fitted.generate()
+    assert made.positions.shape == (300, 2) and made.label == "7" and made.units == "mm"
+    assert made.times[-1] == pytest.approx(np.mean([d.times[-1] for d in sevens]))
+    # The learner's own normalisation is undone: the trajectory lies where the demos lie.
+    points = np.concatenate([d.positions for d in sevens])
+    low, high = points.min(0), points.max(0)
+    margin = 0.25 * (high - low)
+    assert np.all(made.positions >= low - margin) and np.all(made.positions <= high + margin)
+    assert fitted.generate("7", n_points=1000).positions.shape == (1000, 2)
+
+
+def test_generate_batch(sevens: DemoSet) -> None:
+    learner = fast_learner(latent_dim=4).fit(sevens)
+    batch = learner.generate_batch("7", 1000, n_points=50, seed=3)
+    assert batch.shape == (1000, 50, 2)
+    assert np.std(batch[:, 10, 0]) > 0  # distinct latent vectors, distinct trajectories
+    np.testing.assert_array_equal(batch, learner.generate_batch("7", 1000, n_points=50, seed=3))
+    template = learner.generate_batch("7", 2, n_points=50, seed=None)
+    np.testing.assert_allclose(template[0], learner.generate("7", n_points=50).positions)
+    with pytest.raises(ConfigError, match="has not learnt label 'Z'"):
+        learner.generate("Z")
+
+
+def test_seeded_training_is_repeatable(sevens: DemoSet, fitted: GanLearner) -> None:
+    again = fast_learner().fit(sevens).generate().positions
+    np.testing.assert_array_equal(again, fitted.generate().positions)
+    other = fast_learner(seed=1).fit(sevens).generate().positions
+    assert not np.allclose(other, again)
+
+
+def test_torch_backend_trains_like_the_numba_kernel(sevens: DemoSet) -> None:
+    """The path CUDA tensors take, run on CPU tensors: the same training, up to rounding."""
+    with_torch = fast_learner(epochs=5, backend="torch").fit(sevens).generate().positions
+    with_numba = fast_learner(epochs=5, backend="numba").fit(sevens).generate().positions
+    scale = np.ptp(with_numba, axis=0).max()
+    np.testing.assert_allclose(with_torch, with_numba, atol=1e-4 * scale)
+
+
+def test_checkpoint_round_trip(fitted: GanLearner, tmp_path: Path) -> None:
+    fitted.save(tmp_path / "learner")
+    loaded = GanLearner.load(tmp_path / "learner")
+    assert loaded.labels == ["7"] and loaded.params == fitted.params
+    np.testing.assert_array_equal(
+        loaded.generate(n_points=123).positions, fitted.generate(n_points=123).positions
+    )
+    assert loaded.report()["epochs"] == fitted.report()["epochs"]
+
+
+def test_loading_something_else_fails_clearly(tmp_path: Path, fitted: GanLearner) -> None:
+    with pytest.raises(CheckpointError, match="cannot read a 'gan' checkpoint"):
+        GanLearner.load(tmp_path)
+    LEARNERS.build("mean").fit(DATASETS.build("lasa", {}).load()).save(tmp_path / "mean")
+    with pytest.raises(CheckpointError, match="holds learner 'mean'.*learner=mean"):
+        GanLearner.load(tmp_path / "mean")
+    fitted.save(tmp_path / "gan")
+    (tmp_path / "gan" / "gan.pt").write_bytes(b"not a torch file")
+    with pytest.raises(CheckpointError, match="cannot read the GAN weights"):
+        GanLearner.load(tmp_path / "gan")
+
+
+def test_one_model_holds_several_classes() -> None:
+    demos = DATASETS.build("handwriting", {"shape": ["7", "L", "S"], "n_points": 300}).load()
+    learner = fast_learner(epochs=60, steps_per_epoch=5, width=256).fit(demos)
+    assert learner.labels == ["7", "L", "S"]
+    from lfdkit.metrics.trajectory import dtw
+
+    for label in learner.labels:
+        made = learner.generate(label).positions
+        own = np.mean([dtw(made, d.positions) for d in demos.with_label(label)])
+        others = [
+            np.mean([dtw(made, d.positions) for d in demos.with_label(other)])
+            for other in learner.labels
+            if other != label
+        ]
+        assert own < 0.5 * min(others), label
+
+
+def _fake_steps(monkeypatch: pytest.MonkeyPatch, values: dict[int, float]) -> None:
+    """Make step ``k`` (counted from 1) report ``values[k]`` as its generator loss."""
+    real_step = training._Trainer.step
+    count = {"n": 0}
+
+    def step(self: training._Trainer) -> dict[str, float]:
+        count["n"] += 1
+        row = real_step(self)
+        if count["n"] in values:
+            row["loss_g"] = values[count["n"]]
+        return row
+
+    monkeypatch.setattr(training._Trainer, "step", step)
+
+
+def test_divergence_keeps_the_last_good_weights(
+    sevens: DemoSet, monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
+) -> None:
+    reference = fast_learner(epochs=3).fit(sevens)  # what the weights are after 3 epochs
+    _fake_steps(monkeypatch, {7: math.nan})  # 2 steps per epoch: epoch 4 goes bad
+    learner = fast_learner(epochs=10).fit(sevens)
+    report = learner.report()
+    assert report["stopped"] == "diverged" and report["epochs"] == 3
+    assert "diverged at epoch 4" in report["message"] and "epoch 3" in report["message"]
+    assert "diverged at epoch 4" in caplog.text
+    np.testing.assert_array_equal(learner.generate().positions, reference.generate().positions)
+
+
+def test_an_exploding_loss_counts_as_divergence(
+    sevens: DemoSet, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    _fake_steps(monkeypatch, {5: 1e12, 6: 1e12})
+    report = fast_learner(epochs=10).fit(sevens).report()
+    assert report["stopped"] == "diverged" and report["epochs"] == 2
+    assert "exploded" in report["message"]
+
+
+def test_divergence_in_the_first_epoch_raises(
+    sevens: DemoSet, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    _fake_steps(monkeypatch, {1: math.inf})
+    with pytest.raises(training.TrainingDivergedError, match="first epoch"):
+        fast_learner().fit(sevens)
+
+
+def test_early_stop_once_accuracy_settles_and_dilate_is_flat(sevens: DemoSet) -> None:
+    # Any accuracy is within 0.5 of 0.5, and no relative improvement reaches 100%: the run
+    # stops as soon as min_epochs and patience allow.
+    learner = fast_learner(
+        epochs=100, accuracy_tolerance=0.5, min_delta=1.0, patience=4, min_epochs=7
+    ).fit(sevens)
+    assert learner.report()["stopped"] == "converged"
+    assert learner.report()["epochs"] == 7
+    patient = fast_learner(epochs=12, accuracy_tolerance=0.5, min_delta=1.0, patience=50)
+    report = patient.fit(sevens).report()
+    assert report["stopped"] == "max_epochs" and report["epochs"] == 12
+
+
+def test_fit_refuses_constant_demonstrations() -> None:
+    from lfdkit.types import Demonstration
+
+    still = DemoSet((Demonstration.from_positions(np.ones((20, 2))),) * 2)
+    with pytest.raises(DataError, match="same"):
+        fast_learner().fit(still)
+
+
+def test_pipeline_logs_plots_saves_and_reloads(cfg, tmp_path: Path) -> None:
+    run_dir = tmp_path / "run"
+    result = Pipeline.from_config(cfg("experiment=gan_fast", "metrics=[dtw]"), run_dir).run()
+    epochs = result.metrics["learner"]["epochs"]
+    with (run_dir / "gan_training.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) == epochs and list(rows[0]) == list(training.HISTORY_COLUMNS)
+    assert all(0.0 <= float(r["d_accuracy"]) <= 1.0 for r in rows)
+    assert (run_dir / "figures" / "gan_losses.png").read_bytes()[:4] == b"\x89PNG"
+    assert (run_dir / "learner" / "gan.pt").is_file()
+
+    again_dir = tmp_path / "again"
+    reloaded = Pipeline.from_config(
+        cfg("experiment=gan_fast", "metrics=[dtw]", f"learner.checkpoint={run_dir / 'learner'}"),
+        again_dir,
+    ).run()
+    np.testing.assert_array_equal(
+        reloaded.trajectories["generated"], result.trajectories["generated"]
+    )
+    assert not (again_dir / "gan_training.csv").exists()  # loaded, not trained
+
+
+def test_importing_the_plugin_does_not_import_torch() -> None:
+    import subprocess
+    import sys
+
+    code = "import lfdkit.learners.gan, sys; print('torch' in sys.modules, 'numba' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["False", "False"]
+
+
+# ------------------------------------------------------------------------------------------------
+# quality on real data (slow): the default learner against the mean, on held-out clean demos
+
+SHAPES = [
+    ("handwriting", "7", 1.0),
+    ("lasa", "GShape", 3.0),
+    ("lasa", "Sshape", 3.0),
+    ("lasa", "CShape", 3.0),
+    ("lasa", "WShape", 3.0),
+    ("lasa", "NShape", 3.0),
+]
+
+
+def reproduction(cfg, dataset: str, shape: str, learner: str, sigma: float) -> dict[str, float]:
+    """Table 1's protocol: 2 held-out clean demos, Gaussian noise ``sigma`` on the training
+    demos (dataset units), metrics in dataset units."""
+    overrides = [
+        "experiment=table1",
+        f"dataset={dataset}",
+        f"dataset.shape={shape}",
+        f"learner={learner}",
+        f"preprocess.filters.noise.sigma={sigma}",
+        "metrics=[dtw,jerk]",
+    ]
+    if learner == "gan":
+        overrides.append("learner.progress=false")
+    return Pipeline.from_config(cfg(*overrides)).run().metrics["reproduction"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("dataset,shape,sigma", SHAPES, ids=[s for _, s, _ in SHAPES])
+def test_dtw_no_worse_than_the_mean(cfg, dataset: str, shape: str, sigma: float) -> None:
+    gan = reproduction(cfg, dataset, shape, "gan", 0.0)
+    mean = reproduction(cfg, dataset, shape, "mean", 0.0)
+    print(f"{shape}: DTW gan {gan['dtw']:.2f} mean {mean['dtw']:.2f}")
+    assert gan["dtw"] <= mean["dtw"]
+    assert gan["jerk"] < mean["jerk"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("dataset,shape,sigma", SHAPES[:2], ids=[s for _, s, _ in SHAPES[:2]])
+def test_noisy_demonstrations_give_a_smooth_trajectory(
+    cfg, dataset: str, shape: str, sigma: float
+) -> None:
+    gan = reproduction(cfg, dataset, shape, "gan", sigma)
+    mean = reproduction(cfg, dataset, shape, "mean", sigma)
+    print(f"{shape} sigma {sigma}: jerk gan {gan['jerk']:.3g} mean {mean['jerk']:.3g}")
+    assert gan["jerk"] < 0.05 * mean["jerk"]
+    assert gan["dtw"] <= mean["dtw"]
