@@ -10,6 +10,8 @@ defaults:
   # _self_ before experiment: an experiment preset may override top-level keys (split, metrics).
   - _self_
   - experiment: none
+  # Names the failed jobs of a multirun and ends it with exit code 2 (lfdkit/experiments/launchers.py).
+  - override hydra/callbacks: failed_jobs
 
 # Random seed of augmentation and learning.
 seed: 0
@@ -23,6 +25,8 @@ split:
 metrics: [mse, rmse, dtw, frechet, dca, jerk, start_error, goal_error]
 # Calls of generate() timed for `generation_ms` (the median is reported).
 timing_repeats: 20
+# Metric a sweeper minimises: a dotted path into metrics.json (reproduction.dtw); null: none.
+objective: null
 # Extra plugin modules or .py files to import before the run is built (relative paths: the
 # working directory, then the project root).
 plugins: []
@@ -31,9 +35,9 @@ report:
 
 hydra:
   run:
-    dir: outputs/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    dir: ${hydra.runtime.cwd}/outputs/${now:%Y-%m-%d}/${now:%H-%M-%S}
   sweep:
-    dir: outputs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    dir: ${hydra.runtime.cwd}/outputs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
     subdir: ${hydra.job.num}
   job:
     name: lfdkit

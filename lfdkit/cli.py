@@ -12,13 +12,17 @@ from __future__ import annotations
 
 import importlib
 import logging
+import math
 import sys
 from pathlib import Path
 from typing import Any
 
-from lfdkit.errors import LfdError
+from lfdkit.errors import ConfigError, LfdError
 
 log = logging.getLogger("lfdkit")
+
+#: Left in a job's output dir by a run that stopped on an :class:`LfdError`.
+ERROR_FILE = "error.txt"
 
 #: Sub-command -> "module:function" taking ``argv`` and returning an exit code.
 COMMANDS = {
@@ -46,31 +50,51 @@ def list_plugins(argv: list[str]) -> int:
 
 
 def _objective(cfg: Any, metrics: dict[str, Any]) -> float | None:
-    """The value a sweeper minimises: ``objective: reproduction.dtw`` in the config."""
+    """The value a sweeper minimises: ``objective: reproduction.dtw`` in the config.
+
+    ``objective`` names a number of the run's ``metrics.json`` by its dotted path.
+    """
     from lfdkit.report import flatten
 
     name = cfg.get("objective")
     if not name:
         return None
     flat = flatten(metrics)
-    if name not in flat:
-        raise LfdError(f"objective '{name}' is not a metric of this run; metrics: {sorted(flat)}")
+    numbers = sorted(k for k, v in flat.items() if isinstance(v, (int, float)))
+    if name not in numbers:
+        raise ConfigError(
+            f"objective '{name}' is not a numeric metric of this run; use one of {numbers}"
+        )
     return float(flat[name])
 
 
 def run_job(cfg: Any) -> float | None:
-    """One Hydra job: build the pipeline, run it into the job's output dir, report."""
+    """One Hydra job: build the pipeline, run it into the job's output dir, report.
+
+    Returns the ``objective`` metric (None without one) for a sweeper to minimise. A job that
+    raises :class:`LfdError` leaves ``error.txt`` in its output dir; a single run then exits
+    with code 2, while a multirun job logs the error and returns NaN (None without an
+    objective) so that the other jobs go on under any launcher; Optuna records a NaN trial as
+    failed, and ``lfdkit.experiments.launchers.FailedJobsCallback`` ends the multirun with
+    code 2 naming the failed jobs.
+    """
     from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
 
     from lfdkit.pipeline import Pipeline
 
-    out = Path(HydraConfig.get().runtime.output_dir)
+    hydra_cfg = HydraConfig.get()
+    out = Path(hydra_cfg.runtime.output_dir)
+    (out / ERROR_FILE).unlink(missing_ok=True)  # left by an earlier run into this dir
     try:
         result = Pipeline.from_config(cfg, out).run()
         value = _objective(cfg, result.metrics)
     except LfdError as err:
-        (out / "error.txt").write_text(f"{type(err).__name__}: {err}\n")
-        sys.exit(fail(str(err)))
+        (out / ERROR_FILE).write_text(f"{type(err).__name__}: {err}\n")
+        if hydra_cfg.mode != RunMode.MULTIRUN:
+            sys.exit(fail(str(err)))
+        log.error("job %s failed (%s in %s): %s", hydra_cfg.job.num, ERROR_FILE, out, err)
+        return math.nan if cfg.get("objective") else None
     reproduction = result.metrics["reproduction"]
     shown = ", ".join(f"{k}={v:.4g}" for k, v in reproduction.items() if k in ("mse", "dtw", "dca"))
     log.info("report in %s (%s; generation %.3f ms)", out, shown, result.metrics["generation_ms"])

@@ -35,7 +35,7 @@ summary:
 
 hydra:
   sweep:
-    dir: outputs/multirun/table1/${now:%Y-%m-%d_%H-%M-%S}
+    dir: ${hydra.runtime.cwd}/outputs/multirun/table1/${now:%Y-%m-%d_%H-%M-%S}
   sweeper:
     params:
       learner: gan,dmp,promp,gmr,mean

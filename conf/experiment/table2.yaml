@@ -30,7 +30,7 @@ summary:
 
 hydra:
   sweep:
-    dir: outputs/multirun/table2/${now:%Y-%m-%d_%H-%M-%S}
+    dir: ${hydra.runtime.cwd}/outputs/multirun/table2/${now:%Y-%m-%d_%H-%M-%S}
   sweeper:
     params:
       generaliser: affine,dmp,promp

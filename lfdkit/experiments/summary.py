@@ -43,6 +43,7 @@ import yaml
 from hydra.experimental.callback import Callback
 
 from lfdkit.errors import DataError
+from lfdkit.experiments.launchers import job_overrides
 
 log = logging.getLogger(__name__)
 
@@ -194,7 +195,9 @@ def markdown(table: Table, jobs: Sequence[Job], spec: dict[str, Any]) -> str:
     failed = [j for j in jobs if j.metrics is None]
     lines.append(f"{len(jobs) - len(failed)} of {len(jobs)} jobs finished.")
     for job in failed:
-        lines.append(f"- job {job.folder.name} failed: {job.error}")
+        settings = " ".join(job_overrides(job.folder))
+        named = f"{job.folder.name} ({settings})" if settings else job.folder.name
+        lines.append(f"- job {named} failed: {job.error}")
     return "\n".join(lines) + "\n"
 
 
