@@ -45,7 +45,7 @@ def _threads(n_threads: int) -> Iterator[None]:
 
     torch_before, numba_before = torch.get_num_threads(), numba.get_num_threads()
     torch.set_num_threads(n_threads)
-    numba.set_num_threads(min(n_threads, numba.config.NUMBA_NUM_THREADS))
+    numba.set_num_threads(min(n_threads, numba.config.NUMBA_NUM_THREADS))  # type: ignore[attr-defined]
     try:
         yield
     finally:
@@ -158,7 +158,7 @@ class GanLearner(Learner):
         _check(divergence_factor > 1, "divergence_factor", "a number > 1", divergence_factor)
         _check(threads >= 1, "threads", "an integer >= 1", threads)
         _check(0.0 <= ema_decay < 1.0, "ema_decay", "in [0, 1)", ema_decay)
-        self.params = {
+        self.params: dict[str, Any] = {
             "n_points": n_points,
             "latent_dim": latent_dim,
             "width": width,

@@ -8,6 +8,8 @@ logit (real vs generated). Both have ``depth`` hidden layers of ``width`` units.
 
 from __future__ import annotations
 
+from typing import Any
+
 import torch
 from torch import nn
 
@@ -38,7 +40,7 @@ class Generator(nn.Module):
         super().__init__()
         self.n_points, self.n_dims, self.latent_dim = n_points, n_dims, latent_dim
         self.net = mlp(n_classes + latent_dim, n_points * n_dims, width, depth)
-        output = self.net[-1]
+        output: Any = self.net[-1]  # the last Linear
         with torch.no_grad():
             output.weight.mul_(OUTPUT_INIT_SCALE)
             output.bias.zero_()
