@@ -253,6 +253,12 @@ def test_closed_curve_cannot_be_opened_without_via_points(sshape: Demonstration)
     result = AffineGeneraliser().generalise(loop, np.zeros(2), np.zeros(2), [via]).positions
     assert np.min(np.linalg.norm(result - via, axis=1)) < 1e-9
     np.testing.assert_allclose(result[[0, -1]], np.zeros((2, 2)), atol=1e-9)
+    # A via-point also opens it towards a goal away from the start, as the error advises.
+    start, goal = np.array([5.0, -5.0]), np.array([40.0, 10.0])
+    opened = AffineGeneraliser().generalise(loop, start, goal, [via]).positions
+    assert np.min(np.linalg.norm(opened - via, axis=1)) < 1e-9
+    np.testing.assert_allclose(opened[[0, -1]], [start, goal], atol=1e-9)
+    assert np.all(np.isfinite(opened))
 
 
 def test_straight_line_uses_the_virtual_third_point() -> None:

@@ -233,7 +233,14 @@ class AffineGeneraliser(Generaliser):
         goal = check_point("affine", "goal", goal, n_dims)
         via = check_via_points("affine", via_points, n_dims, start, goal)
         normal = plane_normal(positions) if n_dims == 3 else None
-        whole = fit_affine(positions, start, goal, self.off_chord, normal)
+        try:
+            whole = fit_affine(positions, start, goal, self.off_chord, normal)
+        except DataError:
+            if not via:
+                raise
+            # A closed curve opened by via-points: the pieces between them are open and get maps
+            # of their own; the curve moved to the start only places the via-points on it.
+            whole = AffineMap(np.eye(n_dims), start - positions[0], -2)
         generalised = whole.apply(positions)
         maps = [whole]
         if via:
