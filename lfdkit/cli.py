@@ -33,17 +33,28 @@ COMMANDS = {
 
 
 def fail(message: str) -> int:
-    print(f"lfdkit: error: {message}", file=sys.stderr)
+    """Print ``message`` as one ``lfdkit: error:`` line; return exit code 2."""
+    print(f"lfdkit: error: {' '.join(str(message).split())}", file=sys.stderr)
     return 2
 
 
 def list_plugins(argv: list[str]) -> int:
-    """Print every registered plugin name per interface (after the config's ``plugins:``)."""
-    from lfdkit.config import compose, plugin_entries, project_root
+    """Print every registered plugin name per interface.
+
+    Lists the built-ins, installed entry points, the ``.py`` files in the project's and the
+    working directory's ``plugins/`` folders, and what the config (with ``argv``'s overrides)
+    lists under ``plugins:``.
+    """
+    from lfdkit.config import compose_checked, plugin_entries, project_root
     from lfdkit.discovery import load_plugins
     from lfdkit.registry import ALL
 
-    load_plugins(plugin_entries(compose(argv)), search_dirs=[project_root()])
+    if any(arg in ("-h", "--help") for arg in argv):
+        print("usage: lfdkit plugins [OVERRIDES...]  (e.g. lfdkit plugins preprocess=smooth)")
+        return 0
+    folders = dict.fromkeys([project_root() / "plugins", Path.cwd() / "plugins"])
+    files = [str(p) for folder in folders if folder.is_dir() for p in sorted(folder.glob("*.py"))]
+    load_plugins([*files, *plugin_entries(compose_checked(argv))], search_dirs=[project_root()])
     for kind, registry in ALL.items():
         print(f"{kind + 's':<17}{', '.join(registry.names())}")
     return 0
@@ -112,10 +123,12 @@ def main(argv: list[str] | None = None) -> int | None:
             return fail(str(err))
     import hydra
 
-    from lfdkit.config import config_dir
+    from lfdkit.config import compose_checked, config_dir
 
     try:
         folder = config_dir()
+        if not any(arg.startswith("-") for arg in argv):  # Hydra flags (-m, --help) go to Hydra
+            compose_checked(argv)  # a bad override: one line and exit 2, before Hydra's report
     except LfdError as err:
         return fail(str(err))
     sys.argv = [sys.argv[0], *argv]

@@ -48,6 +48,26 @@ def compose(overrides: Sequence[str] = (), config_name: str = "config") -> Any:
         return hydra_compose(config_name, overrides=list(overrides))
 
 
+def compose_checked(overrides: Sequence[str] = (), config_name: str = "config") -> Any:
+    """:func:`compose`, with Hydra's and OmegaConf's errors raised as one-line ConfigErrors."""
+    from hydra.errors import HydraException, MissingConfigException
+    from omegaconf.errors import OmegaConfBaseException
+
+    from lfdkit.registry import closest
+
+    try:
+        return compose(overrides, config_name)
+    except MissingConfigException as err:
+        message = str(err).splitlines()[0]
+        options = list(getattr(err, "options", None) or [])
+        missing = str(getattr(err, "missing_cfg_file", "") or "").rsplit("/", 1)[-1]
+        close = closest(missing, options) if missing else None
+        hint = f" Did you mean '{close}'?" if close else ""
+        raise ConfigError(f"{message}.{hint} Available options: {options}") from err
+    except (HydraException, OmegaConfBaseException) as err:
+        raise ConfigError(" ".join(str(err).split())) from err
+
+
 def to_plain(node: Any) -> Any:
     """A DictConfig/ListConfig as plain Python (dicts, lists, scalars), resolved."""
     from omegaconf import DictConfig, ListConfig, OmegaConf
@@ -56,7 +76,11 @@ def to_plain(node: Any) -> Any:
         try:
             return OmegaConf.to_container(node, resolve=True, throw_on_missing=True)
         except Exception as err:  # MissingMandatoryValue, InterpolationResolutionError
-            raise ConfigError(f"config value missing or unresolvable: {err}") from err
+            detail = str(err).splitlines()[0]
+            raise ConfigError(
+                f"config value missing or unresolvable: {detail} (set it on the command line, "
+                "e.g. dataset.path=FOLDER)"
+            ) from err
     return node
 
 

@@ -55,6 +55,13 @@ def _point(value: Any, what: str, n_dims: int) -> np.ndarray:
     return point
 
 
+def _int_setting(value: Any, key: str, minimum: int) -> int:
+    """A top-level integer setting, checked where it enters."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise ConfigError(f"{key} = {value!r} should be an integer >= {minimum}")
+    return value
+
+
 def split_demos(demos: DemoSet, n_test: int) -> tuple[DemoSet, DemoSet | None]:
     """Hold out the last ``n_test`` demonstrations of every class."""
     if n_test <= 0:
@@ -80,7 +87,12 @@ class Pipeline:
         self.output_dir = output_dir
         load_plugins(plugin_entries(self.cfg), search_dirs=[project_root()])
         c = self.cfg
-        self.seed = int(c.get("seed", 0))
+        self.seed = _int_setting(c.get("seed", 0), "seed", 0)
+        split = c.get("split") or {}
+        if not isinstance(split, dict):
+            raise ConfigError(f"split = {split!r} should be a mapping such as {{n_test: 2}}")
+        self.n_test = _int_setting(split.get("n_test", 0), "split.n_test", 0)
+        self.timing_repeats = _int_setting(c.get("timing_repeats", 20), "timing_repeats", 1)
         self.dataset = DATASETS.build(*plugin_params("dataset", c["dataset"]))
         self.chain = FilterChain.from_config((c.get("preprocess") or {}).get("filters"))
         self.representation = REPRESENTATIONS.build(
@@ -94,7 +106,8 @@ class Pipeline:
         )
         self.generaliser = GENERALISERS.build(*plugin_params("generaliser", c["generaliser"]))
         self.robot = ROBOTS.build(*plugin_params("robot", c["robot"]))
-        self.metric_names = list(c.get("metrics") or [])
+        metric_names = c.get("metrics") or []
+        self.metric_names = [metric_names] if isinstance(metric_names, str) else list(metric_names)
         self.metrics = {name: METRICS.build(name) for name in self.metric_names}
         self.raw: DemoSet | None = None
         self.train: DemoSet | None = None  # preprocessed, as the learner sees them
@@ -142,8 +155,7 @@ class Pipeline:
     def fit(self) -> Pipeline:
         """Load, split, preprocess, represent and learn (or load the learner checkpoint)."""
         self.raw = self.dataset.load()
-        n_test = int((self.cfg.get("split") or {}).get("n_test", 0))
-        train_raw, test_raw = split_demos(self.raw, n_test)
+        train_raw, test_raw = split_demos(self.raw, self.n_test)
         self.train_raw = train_raw
         self.train = self.chain.fit_transform(train_raw)
         self.clean_train = self.chain.transform(train_raw)
@@ -242,9 +254,8 @@ class Pipeline:
             self.fit()
         label = self.label
         generated = self.generate(label)
-        repeats = max(int(self.cfg.get("timing_repeats", 20)), 1)
         durations = []
-        for _ in range(repeats):
+        for _ in range(self.timing_repeats):
             started = time.perf_counter()
             self.model.generate(label)
             durations.append(time.perf_counter() - started)
@@ -305,7 +316,7 @@ class Pipeline:
         task = self._task(generated.n_dims, node["start"], node["goal"], via_points)
         demos = self._demos_in_units()
         durations = []
-        for _ in range(max(int(self.cfg.get("timing_repeats", 20)), 1)):
+        for _ in range(self.timing_repeats):
             started = time.perf_counter()
             generalised = self.generaliser.generalise(generated, *task, demos=demos)
             durations.append(time.perf_counter() - started)

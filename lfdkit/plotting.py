@@ -88,8 +88,12 @@ def plot_preprocessing_3d(pipeline: Pipeline, path: Path) -> bool:
     from lfdkit.filters.svd_plane import SvdPlaneFilter
 
     mad = pipeline.chain.find("mad")
-    if isinstance(mad, MadFilter) and mad.clipped_masks:
-        mask = np.concatenate(mad.clipped_masks)
+    mask = (
+        np.concatenate(mad.clipped_masks)
+        if isinstance(mad, MadFilter) and mad.clipped_masks
+        else None
+    )
+    if mask is not None and len(mask) == len(points):  # mad saw the raw points (first step)
         ax.scatter(*points[mask].T, s=6, color="tab:red", label=f"clipped ({int(mask.sum())})")
     plane = pipeline.chain.find("svd_plane")
     if isinstance(plane, SvdPlaneFilter):

@@ -125,6 +125,16 @@ class Registry(Generic[T]):
 
 
 def _type_name(annotation: Any) -> str:
+    """What a type hint asks for, in words: ``one of ['time', 'arc_length']``, ``float or None``."""
+    origin, args = typing.get_origin(annotation), typing.get_args(annotation)
+    if origin is typing.Literal:
+        return f"one of {list(args)}"
+    if origin in (typing.Union, types.UnionType):
+        return " or ".join(_type_name(arg) for arg in args)
+    if origin in (list, tuple, cabc.Sequence):
+        return f"a list of {_type_name(args[0])}" if args else "a list"
+    if annotation is type(None):
+        return "None"
     return getattr(annotation, "__name__", None) or str(annotation).replace("typing.", "")
 
 

@@ -40,6 +40,10 @@ def test_two_job_multirun(tmp_path: Path) -> None:
         (["dataset=lasa", "dataset.shape=Sshap"], "Did you mean 'Sshape'"),
         (["preprocess.filters.resample.n_points=1"], "n_points must be >= 2"),
         (["dataset=files", "dataset.path=/nonexistent"], "does not exist"),
+        (["learner=meen"], "Could not find 'learner/meen'. Did you mean 'mean'?"),
+        (["dataset.foo=1"], "Could not override 'dataset.foo'"),
+        (["timing_repeats=abc"], "timing_repeats = 'abc' should be an integer >= 1"),
+        (["dataset=files"], "Missing mandatory value: path"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(tmp_path: Path, args: list[str], match: str) -> None:
@@ -57,6 +61,11 @@ def test_plugins_listing_and_help(tmp_path: Path) -> None:
     rows = dict(line.split(None, 1) for line in done.stdout.splitlines())
     assert "handwriting" in rows["datasets"] and "svd_plane" in rows["filters"]
     assert "mean" in rows["learners"] and "dca" in rows["metrics"]
+    assert "savgol" in rows["filters"]  # the repository's plugins/ folder is listed too
+    bad = run_cli(["plugins", "learner=meen"], tmp_path)
+    assert (
+        bad.returncode == 2 and bad.stderr.count("\n") == 1 and "Did you mean 'mean'" in bad.stderr
+    )
     helped = run_cli(["--help"], tmp_path)
     assert helped.returncode == 0 and "lfdkit plugins" in helped.stdout
     assert "dataset: files, handwriting, lasa" in helped.stdout

@@ -112,3 +112,31 @@ def test_bad_input_stops_with_a_clear_error(cfg, tmp_path, case, overrides, erro
         Pipeline.from_config(cfg("dataset=files", f"dataset.path={data}", *overrides), out).run()
     assert isinstance(info.value, LfdError) and "\n" not in str(info.value)
     assert not (out / "metrics.json").exists()
+
+
+@pytest.mark.parametrize(
+    "override,match",
+    [
+        ("seed=-1", "seed = -1 should be an integer >= 0"),
+        ("split=5", "split = 5 should be a mapping"),
+        ("split.n_test=-1", "split.n_test = -1"),
+        ("timing_repeats=0", "timing_repeats = 0 should be an integer >= 1"),
+        ("preprocess.filters.resample=5", "must be a mapping of parameters"),
+    ],
+)
+def test_bad_top_level_settings(cfg, override: str, match: str) -> None:
+    with pytest.raises(ConfigError, match=match):
+        Pipeline.from_config(cfg(override))
+
+
+def test_single_metric_and_mad_after_another_step(cfg, tmp_path: Path) -> None:
+    result = Pipeline.from_config(cfg("metrics=dtw")).run()
+    assert list(result.metrics["reproduction"]) == ["dtw"]
+    moved = cfg(
+        "dataset.as_3d=true",
+        "preprocess=robot3d",
+        "~preprocess.filters.mad",
+        "+preprocess.filters.mad={window:11}",
+    )
+    done = Pipeline.from_config(moved, tmp_path).run()
+    assert "preprocess_3d.png" in done.metrics["figures"]

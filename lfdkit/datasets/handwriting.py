@@ -248,9 +248,12 @@ class HandwritingDataset(Dataset):
         shapes = [str(s) for s in (shape if isinstance(shape, (list, tuple)) else [shape])]
         for s in shapes:
             if s not in TEMPLATES:
+                from lfdkit.datasets.lasa import SHAPES
+
+                hint = f" {s!r} is a LASA shape: add dataset=lasa." if s in SHAPES else ""
                 raise ConfigError(
                     f"dataset 'handwriting': shape {s!r} is not a built-in character; "
-                    f"available: {sorted(TEMPLATES)}"
+                    f"available: {sorted(TEMPLATES)}.{hint}"
                 )
         if n_demos < 1 or n_points < 10:
             raise ConfigError("dataset 'handwriting': need n_demos >= 1 and n_points >= 10")

@@ -37,9 +37,12 @@ class FilterChain:
     def from_config(cls, filters: Mapping[str, Any] | None) -> FilterChain:
         steps = []
         for step, params in (filters or {}).items():
+            if params is not None and not isinstance(params, Mapping):
+                raise ConfigError(
+                    f"preprocess step '{step}' = {params!r} must be a mapping of parameters, "
+                    f"e.g. preprocess.filters.{step}={{}}"
+                )
             params = dict(params or {})
-            if not isinstance(params, dict):
-                raise ConfigError(f"preprocess step '{step}' must be a mapping of parameters")
             name = params.pop("name", step)
             for key in RESERVED_KEYS:
                 params.pop(key, None)
