@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from typing import Any
 
 from lfdkit.types import DemoSet
 
@@ -15,3 +16,8 @@ class Dataset(ABC):
     @abstractmethod
     def load(self) -> DemoSet:
         """Read or generate the demonstrations."""
+
+    def report(self) -> dict[str, Any]:
+        """What the last :meth:`load` read, for ``metrics.json`` under ``dataset`` (files
+        loaded, files skipped and why); empty by default."""
+        return {}

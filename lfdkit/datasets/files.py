@@ -2,21 +2,38 @@
 
 Formats (one demonstration per file; files sorted by name):
 
-* ``.csv``: a header row naming the columns, then one row per sample. Columns ``x``, ``y``
-  and optionally ``z`` are positions; an optional ``t`` (or ``time``) column gives seconds.
-  Without ``t`` the samples are spaced ``1 / rate_hz`` apart.
+* ``.csv``: UTF-8 text, comma-separated. The first line is a header naming the columns, then
+  one row per sample (blank lines are ignored). Columns ``x``, ``y`` and optionally ``z`` are
+  positions; an optional ``t`` (or ``time``) column gives seconds, strictly increasing. Without
+  ``t`` the samples are spaced ``1 / rate_hz`` apart. Other columns are allowed if numeric.
 * ``.npy``: an ``(n_points, n_dims)`` array of positions, spaced ``1 / rate_hz`` apart.
 * ``.npz``: arrays ``positions`` ``(n_points, n_dims)``, optional ``times`` ``(n_points,)``
   and an optional string ``label``.
 
+Files and folders whose names start with ``.`` are ignored (editor backups, macOS ``._``
+files, ``.ipynb_checkpoints``). Every demonstration needs at least 2 samples, finite values and
+the same number of coordinates as the others.
+
 The label is the ``.npz`` ``label`` if present, else the name of the sub-folder the file is in,
 else the file name up to its last ``_`` (``A_03.csv`` -> ``A``), else the ``label`` option.
+
+A file that cannot be used raises :class:`~lfdkit.errors.DataError` naming the file (and the
+line and column for CSV problems). With ``on_error="skip"`` such files are left out instead,
+with one logged warning each, and :meth:`FilesDataset.report` says how many and why; if no file
+is left, the error is raised anyway.
 """
 
 from __future__ import annotations
 
 import csv
+import io
+import logging
+import zipfile
+import zlib
+from collections import Counter
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any, Literal
 
 import numpy as np
 
@@ -25,36 +42,265 @@ from lfdkit.errors import ConfigError, DataError
 from lfdkit.registry import DATASETS
 from lfdkit.types import Demonstration, DemoSet
 
+log = logging.getLogger(__name__)
+
 SUFFIXES = (".csv", ".npy", ".npz")
 TIME_COLUMNS = ("t", "time", "times")
 POSITION_COLUMNS = ("x", "y", "z")
+HEADER_HINT = "a header row such as 'x,y' or 't,x,y,z'"
+
+#: What ``np.load`` raises on a truncated, empty or foreign file.
+NUMPY_READ_ERRORS = (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error)
+
+
+def _fail(path: Path, reason: str) -> DataError:
+    """``"<path> <reason>"``, or ``"<path>, <reason>"`` for a reason starting ``line``."""
+    return DataError(f"{path}{', ' if reason.startswith('line') else ' '}{reason}")
+
+
+def _is_number(cell: str) -> bool:
+    try:
+        float(cell)
+    except ValueError:
+        return False
+    return True
+
+
+def _read_text(path: Path) -> str:
+    try:
+        data = path.read_bytes()
+    except OSError as err:
+        raise _fail(
+            path, f"cannot be opened ({err.strerror or err}); check that it exists and is readable"
+        ) from err
+    if b"\x00" in data:
+        raise _fail(path, "holds NUL bytes: it is a binary file, not CSV text; re-export it as CSV")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as err:
+        line = data[: err.start].count(b"\n") + 1
+        raise _fail(
+            path,
+            f"is not UTF-8 text (byte 0x{data[err.start]:02x} on line {line}); "
+            "save it as UTF-8 CSV",
+        ) from err
+
+
+def _csv_rows(path: Path, text: str) -> list[tuple[int, list[str]]]:
+    """``(line number, cells)`` of every record, blank lines included (cells ``[]``)."""
+    reader = csv.reader(io.StringIO(text, newline=""))
+    rows = []
+    try:
+        for cells in reader:
+            rows.append((reader.line_num, [c.strip() for c in cells]))
+    except csv.Error as err:
+        raise _fail(path, f"is not valid CSV near line {reader.line_num} ({err})") from err
+    return [(line, cells if any(cells) else []) for line, cells in rows]
+
+
+def _names(cells: Sequence[str]) -> list[str]:
+    return [cell.lower() for cell in cells]
+
+
+def _is_header(cells: Sequence[str]) -> bool:
+    return {"x", "y"} <= set(_names(cells))
+
+
+def _header_problem(rows: list[tuple[int, list[str]]]) -> str | None:
+    """Why the first line is not a header (``None``: it is one)."""
+    first = rows[0][1]
+    later = next((n for n, cells in rows[1:] if _is_header(cells)), None)
+    where = f" (a header is on line {later})" if later else ""
+    hint = ""
+    if not first:
+        what = "line 1 is blank"
+    elif first[0].startswith("#"):
+        what = f"line 1 is a comment ({','.join(first)!r})"
+        hint = "; delete comment lines or the '#' (numpy.savetxt: pass comments='')"
+    elif all(_is_number(cell) for cell in first):
+        what = f"line 1 holds numbers ({','.join(first)}), not a header"
+    elif not _is_header(first):
+        separator = next((s for s in (";", "\t", "|") if s in first[0]), None)
+        if len(first) == 1 and separator:
+            return (
+                f"line 1 ({first[0]!r}) uses {separator!r} as separator; "
+                "columns must be separated by commas"
+            )
+        what = f"line 1 ({','.join(first)!r}) does not name the columns x and y"
+    else:
+        return None
+    return f"{what}{where}; {HEADER_HINT} must be the first line{hint}"
+
+
+def _columns(path: Path, header: list[str]) -> tuple[list[int], int | None]:
+    """Indices of the position columns and of the time column (``None``: no time column)."""
+    names = _names(header)
+    if "" in names:
+        raise _fail(
+            path,
+            f"line 1: column {names.index('') + 1} of the header has no name; name it or "
+            "remove the extra separator",
+        )
+    duplicated = sorted(name for name, count in Counter(names).items() if count > 1)
+    if duplicated:
+        raise _fail(path, f"line 1 names the column(s) {duplicated} twice; keep one of each")
+    positions = [name for name in POSITION_COLUMNS if name in names]  # x, y checked already
+    times = [name for name in TIME_COLUMNS if name in names]
+    if len(times) > 1:
+        raise _fail(path, f"line 1 names several time columns {times}; keep one")
+    return [names.index(c) for c in positions], names.index(times[0]) if times else None
+
+
+def _parse_row(path: Path, line: int, cells: list[str], header: list[str]) -> list[float]:
+    if _names(cells) == _names(header):
+        raise _fail(
+            path,
+            f"line {line} repeats the header; only the first row may be a header "
+            "(were two recordings joined? put each in its own file)",
+        )
+    if cells[0].startswith("#"):
+        raise _fail(path, f"line {line} is a comment; comments are not allowed, delete the line")
+    if len(cells) != len(header):
+        raise _fail(
+            path,
+            f"line {line} has {len(cells)} value(s) for the {len(header)} columns of the header "
+            f"({','.join(header)}); every row needs one value per column",
+        )
+    values = []
+    for column, (name, cell) in enumerate(zip(header, cells, strict=True), start=1):
+        try:
+            values.append(float(cell))
+        except ValueError as err:
+            what = "is empty" if not cell else f"is {cell!r}, not a number"
+            raise _fail(
+                path,
+                f"line {line}, column {name!r} ({column}) {what}; only the first row may be "
+                "a header, every other row holds numbers",
+            ) from err
+    return values
 
 
 def _read_csv(path: Path, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
-    with path.open(newline="") as handle:
-        rows = [row for row in csv.reader(handle) if row and any(cell.strip() for cell in row)]
-    if len(rows) < 3:
-        raise DataError(f"{path}: needs a header row and at least 2 samples")
-    header = [cell.strip().lower() for cell in rows[0]]
-    columns = [name for name in POSITION_COLUMNS if name in header]
-    if not columns or columns != list(POSITION_COLUMNS[: len(columns)]):
-        raise DataError(
-            f"{path}: header {rows[0]} must name position columns x, y (and z); "
-            "an optional t column gives seconds"
+    rows = _csv_rows(path, _read_text(path))
+    if not any(cells for _, cells in rows):
+        raise _fail(path, f"is empty; write {HEADER_HINT} and at least 2 samples, or delete it")
+    problem = _header_problem(rows)
+    if problem:
+        raise _fail(path, problem)
+    header = rows[0][1]
+    position_columns, time_column = _columns(path, header)
+    samples = [(line, cells) for line, cells in rows[1:] if cells]
+    if not samples:
+        raise _fail(path, "has a header but no samples; a demonstration needs at least 2")
+    lines = [line for line, _ in samples]
+    values = np.array([_parse_row(path, line, cells, header) for line, cells in samples])
+    positions = values[:, position_columns]
+    times = np.arange(len(values)) / rate_hz if time_column is None else values[:, time_column]
+    _check_samples(
+        path,
+        positions,
+        times,
+        where=lambda i: f"line {lines[i]}",
+        columns=[header[i] for i in position_columns],
+    )
+    return positions, times
+
+
+def _check_samples(
+    path: Path,
+    positions: np.ndarray,
+    times: np.ndarray,
+    where: Callable[[int], str],
+    columns: Sequence[str] | None = None,
+) -> None:
+    """Raise :class:`DataError` naming ``path`` unless the arrays make a demonstration.
+
+    ``where(i)`` says where sample ``i`` is in the file (``"line 4"``, ``"row 3"``);
+    ``columns`` names the position columns (default: their indices).
+    """
+    for name, array in (("positions", positions), ("times", times)):
+        if not (np.issubdtype(array.dtype, np.integer) or np.issubdtype(array.dtype, np.floating)):
+            raise _fail(path, f"has {name} of type {array.dtype}, not real numbers")
+    if positions.ndim != 2 or positions.shape[1] < 1:
+        raise _fail(
+            path,
+            f"has positions of shape {positions.shape}; expected (n_points, n_dims), e.g. "
+            "(1000, 2)",
         )
+    if positions.shape[0] < 2:
+        raise _fail(path, f"has {positions.shape[0]} sample(s); a demonstration needs at least 2")
+    bad = ~np.isfinite(positions)
+    if bad.any():
+        point, column = (int(k) for k in np.argwhere(bad)[0])
+        name = repr(columns[column]) if columns else str(column)
+        raise _fail(
+            path,
+            f"has NaN or inf at point {point} ({where(point)}, column {name}); "
+            "remove or interpolate missing samples",
+        )
+    if times.shape != (positions.shape[0],):
+        raise _fail(
+            path,
+            f"has times of shape {times.shape} for {positions.shape[0]} samples; "
+            "give one time stamp per sample",
+        )
+    if not np.all(np.isfinite(times)):
+        point = int(np.argmax(~np.isfinite(times)))
+        raise _fail(path, f"has a NaN or inf time stamp at point {point} ({where(point)})")
+    steps = np.diff(times)
+    if np.any(steps <= 0):
+        point = int(np.argmax(steps <= 0)) + 1
+        raise _fail(
+            path,
+            f"has time {times[point]:g} at {where(point)}, not after {times[point - 1]:g} at "
+            f"{where(point - 1)}; time stamps must increase strictly (sort the samples or drop "
+            "duplicates)",
+        )
+
+
+def _numpy_error(path: Path, err: Exception) -> DataError:
+    return _fail(
+        path,
+        f"cannot be read as a NumPy file ({type(err).__name__}: {err}); it is truncated, "
+        f"corrupt or not written by numpy.{'save' if path.suffix.lower() == '.npy' else 'savez'}: "
+        "re-export it",
+    )
+
+
+def _read_npy(path: Path, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
     try:
-        values = np.array([[float(cell) for cell in row] for row in rows[1:]])
-    except ValueError as err:
-        raise DataError(
-            f"{path}: non-numeric value ({err}); only the first row may be a header"
-        ) from err
-    if values.shape[1] != len(header):
-        raise DataError(f"{path}: rows have {values.shape[1]} values for {len(header)} columns")
-    positions = values[:, [header.index(c) for c in columns]]
-    time_column = next((c for c in TIME_COLUMNS if c in header), None)
-    if time_column is None:
-        return positions, np.arange(len(positions)) / rate_hz
-    return positions, values[:, header.index(time_column)]
+        positions = np.load(path, allow_pickle=False)
+    except NUMPY_READ_ERRORS as err:
+        raise _numpy_error(path, err) from err
+    times = np.arange(len(positions) if positions.ndim else 0) / rate_hz
+    _check_samples(path, positions, times, where=lambda i: f"row {i}")
+    return positions, times
+
+
+def _read_npz(path: Path, rate_hz: float) -> tuple[np.ndarray, np.ndarray, str | None]:
+    try:
+        with np.load(path, allow_pickle=False) as archive:
+            if "positions" not in archive.files:
+                raise _fail(
+                    path,
+                    f"has no array named 'positions' (it holds {archive.files}); save it with "
+                    "numpy.savez(file, positions=..., times=...)",
+                )
+            arrays = {
+                key: archive[key] for key in ("positions", "times", "label") if key in archive.files
+            }
+    except DataError:
+        raise
+    except NUMPY_READ_ERRORS as err:
+        raise _numpy_error(path, err) from err
+    positions = arrays["positions"]
+    default_times = np.arange(len(positions) if positions.ndim else 0) / rate_hz
+    times = arrays.get("times", default_times)
+    _check_samples(path, positions, times, where=lambda i: f"row {i}")
+    label = arrays.get("label")
+    if label is not None and label.size != 1:
+        raise _fail(path, f"has a 'label' array of shape {label.shape}; store one string")
+    return positions, times, None if label is None else str(label.reshape(()))
 
 
 def _label_from_name(path: Path, root: Path) -> str | None:
@@ -62,6 +308,10 @@ def _label_from_name(path: Path, root: Path) -> str | None:
         return path.parent.name
     stem, sep, _ = path.stem.rpartition("_")
     return stem if sep else None
+
+
+def _hidden(path: Path, root: Path) -> bool:
+    return any(part.startswith(".") for part in path.relative_to(root).parts)
 
 
 @DATASETS.register("files")
@@ -73,57 +323,133 @@ class FilesDataset(Dataset):
         units: unit of the positions, carried into the report.
         rate_hz: sample rate for files without time stamps.
         label: label of files that give none.
+        on_error: ``raise`` (default): a file that cannot be used stops the load with a
+            :class:`DataError` naming it. ``skip``: such files are left out, each with a logged
+            warning, and counted in :meth:`report`; files whose number of coordinates differs
+            from most files' are skipped too.
     """
 
     def __init__(
-        self, path: str = "", units: str = "unit", rate_hz: float = 100.0, label: str | None = None
+        self,
+        path: str = "",
+        units: str = "unit",
+        rate_hz: float = 100.0,
+        label: str | None = None,
+        on_error: Literal["raise", "skip"] = "raise",
     ) -> None:
         if not path:
             raise ConfigError("dataset 'files' needs dataset.path=FOLDER")
         if rate_hz <= 0:
             raise ConfigError(f"dataset 'files': rate_hz must be > 0, got {rate_hz}")
+        if on_error not in ("raise", "skip"):
+            raise ConfigError(
+                f"dataset 'files': on_error must be 'raise' or 'skip', got {on_error!r}"
+            )
         self.path, self.units, self.rate_hz, self.label = (
             Path(path).expanduser(),
             units,
             rate_hz,
             label,
         )
+        self.on_error = on_error
+        self._report: dict[str, Any] = {}
+
+    def _files(self) -> list[Path]:
+        """The demonstration files under :attr:`path`, sorted; raises if there are none."""
+        root = self.path
+        if not root.exists():
+            raise DataError(f"dataset 'files': folder {root} does not exist; check dataset.path")
+        if not root.is_dir():
+            raise DataError(
+                f"dataset 'files': {root} is a file; dataset.path must be the folder holding "
+                "the demonstration files"
+            )
+        everything = sorted(p for p in root.rglob("*") if not p.is_dir())
+        candidates = [p for p in everything if p.suffix.lower() in SUFFIXES]
+        files = [p for p in candidates if not _hidden(p, root)]
+        if not files:
+            others = [str(p.relative_to(root)) for p in everything if p not in candidates][:5]
+            found = f"; it holds {len(everything)} other file(s), e.g. {others}" if others else ""
+            hidden = len(candidates) - len(files)
+            ignored = (
+                f"; {hidden} file(s) under names starting with '.' are ignored" if hidden else ""
+            )
+            raise DataError(
+                f"dataset 'files': no .csv, .npy or .npz files in {root} (searched "
+                f"recursively){found}{ignored}; see the README, 'Your own demonstrations'"
+            )
+        return files
 
     def load(self) -> DemoSet:
         root = self.path
-        if not root.is_dir():
-            raise DataError(f"dataset 'files': folder {root} does not exist")
-        files = sorted(p for p in root.rglob("*") if p.suffix.lower() in SUFFIXES and p.is_file())
-        if not files:
+        files = self._files()
+        demos: list[Demonstration] = []
+        skipped: list[dict[str, str]] = []
+        for path in files:
+            try:
+                demos.append(self._read(path, root))
+            except DataError as err:
+                if self.on_error == "raise":
+                    raise
+                skipped.append(self._skip(path, str(err)))
+        demos = self._same_dims(demos, skipped)
+        skipped.sort(key=lambda entry: entry["file"])
+        if not demos:
             raise DataError(
-                f"dataset 'files': no .csv, .npy or .npz files in {root}; see the README for the "
-                "format"
+                f"dataset 'files': none of the {len(files)} files in {root} could be used "
+                f"(on_error=skip); first error: {skipped[0]['reason']}"
             )
-        demos = [self._read(path, root) for path in files]
+        self._report = {
+            "files": len(demos),
+            "skipped": len(skipped),
+            "skipped_files": skipped,
+        }
         return DemoSet(tuple(demos), root.name, {"dataset": "files", "path": str(root)})
+
+    def report(self) -> dict[str, Any]:
+        """After :meth:`load`: ``files`` loaded, ``skipped`` count and ``skipped_files``
+        (``[{"file": path relative to the folder, "reason": the error}]``)."""
+        return dict(self._report)
+
+    def _skip(self, path: Path, reason: str) -> dict[str, str]:
+        log.warning("dataset 'files': skipped %s: %s", path, reason)
+        return {"file": str(path.relative_to(self.path)), "reason": reason}
+
+    def _same_dims(
+        self, demos: list[Demonstration], skipped: list[dict[str, str]]
+    ) -> list[Demonstration]:
+        """``demos`` if they share one dimensionality; else raise, or (skip) keep the most
+        common one (ties: the first file's) and skip the others."""
+        counts = Counter(d.n_dims for d in demos)  # in order of first appearance
+        if len(counts) < 2:
+            return demos
+        kept = max(counts, key=counts.__getitem__)
+        first = next(d for d in demos if d.n_dims == kept)
+        odd = [d for d in demos if d.n_dims != kept]
+        if self.on_error == "raise":
+            raise DataError(
+                f"dataset 'files' mixes dimensions: {odd[0].source} has {odd[0].n_dims} "
+                f"coordinates but {first.source} has {kept} ({counts[kept]} of {len(demos)} "
+                f"files have {kept}); every file needs the same position columns"
+            )
+        for demo in odd:
+            skipped.append(
+                self._skip(
+                    Path(demo.source),
+                    f"{demo.source} has {demo.n_dims} coordinates, {counts[kept]} other files "
+                    f"have {kept}",
+                )
+            )
+        return [d for d in demos if d.n_dims == kept]
 
     def _read(self, path: Path, root: Path) -> Demonstration:
         label = _label_from_name(path, root) or self.label
-        try:
-            if path.suffix.lower() == ".csv":
-                positions, times = _read_csv(path, self.rate_hz)
-            elif path.suffix.lower() == ".npy":
-                positions = np.load(path, allow_pickle=False)
-                times = np.arange(len(positions)) / self.rate_hz
-            else:
-                with np.load(path, allow_pickle=False) as archive:
-                    if "positions" not in archive:
-                        raise DataError(f"{path}: an .npz needs an array named 'positions'")
-                    positions = archive["positions"]
-                    times = (
-                        archive["times"]
-                        if "times" in archive
-                        else np.arange(len(positions)) / self.rate_hz
-                    )
-                    if "label" in archive:
-                        label = str(archive["label"])
-        except DataError:
-            raise
-        except (OSError, ValueError) as err:
-            raise DataError(f"{path}: cannot be read ({type(err).__name__}: {err})") from err
+        suffix = path.suffix.lower()
+        if suffix == ".csv":
+            positions, times = _read_csv(path, self.rate_hz)
+        elif suffix == ".npy":
+            positions, times = _read_npy(path, self.rate_hz)
+        else:
+            positions, times, stored = _read_npz(path, self.rate_hz)
+            label = stored if stored is not None else label
         return Demonstration(positions, times, label, self.units, source=str(path))

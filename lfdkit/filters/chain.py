@@ -21,10 +21,14 @@ from typing import Any
 
 import numpy as np
 
+from lfdkit.datasets.files import NUMPY_READ_ERRORS
 from lfdkit.errors import CheckpointError, ConfigError
 from lfdkit.filters.base import Filter
 from lfdkit.registry import FILTERS, RESERVED_KEYS
 from lfdkit.types import DemoSet
+
+#: Key of the chain's :meth:`FilterChain.signature` in ``preprocess_state.npz``.
+STEPS_KEY = "__steps__"
 
 
 class FilterChain:
@@ -81,21 +85,65 @@ class FilterChain:
     def report(self) -> dict[str, Any]:
         return {name: step.report() for name, step in self.steps if step.report()}
 
+    def signature(self) -> list[str]:
+        """``"step:filter"`` of every step in order, saved with the state to recognise the chain."""
+        return [f"{name}:{step.registry_name}" for name, step in self.steps]
+
     def save(self, path: Path) -> None:
+        """Write the fitted state of every step and the chain's :meth:`signature` to ``path``."""
         arrays = {
             f"{name}/{key}": value
             for name, step in self.steps
             for key, value in step.state().items()
         }
-        np.savez(path, **arrays)
+        np.savez(path, **arrays, **{STEPS_KEY: np.array(self.signature(), dtype=str)})
 
     def load(self, path: Path) -> None:
+        """Restore what :meth:`save` wrote; CheckpointError naming ``path`` if it is truncated,
+        incomplete or was written by a chain with other steps."""
+        path = Path(path)
+        again = f"re-run the run that wrote {path.name}"
+        if not path.is_file():
+            raise CheckpointError(
+                f"preprocessing state {path} is missing; the run directory is incomplete: {again}"
+            )
         try:
             with np.load(path, allow_pickle=False) as archive:
-                saved = dict(archive)
-        except (OSError, ValueError) as err:
-            raise CheckpointError(f"cannot read preprocessing state {path}: {err}") from err
+                saved = {key: archive[key] for key in archive.files}
+        except NUMPY_READ_ERRORS as err:
+            raise CheckpointError(
+                f"preprocessing state {path} cannot be read ({type(err).__name__}: {err}); it is "
+                f"truncated or corrupt: {again}"
+            ) from err
+        steps = saved.pop(STEPS_KEY, None)
+        mismatch = (
+            f"use the preprocess settings of the run that wrote it (its config.yaml); this "
+            f"config's chain is {self.signature()}"
+        )
+        if steps is not None and steps.tolist() != self.signature():
+            raise CheckpointError(
+                f"preprocessing state {path} was written by the chain {steps.tolist()}; {mismatch}"
+            )
+        states: dict[str, dict[str, np.ndarray]] = {name: {} for name, _ in self.steps}
+        for stored, value in saved.items():
+            name, _, key = stored.partition("/")
+            if name not in states or not key:
+                raise CheckpointError(
+                    f"preprocessing state {path} holds '{stored}', which no step of this chain "
+                    f"uses; {mismatch}"
+                )
+            if not np.issubdtype(value.dtype, np.number) or not np.all(np.isfinite(value)):
+                raise CheckpointError(
+                    f"preprocessing state {path} has non-numeric, NaN or inf values in '{stored}'; "
+                    f"{again}"
+                )
+            states[name][key] = value
         for name, step in self.steps:
-            state = {k.split("/", 1)[1]: v for k, v in saved.items() if k.split("/", 1)[0] == name}
-            if state:
-                step.load_state(state)
+            try:
+                step.load_state(states[name])
+            except (KeyError, ValueError, TypeError) as err:
+                raise CheckpointError(
+                    f"preprocessing state {path} lacks what step '{name}' "
+                    f"({step.registry_name}) needs ({type(err).__name__}: {err}); it is "
+                    f"incomplete or from another chain: {again}"
+                ) from err

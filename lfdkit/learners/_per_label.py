@@ -2,7 +2,9 @@
 
 Subclasses say how to fit one label (``_fit_label`` returns a dict of arrays) and how to generate
 from it (``_generate_label``); this base handles the labels, timing, checkpoints (``model.npz``
-plus ``learner.json`` with the constructor parameters) and the report.
+plus ``learner.json`` with the constructor parameters) and the report. The checkpoint helpers
+(:func:`read_meta`, :func:`read_arrays`, :func:`check_params`) serve the ``mean`` learner too:
+a truncated, incomplete or foreign checkpoint raises :class:`CheckpointError` naming the file.
 """
 
 from __future__ import annotations
@@ -10,12 +12,14 @@ from __future__ import annotations
 import json
 import time
 from abc import abstractmethod
+from collections.abc import Sequence
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from lfdkit.datasets.files import NUMPY_READ_ERRORS
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.learners.base import Learner
 from lfdkit.types import Demonstration, DemoSet
@@ -29,11 +33,125 @@ def library_version(distribution: str) -> str:
         return f"{distribution} (version unknown)"
 
 
+META_FILE = "learner.json"
+RETRAIN = "re-run the training run that wrote it, or train anew without learner.checkpoint"
+
+
+def read_meta(
+    path: Path, learner: str, required: dict[str, type | tuple[type, ...]]
+) -> dict[str, Any]:
+    """``learner.json`` of the checkpoint folder ``path``, written by learner ``learner``.
+
+    Args:
+        required: keys the file must hold and their JSON types.
+
+    Raises:
+        CheckpointError: naming the folder or file, when the folder or file is missing, the
+            file is not JSON, was written by another learner or lacks a key.
+    """
+    path = Path(path)
+    meta_file = path / META_FILE
+    if not path.is_dir():
+        raise CheckpointError(
+            f"checkpoint folder {path} does not exist; point learner.checkpoint at the "
+            "learner/ folder of a finished run (outputs/<run>/learner)"
+        )
+    if not meta_file.is_file():
+        nested = path / "learner" / META_FILE
+        hint = (
+            f"did you mean {nested.parent}?"
+            if nested.is_file()
+            else "point learner.checkpoint at the learner/ folder of a finished run "
+            "(outputs/<run>/learner)"
+        )
+        raise CheckpointError(f"checkpoint file {meta_file} is missing; {hint}")
+    try:
+        meta = json.loads(meta_file.read_text())
+    except (OSError, ValueError) as err:
+        raise CheckpointError(
+            f"checkpoint file {meta_file} cannot be read ({type(err).__name__}: {err}); it is "
+            f"truncated or corrupt: {RETRAIN}"
+        ) from err
+    if not isinstance(meta, dict) or "learner" not in meta:
+        raise CheckpointError(
+            f"{meta_file} is not an lfdkit learner checkpoint (no 'learner' entry); {RETRAIN}"
+        )
+    if meta["learner"] != learner:
+        raise CheckpointError(
+            f"checkpoint {path} holds learner '{meta['learner']}', not '{learner}'; load it "
+            f"with learner={meta['learner']} learner.checkpoint={path}"
+        )
+    for key, kind in required.items():
+        if not isinstance(meta.get(key), kind):
+            found = f"has {key} = {meta[key]!r}" if key in meta else f"lacks '{key}'"
+            raise CheckpointError(
+                f"checkpoint file {meta_file} {found}, unlike what '{learner}' writes; the file "
+                f"is corrupt or from another lfdkit version: {RETRAIN}"
+            )
+    labels = meta.get("labels", [])
+    if not isinstance(labels, list) or not all(x is None or isinstance(x, str) for x in labels):
+        raise CheckpointError(
+            f"checkpoint file {meta_file} has labels = {labels!r}, not a list of class names; "
+            f"{RETRAIN}"
+        )
+    return meta
+
+
+def read_arrays(file: Path) -> dict[str, np.ndarray]:
+    """Every array of the checkpoint archive ``file`` (``.npz``), or a CheckpointError."""
+    if not file.is_file():
+        raise CheckpointError(
+            f"checkpoint file {file} is missing; the folder is incomplete (copy the whole "
+            f"learner/ folder): {RETRAIN}"
+        )
+    try:
+        with np.load(file, allow_pickle=False) as stored:
+            arrays = {key: stored[key] for key in stored.files}
+    except NUMPY_READ_ERRORS as err:
+        raise CheckpointError(
+            f"checkpoint file {file} cannot be read ({type(err).__name__}: {err}); it is "
+            f"truncated or corrupt: {RETRAIN}"
+        ) from err
+    for key, value in arrays.items():
+        if not np.issubdtype(value.dtype, np.number) or not np.all(np.isfinite(value)):
+            raise CheckpointError(
+                f"checkpoint file {file} has array '{key}' with non-numeric, NaN or inf values; "
+                f"{RETRAIN}"
+            )
+    return arrays
+
+
+def check_params(
+    learner: str,
+    saved: dict[str, Any],
+    wanted: dict[str, Any],
+    keys: Sequence[str],
+    path: Path,
+) -> None:
+    """Raise CheckpointError if a config (``wanted``) asks for other ``keys`` than a checkpoint
+    in ``path`` was trained with (``saved``); keys the config does not give are not checked."""
+    changed = [
+        f"{key}={saved.get(key)!r} there, {wanted[key]!r} here"
+        for key in keys
+        if key in wanted and wanted[key] != saved.get(key)
+    ]
+    if changed:
+        raise CheckpointError(
+            f"the '{learner}' learner in {path} was trained with other settings: "
+            f"{'; '.join(changed)}. Set them to the checkpoint's values (its {META_FILE} lists "
+            "them) or train a new model (drop learner.checkpoint)"
+        )
+
+
 class PerLabelLearner(Learner):
     """Fits each label's demonstrations separately; ``generate`` draws from one label's model."""
 
     #: Distribution whose version :meth:`report` records.
     library: str = ""
+    #: Arrays :meth:`_fit_label` returns, which a checkpoint must hold for every label.
+    state_keys: tuple[str, ...] = ()
+    #: Parameters that shape the model, which a config loading a checkpoint must not change.
+    architecture: tuple[str, ...] = ()
 
     def __init__(self) -> None:
         self._states: dict[str | None, dict[str, np.ndarray]] = {}
@@ -111,26 +229,38 @@ class PerLabelLearner(Learner):
 
     @classmethod
     def load(cls, path: Path) -> PerLabelLearner:
+        """Read a checkpoint folder; CheckpointError naming the file if it cannot be used."""
         path = Path(path)
+        meta = read_meta(path, cls.registry_name, {"params": dict, "labels": list, "units": str})
+        model_file = path / "model.npz"
+        arrays = read_arrays(model_file)
         try:
-            meta = json.loads((path / "learner.json").read_text())
-            with np.load(path / "model.npz") as stored:
-                arrays = {key: stored[key] for key in stored.files}
-        except (OSError, ValueError, KeyError) as err:
-            raise CheckpointError(f"cannot read a learner checkpoint in {path}: {err}") from err
-        if meta.get("learner") != cls.registry_name:
+            learner = cls(**meta["params"])
+        except (TypeError, ConfigError) as err:
             raise CheckpointError(
-                f"checkpoint {path} holds learner '{meta.get('learner')}', not "
-                f"'{cls.registry_name}'; load it with learner={meta.get('learner')}"
-            )
-        learner = cls(**meta["params"])
+                f"checkpoint file {path / META_FILE} has parameters {meta['params']} that "
+                f"'{cls.registry_name}' does not accept ({err}); {RETRAIN}"
+            ) from err
         for index, label in enumerate(meta["labels"]):
             prefix = f"{index}."
-            learner._states[label] = {
+            state = {
                 key[len(prefix) :]: value for key, value in arrays.items() if key.startswith(prefix)
             }
+            missing = [k for k in (*cls.state_keys, "duration", "n_points") if k not in state]
+            if missing:
+                raise CheckpointError(
+                    f"checkpoint file {model_file} has no array(s) "
+                    f"{[prefix + k for k in missing]} for class {label!r}; it is incomplete or "
+                    f"from another learner: {RETRAIN}"
+                )
+            learner._states[label] = state
         learner._units = meta["units"]
         return learner
+
+    def check_compatible(self, params: dict[str, Any], path: Path) -> None:
+        """Raise CheckpointError if ``params`` (a config's learner node) change a parameter of
+        :attr:`architecture` that this learner, loaded from ``path``, was trained with."""
+        check_params(self.registry_name, self.params(), params, self.architecture, path)
 
     def report(self) -> dict[str, Any]:
         report: dict[str, Any] = {"library": library_version(self.library)}

@@ -29,6 +29,8 @@ class DmpLearner(PerLabelLearner):
     """
 
     library = LIBRARY
+    state_keys = ("weights", "start", "goal")
+    architecture = ("n_weights_per_dim", "alpha_y", "beta_y")
 
     def __init__(
         self,

@@ -44,6 +44,8 @@ class GmrLearner(PerLabelLearner):
     """
 
     library = "gmr"
+    state_keys = ("priors", "means", "covariances")
+    architecture = ("n_components",)
 
     def __init__(
         self,

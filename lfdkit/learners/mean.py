@@ -8,11 +8,13 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from lfdkit.errors import CheckpointError, ConfigError
 from lfdkit.filters.resample import resample_demo
+from lfdkit.learners._per_label import META_FILE, RETRAIN, check_params, read_arrays, read_meta
 from lfdkit.learners.base import Learner
 from lfdkit.registry import LEARNERS
 from lfdkit.types import Demonstration, DemoSet
@@ -71,21 +73,44 @@ class MeanLearner(Learner):
             "units": self.units,
             "n_points": self.n_points,
         }
-        (path / "learner.json").write_text(json.dumps(meta, indent=2))
+        (path / META_FILE).write_text(json.dumps(meta, indent=2))
 
     @classmethod
     def load(cls, path: Path) -> MeanLearner:
+        """Read a checkpoint folder; CheckpointError naming the file if it cannot be used."""
         path = Path(path)
+        meta = read_meta(
+            path,
+            "mean",
+            {"labels": list, "durations": list, "units": str, "n_points": (int, type(None))},
+        )
+        means_file = path / "means.npz"
+        arrays = read_arrays(means_file)
+        labels, durations = meta["labels"], meta["durations"]
+        keys = [f"class_{i}" for i in range(len(labels))]
+        missing = [key for key in keys if key not in arrays]
+        numbers = all(isinstance(d, (int, float)) for d in durations)
+        if missing or len(durations) != len(labels) or not numbers:
+            raise CheckpointError(
+                f"checkpoint {path} is incomplete: {META_FILE} lists {len(labels)} classes and "
+                f"{len(durations)} durations, {means_file.name} lacks {missing}; {RETRAIN}"
+            )
+        means = [arrays[key] for key in keys]
+        if any(m.ndim != 2 or len(m) < 2 or m.shape[1] != means[0].shape[1] for m in means):
+            raise CheckpointError(
+                f"checkpoint file {means_file} holds means of shapes {[m.shape for m in means]}; "
+                f"expected (n_points, n_dims) arrays of one n_dims: {RETRAIN}"
+            )
         try:
-            meta = json.loads((path / "learner.json").read_text())
-            with np.load(path / "means.npz", allow_pickle=False) as archive:
-                means = [archive[f"class_{i}"] for i in range(len(meta["labels"]))]
-        except (OSError, KeyError, ValueError) as err:
-            raise CheckpointError(f"cannot load a 'mean' learner from {path}: {err}") from err
-        if meta.get("learner") != "mean":
-            raise CheckpointError(f"{path} holds a '{meta.get('learner')}' learner, not 'mean'")
-        learner = cls(meta["n_points"])
+            learner = cls(meta["n_points"])
+        except ConfigError as err:
+            raise CheckpointError(f"checkpoint file {path / META_FILE}: {err}; {RETRAIN}") from err
         learner.units = meta["units"]
-        learner.means = dict(zip(meta["labels"], means, strict=True))
-        learner.durations = dict(zip(meta["labels"], meta["durations"], strict=True))
+        learner.means = dict(zip(labels, means, strict=True))
+        learner.durations = dict(zip(labels, durations, strict=True))
         return learner
+
+    def check_compatible(self, params: dict[str, Any], path: Path) -> None:
+        """Raise CheckpointError if ``params`` (a config's learner node) ask for another
+        ``n_points`` than this learner, loaded from ``path``, was trained with."""
+        check_params("mean", {"n_points": self.n_points}, params, ("n_points",), path)

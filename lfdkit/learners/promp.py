@@ -29,6 +29,8 @@ class PrompLearner(PerLabelLearner):
     """
 
     library = LIBRARY
+    state_keys = ("weight_mean", "weight_cov", "n_dims")
+    architecture = ("n_weights_per_dim",)
 
     def __init__(self, n_weights_per_dim: int = 30, regularization: float = 1e-8) -> None:
         super().__init__()
