@@ -33,11 +33,13 @@ plugins: []
 report:
   figures: true
 
+# Run dirs: time stamp plus a random run id (lfdkit.run_id), so that runs and multiruns started in
+# the same second never share a directory.
 hydra:
   run:
-    dir: ${hydra.runtime.cwd}/outputs/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    dir: ${hydra.runtime.cwd}/outputs/${now:%Y-%m-%d}/${now:%H-%M-%S}-${lfdkit.run_id:}
   sweep:
-    dir: ${hydra.runtime.cwd}/outputs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    dir: ${hydra.runtime.cwd}/outputs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}-${lfdkit.run_id:}
     subdir: ${hydra.job.num}
   job:
     name: lfdkit

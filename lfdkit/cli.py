@@ -17,9 +17,13 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from lfdkit.config import register_resolvers
 from lfdkit.errors import ConfigError, LfdError
 
 log = logging.getLogger("lfdkit")
+
+# Jobs on remote workers (Ray, submitit) import this module before their config is resolved.
+register_resolvers()
 
 #: Left in a job's output dir by a run that stopped on an :class:`LfdError`.
 ERROR_FILE = "error.txt"
@@ -92,19 +96,37 @@ def run_job(cfg: Any) -> float | None:
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
 
+    from lfdkit.interrupt import RunInterrupted
     from lfdkit.pipeline import Pipeline
+    from lfdkit.report import DirectoryInUse, claim
 
     hydra_cfg = HydraConfig.get()
     out = Path(hydra_cfg.runtime.output_dir)
-    (out / ERROR_FILE).unlink(missing_ok=True)  # left by an earlier run into this dir
+    multirun = hydra_cfg.mode == RunMode.MULTIRUN
     try:
-        result = Pipeline.from_config(cfg, out).run()
-        value = _objective(cfg, result.metrics)
+        with claim(out):  # another live run in this dir: stop before touching its files
+            (out / ERROR_FILE).unlink(missing_ok=True)  # left by an earlier run into this dir
+            try:
+                result = Pipeline.from_config(cfg, out).run()
+                value = _objective(cfg, result.metrics)
+            except RunInterrupted:
+                raise
+            except LfdError as err:
+                (out / ERROR_FILE).write_text(f"{type(err).__name__}: {err}\n")
+                raise
+    except RunInterrupted as stopped:
+        # The whole multirun stops too: the user or the scheduler asked for it.
+        print(f"lfdkit: interrupted: {' '.join(str(stopped).split())}", file=sys.stderr)
+        if stopped.checkpoint is not None:
+            overrides = [o for o in hydra_cfg.overrides.task if not o.startswith("learner.resume=")]
+            command = " ".join(["lfdkit", *overrides, f"learner.resume={out}"])
+            print(f"lfdkit: partial report in {out}; resume with: {command}", file=sys.stderr)
+        sys.exit(stopped.exit_code)
     except LfdError as err:
-        (out / ERROR_FILE).write_text(f"{type(err).__name__}: {err}\n")
-        if hydra_cfg.mode != RunMode.MULTIRUN:
+        if not multirun:
             sys.exit(fail(str(err)))
-        log.error("job %s failed (%s in %s): %s", hydra_cfg.job.num, ERROR_FILE, out, err)
+        where = "" if isinstance(err, DirectoryInUse) else f" ({ERROR_FILE} in {out})"
+        log.error("job %s failed%s: %s", hydra_cfg.job.num, where, err)
         return math.nan if cfg.get("objective") else None
     reproduction = result.metrics["reproduction"]
     shown = ", ".join(f"{k}={v:.4g}" for k, v in reproduction.items() if k in ("mse", "dtw", "dca"))

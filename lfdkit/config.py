@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import secrets
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -13,7 +14,27 @@ from lfdkit.registry import RESERVED_KEYS
 #: Config groups whose options are registry names (file name == ``name:`` == registry name).
 PLUGIN_GROUPS = ("dataset", "representation", "learner", "generaliser", "robot")
 #: Pipeline-level keys of group nodes, never passed to a plugin's constructor.
-PIPELINE_KEYS = {"learner": ("checkpoint",), "generaliser": ("start", "goal", "via_points")}
+PIPELINE_KEYS = {
+    "learner": ("checkpoint", "resume"),
+    "generaliser": ("start", "goal", "via_points"),
+}
+
+
+def _run_id() -> str:
+    """Six random hex digits: the suffix of run dirs (``${lfdkit.run_id:}`` in the configs)."""
+    return secrets.token_hex(3)
+
+
+def register_resolvers() -> None:
+    """Register lfdkit's OmegaConf resolvers (``lfdkit.run_id``); idempotent.
+
+    ``use_cache``: one value per config, which Hydra copies into every job of a multirun (as
+    it does for ``now``), so the driver and remote workers agree on the sweep dir.
+    """
+    from omegaconf import OmegaConf
+
+    if not OmegaConf.has_resolver("lfdkit.run_id"):
+        OmegaConf.register_new_resolver("lfdkit.run_id", _run_id, use_cache=True)
 
 
 def project_root() -> Path:
@@ -42,6 +63,7 @@ def compose(overrides: Sequence[str] = (), config_name: str = "config") -> Any:
     from hydra import initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
 
+    register_resolvers()
     if GlobalHydra.instance().is_initialized():
         GlobalHydra.instance().clear()
     with initialize_config_dir(str(config_dir()), version_base="1.3"):

@@ -22,6 +22,7 @@ from lfdkit.discovery import load_plugins
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.filters.chain import FilterChain
 from lfdkit.filters.resample import resample_demo
+from lfdkit.interrupt import RunInterrupted
 from lfdkit.learners.base import Learner
 from lfdkit.registry import DATASETS, GENERALISERS, LEARNERS, METRICS, REPRESENTATIONS, ROBOTS
 from lfdkit.types import Demonstration, DemoSet
@@ -31,6 +32,10 @@ log = logging.getLogger(__name__)
 LEARNER_DIR = "learner"
 PREPROCESS_STATE = "preprocess_state.npz"
 CONFIG_FILE = "config.yaml"
+#: Learner keys that may differ between an interrupted run and the run that resumes it.
+RESUME_MAY_CHANGE = ("resume", "checkpoint", "epochs", "progress", "threads", "checkpoint_every")
+#: The config groups that must match for ``learner.resume=true`` to pick a run.
+RESUME_MUST_MATCH = ("dataset", "preprocess", "representation", "split", "seed", "learner")
 
 
 @dataclass
@@ -101,6 +106,17 @@ class Pipeline:
         learner_name, learner_params = plugin_params("learner", c["learner"])
         self.learner_cls = LEARNERS.get(learner_name)
         self.checkpoint = c["learner"].get("checkpoint")
+        self.resume = c["learner"].get("resume") or False
+        if self.resume and self.checkpoint:
+            raise ConfigError(
+                "learner.checkpoint loads a finished learner and learner.resume continues a "
+                "training: set only one"
+            )
+        if not isinstance(self.resume, (bool, str)):
+            raise ConfigError(
+                f"learner.resume = {self.resume!r} should be true, false or a path to a run dir "
+                "or a checkpoint file"
+            )
         self.learner: Learner | None = (
             None if self.checkpoint else LEARNERS.build(learner_name, learner_params)
         )
@@ -124,11 +140,21 @@ class Pipeline:
         """Rebuild a finished run without its training data: config, preprocessing, learner."""
         import yaml
 
+        from lfdkit import report
+
         run_dir = Path(run_dir)
         try:
             cfg = yaml.safe_load((run_dir / CONFIG_FILE).read_text())
         except OSError as err:
             raise CheckpointError(f"{run_dir} is not an lfdkit run directory: {err}") from err
+        state = report.status(run_dir)
+        if state != report.COMPLETE:
+            hint = (
+                f"; continue its training with learner.resume={run_dir}"
+                if (run_dir / "checkpoint").is_dir()
+                else ""
+            )
+            raise CheckpointError(f"{run_dir} did not finish ({state}){hint}")
         cfg["learner"]["checkpoint"] = str(run_dir / LEARNER_DIR)
         pipeline = cls(cfg)
         pipeline.chain.load(run_dir / PREPROCESS_STATE)
@@ -164,13 +190,81 @@ class Pipeline:
         started = time.perf_counter()
         if self.checkpoint:
             self.learner = self.learner_cls.load(Path(self.checkpoint))
+            self._check_loaded(Path(self.checkpoint))
         else:
             self.representation.fit(self.train)
             training = self.representation.training_set(np.random.default_rng(self.seed))
+            if self.resume:
+                self._resume_learner()
             self.model.fit(training)
         self.fit_seconds = time.perf_counter() - started
         self.fitted = True
         return self
+
+    def _check_loaded(self, path: Path) -> None:
+        """A loaded learner must fit this config: its architecture, classes and dims."""
+        check = getattr(self.model, "check_compatible", None)
+        if check is not None:
+            check(plugin_params("learner", self.cfg["learner"])[1], path)
+        assert self.train is not None
+        made = self.model.generate(self.label)
+        if made.n_dims != self.train.n_dims:
+            raise CheckpointError(
+                f"the learner in {path} makes {made.n_dims}-D trajectories, but this run's "
+                f"preprocessed demonstrations are {self.train.n_dims}-D (check preprocess= and "
+                "dataset= against the run that wrote it)"
+            )
+
+    def _resume_learner(self) -> None:
+        """Point the learner at the checkpoint ``learner.resume`` names (or finds)."""
+        resume_from = getattr(self.model, "resume_from", None)
+        if resume_from is None:
+            raise ConfigError(
+                f"learner '{self.cfg['learner']['name']}' fits in one step and cannot resume; "
+                "drop learner.resume"
+            )
+        source = self.find_resumable() if self.resume is True else Path(str(self.resume))
+        log.info("resuming training from %s", source)
+        resume_from(source)
+
+    def _resume_signature(self, cfg: dict[str, Any]) -> dict[str, Any]:
+        signature = {key: cfg.get(key) for key in RESUME_MUST_MATCH}
+        learner = dict(signature["learner"] or {})
+        for key in RESUME_MAY_CHANGE:
+            learner.pop(key, None)
+        signature["learner"] = learner
+        return signature
+
+    def find_resumable(self, root: Path | None = None) -> Path:
+        """The newest run dir under ``root`` (default ``./outputs``) that was interrupted or
+        killed with a training checkpoint, and whose config matches this one's dataset,
+        preprocessing, representation, split, seed and learner settings."""
+        import yaml
+
+        from lfdkit import report
+
+        root = Path.cwd() / "outputs" if root is None else Path(root)
+        mine = self._resume_signature(self.cfg)
+        found, other = [], 0
+        for checkpoint in root.glob("**/checkpoint/last.pt"):
+            run_dir = checkpoint.parent.parent
+            if run_dir == self.output_dir or report.status(run_dir) == report.COMPLETE:
+                continue
+            try:
+                theirs = yaml.safe_load((run_dir / CONFIG_FILE).read_text())
+            except (OSError, yaml.YAMLError):
+                continue
+            if isinstance(theirs, dict) and self._resume_signature(theirs) == mine:
+                found.append((checkpoint.stat().st_mtime, run_dir))
+            else:
+                other += 1
+        if not found:
+            extra = f" ({other} interrupted run(s) of other configs)" if other else ""
+            raise ConfigError(
+                f"learner.resume=true found no interrupted run of this config under {root}"
+                f"{extra}; give one: learner.resume=RUN_DIR"
+            )
+        return max(found)[1]
 
     @property
     def model(self) -> Learner:
@@ -245,11 +339,48 @@ class Pipeline:
         return scores
 
     def run(self, output_dir: Path | str | None = None) -> RunResult:
-        """Fit, generate, generalise, execute and score; write the report if a dir is given."""
+        """Fit, generate, generalise, execute and score; write the report if a dir is given.
+
+        With a dir, the run holds it (:func:`lfdkit.report.claim`) and writes ``config.yaml``
+        first; a run stopped by Ctrl-C/SIGTERM leaves a partial report marked
+        ``status: incomplete`` and raises :class:`~lfdkit.interrupt.RunInterrupted`.
+        """
+        import yaml
+
         from lfdkit import report
 
         if output_dir is not None:
             self.output_dir = Path(output_dir)
+        if self.output_dir is None:
+            return self._run()
+        with report.claim(self.output_dir):
+            (self.output_dir / report.METRICS_FILE).unlink(missing_ok=True)  # not final yet
+            report.write_text_atomic(
+                self.output_dir / CONFIG_FILE, yaml.safe_dump(self.cfg, sort_keys=False)
+            )
+            try:
+                return self._run()
+            except RunInterrupted as interrupted:
+                report.write_incomplete(
+                    self.output_dir,
+                    interrupted,
+                    {
+                        "dataset": self._dataset_report(),
+                        "learner": {
+                            "name": self.cfg["learner"]["name"],
+                            **interrupted.progress,
+                        },
+                    },
+                )
+                raise
+
+    def _dataset_report(self) -> dict[str, Any]:
+        report_of = getattr(self.dataset, "report", None)
+        return dict(report_of()) if report_of is not None else {}
+
+    def _run(self) -> RunResult:
+        from lfdkit import report
+
         if not self.fitted:
             self.fit()
         label = self.label
@@ -267,6 +398,7 @@ class Pipeline:
         metrics: dict[str, Any] = {
             "label": label,
             "units": generated.units,
+            "dataset": self._dataset_report(),
             "n_demos": {
                 "train": len(train),
                 "test": 0 if self.test is None else len(self.test),

@@ -1,7 +1,10 @@
 """The report a run leaves in its output directory.
 
-* ``metrics.json``: nested metrics (``reproduction.mse``, ``generation_ms``, ...). Written last:
-  a directory without it is not a finished report.
+* ``metrics.json``: nested metrics (``reproduction.mse``, ``generation_ms``, ...) and
+  ``status``: ``complete``, or ``incomplete`` for a run stopped by Ctrl-C/SIGTERM (then
+  ``interrupted`` says when and how to resume, and nothing else of the report is final).
+  Written last, through a temporary file and a rename: a directory without it is not a
+  finished report (a run that was killed, or is still running).
 * ``trajectories.npz``: ``demos`` ``(n_demos, n_points, n_dims)``, ``generated``
   ``(n_points, n_dims)`` and, when those stages ran, ``generalised``, ``commanded`` and
   ``executed``; all in the dataset's own units after inverse transforms (robot paths in metres).
@@ -16,16 +19,32 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import socket
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from lfdkit.errors import ConfigError, DataError
+
 if TYPE_CHECKING:
+    from lfdkit.interrupt import RunInterrupted
     from lfdkit.pipeline import Pipeline, RunResult
 
 METRICS_FILE = "metrics.json"
 TRAJECTORIES_FILE = "trajectories.npz"
+#: Held by the run writing into a directory (pid, host, start time), removed when it ends.
+LOCK_FILE = ".lfdkit.lock"
+COMPLETE, INCOMPLETE = "complete", "incomplete"
+#: Directories this process holds (:func:`claim` is re-entrant).
+_HELD: set[Path] = set()
+
+
+class DirectoryInUse(ConfigError):
+    """Another live lfdkit run is writing into the directory."""
 
 
 def _jsonable(value: Any) -> Any:
@@ -50,9 +69,70 @@ def write_json_atomic(path: Path, data: Any) -> None:
 
 
 def save_npz_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    """Write ``arrays`` as ``.npz`` to ``path`` through a temporary file and a rename."""
     tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.npz")
     np.savez(tmp, **arrays)
     os.replace(tmp, path)
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process
+        return True
+    return True
+
+
+@contextmanager
+def claim(out: Path) -> Iterator[None]:
+    """Hold ``out`` for one run: a second run writing into the same directory at the same
+    time stops with a :class:`ConfigError` before it writes anything of its own.
+
+    The lock file is created exclusively (``O_EXCL``); one left by a process that no longer
+    runs on this host (a killed run) is taken over. Claiming a directory this process already
+    holds is a no-op.
+    """
+    out = Path(out).resolve()
+    if out in _HELD:
+        yield
+        return
+    out.mkdir(parents=True, exist_ok=True)
+    lock = out / LOCK_FILE
+    me = {"pid": os.getpid(), "host": socket.gethostname(), "started": time.time()}
+    for _ in range(2):
+        try:
+            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+        except FileExistsError:
+            try:
+                holder = json.loads(lock.read_text() or "{}")
+            except (OSError, ValueError):
+                holder = {}
+            same_host = holder.get("host") == me["host"]
+            if same_host and isinstance(holder.get("pid"), int) and not _alive(holder["pid"]):
+                lock.unlink(missing_ok=True)  # left by a killed run
+                continue
+            raise DirectoryInUse(
+                f"{out} is being written by another lfdkit run (pid {holder.get('pid')} on "
+                f"{holder.get('host')}); give this run its own directory (hydra.run.dir=...), "
+                f"or delete {lock} if that run is gone"
+            ) from None
+        with os.fdopen(fd, "w") as handle:
+            json.dump(me, handle)
+        break
+    _HELD.add(out)
+    try:
+        yield
+    finally:
+        _HELD.discard(out)
+        lock.unlink(missing_ok=True)
 
 
 def flatten(metrics: dict[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -76,6 +156,7 @@ def write(pipeline: Pipeline, result: RunResult) -> None:
     out = Path(result.output_dir)
     out.mkdir(parents=True, exist_ok=True)
     (out / METRICS_FILE).unlink(missing_ok=True)  # a rerun into the same dir is unfinished
+    result.metrics = {"status": COMPLETE, **result.metrics}
     learner_dir = out / "learner"
     staging = out / ".learner.tmp"
     shutil.rmtree(staging, ignore_errors=True)
@@ -83,7 +164,7 @@ def write(pipeline: Pipeline, result: RunResult) -> None:
     shutil.rmtree(learner_dir, ignore_errors=True)
     os.replace(staging, learner_dir)
     pipeline.chain.save(out / "preprocess_state.npz")
-    (out / "config.yaml").write_text(yaml.safe_dump(pipeline.cfg, sort_keys=False))
+    write_text_atomic(out / "config.yaml", yaml.safe_dump(pipeline.cfg, sort_keys=False))
     save_npz_atomic(out / TRAJECTORIES_FILE, result.trajectories)
     if (pipeline.cfg.get("report") or {}).get("figures", True):
         from lfdkit import plotting
@@ -92,9 +173,42 @@ def write(pipeline: Pipeline, result: RunResult) -> None:
     write_json_atomic(out / METRICS_FILE, result.metrics)
 
 
+def write_incomplete(out: Path, interrupted: RunInterrupted, metrics: dict[str, Any]) -> None:
+    """The partial report of a run stopped by Ctrl-C/SIGTERM: ``metrics.json`` with
+    ``status: incomplete`` and how to resume (written atomically, like a finished one)."""
+    out.mkdir(parents=True, exist_ok=True)
+    checkpoint = interrupted.checkpoint
+    info: dict[str, Any] = {
+        "signal": interrupted.signal_name,
+        "message": str(interrupted),
+        "checkpoint": None if checkpoint is None else str(checkpoint),
+        "resume": None if checkpoint is None else f"learner.resume={out}",
+        "at": time.strftime("%Y-%m-%dT%H:%M:%S"),
+    }
+    write_json_atomic(out / METRICS_FILE, {"status": INCOMPLETE, "interrupted": info, **metrics})
+
+
+def status(run_dir: Path | str) -> str:
+    """``complete``, ``incomplete`` (interrupted) or ``unfinished`` (no metrics.json: running,
+    killed, or failed)."""
+    path = Path(run_dir) / METRICS_FILE
+    if not path.is_file():
+        return "unfinished"
+    try:
+        metrics = json.loads(path.read_text())
+    except ValueError:
+        return "unfinished"
+    return str(metrics.get("status", COMPLETE))
+
+
 def read(run_dir: Path | str) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    """``(metrics, trajectories)`` of a finished run directory."""
+    """``(metrics, trajectories)`` of a finished run directory; :class:`DataError` for a run
+    that did not finish (interrupted, killed or failed)."""
     run_dir = Path(run_dir)
+    state = status(run_dir)
+    if state != COMPLETE:
+        why = "was interrupted" if state == INCOMPLETE else "has no metrics.json"
+        raise DataError(f"{run_dir} {why}: not a finished report")
     metrics = json.loads((run_dir / METRICS_FILE).read_text())
     with np.load(run_dir / TRAJECTORIES_FILE, allow_pickle=False) as archive:
         trajectories = dict(archive)

@@ -42,7 +42,7 @@ def fitted(sevens: DemoSet) -> GanLearner:
 
 def test_config_file_lists_every_parameter() -> None:
     node = yaml.safe_load((config_dir() / "learner" / "gan.yaml").read_text())
-    node.pop("name"), node.pop("checkpoint")
+    node.pop("name"), node.pop("checkpoint"), node.pop("resume")
     learner = LEARNERS.build("gan", node)
     assert learner.params == node
 

@@ -35,7 +35,7 @@ summary:
 
 hydra:
   sweep:
-    dir: ${hydra.runtime.cwd}/outputs/multirun/table1/${now:%Y-%m-%d_%H-%M-%S}
+    dir: ${hydra.runtime.cwd}/outputs/multirun/table1/${now:%Y-%m-%d_%H-%M-%S}-${lfdkit.run_id:}
   sweeper:
     params:
       learner: gan,dmp,promp,gmr,mean

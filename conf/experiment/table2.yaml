@@ -30,7 +30,7 @@ summary:
 
 hydra:
   sweep:
-    dir: ${hydra.runtime.cwd}/outputs/multirun/table2/${now:%Y-%m-%d_%H-%M-%S}
+    dir: ${hydra.runtime.cwd}/outputs/multirun/table2/${now:%Y-%m-%d_%H-%M-%S}-${lfdkit.run_id:}
   sweeper:
     params:
       generaliser: affine,dmp,promp

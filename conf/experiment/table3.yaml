@@ -61,7 +61,7 @@ summary:
 
 hydra:
   sweep:
-    dir: ${hydra.runtime.cwd}/outputs/multirun/table3/${now:%Y-%m-%d_%H-%M-%S}
+    dir: ${hydra.runtime.cwd}/outputs/multirun/table3/${now:%Y-%m-%d_%H-%M-%S}-${lfdkit.run_id:}
   sweeper:
     params:
       generaliser: affine,dmp

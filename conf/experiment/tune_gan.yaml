@@ -30,7 +30,7 @@ report:
 
 hydra:
   sweep:
-    dir: ${hydra.runtime.cwd}/outputs/multirun/tune_gan/${now:%Y-%m-%d_%H-%M-%S}
+    dir: ${hydra.runtime.cwd}/outputs/multirun/tune_gan/${now:%Y-%m-%d_%H-%M-%S}-${lfdkit.run_id:}
   sweeper:
     direction: minimize
     study_name: tune_gan

@@ -45,5 +45,11 @@ backend: auto
 # CPU threads of torch and numba while training (more threads fight over 2 cores).
 threads: 1
 progress: true
+# Training checkpoint (checkpoint/last.pt in the run dir) every this many epochs; 0: only when
+# training ends or is stopped by Ctrl-C / SIGTERM.
+checkpoint_every: 10
 # Load a saved learner folder instead of training.
 checkpoint: null
+# Continue an interrupted training: true (the newest interrupted run of this same config under
+# outputs/), or a run dir / checkpoint .pt file. The resumed run writes its own new run dir.
+resume: false

@@ -97,6 +97,10 @@ def load_jobs(sweep_dir: Path) -> list[Job]:
         metrics_file, error_file = folder / "metrics.json", folder / "error.txt"
         metrics = json.loads(metrics_file.read_text()) if metrics_file.is_file() else None
         error = error_file.read_text().strip() if error_file.is_file() else None
+        if metrics is not None and metrics.get("status") == "incomplete":
+            interrupted = metrics.get("interrupted") or {}
+            error = f"interrupted by {interrupted.get('signal')}: {interrupted.get('message')}"
+            metrics = None  # a partial report is not a result
         if metrics is None and error is None:
             error = "no metrics.json (the job did not finish)"
         jobs.append(Job(folder, config, metrics, error))

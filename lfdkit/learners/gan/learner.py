@@ -6,13 +6,19 @@ working resolution ``n_points`` and normalises them (one centre and one isotropi
 classes, so DILATE's ``gamma`` means the same on any dataset); :meth:`generate` undoes both, so
 trajectories come back in the space and at the length the learner was given.
 
+Training writes a checkpoint (``checkpoint/last.pt`` in the run's output dir) every
+``checkpoint_every`` epochs, when it ends, and when Ctrl-C or SIGTERM stops it; :meth:`resume_from`
+continues from one (see :mod:`lfdkit.learners.gan.training`).
+
 torch is imported when the learner is fitted or loaded, not when this module is imported.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
-import pickle
+import logging
+import os
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -23,6 +29,7 @@ import numpy as np
 
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.filters.resample import resample_demo
+from lfdkit.interrupt import RunInterrupted, graceful_stop
 from lfdkit.learners.base import Learner
 from lfdkit.registry import LEARNERS
 from lfdkit.types import Demonstration, DemoSet
@@ -33,8 +40,17 @@ if TYPE_CHECKING:
     from lfdkit.learners.gan.networks import Discriminator, Generator
     from lfdkit.learners.gan.training import TrainingConfig
 
+log = logging.getLogger(__name__)
+
 WEIGHTS_FILE = "gan.pt"
 META_FILE = "learner.json"
+#: The training checkpoint, relative to the run's output dir.
+TRAINING_CHECKPOINT = Path("checkpoint") / "last.pt"
+CHECKPOINT_FORMAT = "lfdkit-gan-training/1"
+#: Parameters that may differ between a checkpoint and the run that resumes it.
+RESUMABLE_CHANGES = ("epochs", "progress", "threads", "checkpoint_every")
+#: Parameters that fix the networks' shapes: a loaded learner must match them.
+ARCHITECTURE = ("n_points", "latent_dim", "width", "depth")
 
 
 @contextmanager
@@ -96,6 +112,8 @@ class GanLearner(Learner):
         ema_decay: the generator kept for generation is the exponential moving average of its
             weights (this decay per step; 0: the last weights), which removes the optimiser's
             step-to-step jitter from the generated trajectories.
+        checkpoint_every: write the training checkpoint every this many epochs (0: only when
+            training ends or is interrupted). Needs an output dir (the pipeline sets it).
         progress: show a progress bar while training.
     """
 
@@ -124,6 +142,7 @@ class GanLearner(Learner):
         backend: Literal["auto", "numba", "torch"] = "auto",
         threads: int = 1,
         ema_decay: float = 0.99,
+        checkpoint_every: int = 10,
         progress: bool = True,
     ) -> None:
         _check(n_points >= 4, "n_points", "an integer >= 4", n_points)
@@ -158,6 +177,7 @@ class GanLearner(Learner):
         _check(divergence_factor > 1, "divergence_factor", "a number > 1", divergence_factor)
         _check(threads >= 1, "threads", "an integer >= 1", threads)
         _check(0.0 <= ema_decay < 1.0, "ema_decay", "in [0, 1)", ema_decay)
+        _check(checkpoint_every >= 0, "checkpoint_every", "an integer >= 0", checkpoint_every)
         self.params: dict[str, Any] = {
             "n_points": n_points,
             "latent_dim": latent_dim,
@@ -182,6 +202,7 @@ class GanLearner(Learner):
             "backend": backend,
             "threads": threads,
             "ema_decay": ema_decay,
+            "checkpoint_every": checkpoint_every,
             "progress": progress,
         }
         self.output_dir: Path | None = None
@@ -193,12 +214,38 @@ class GanLearner(Learner):
         #: Per-epoch losses of the last :meth:`fit` (empty when loaded from a checkpoint).
         self.history: list[dict[str, float]] = []
         self._upsampling: dict[int, np.ndarray] = {}
+        self._resume_path: Path | None = None
+        self._data_sha1 = ""
 
     # -- pipeline hooks ---------------------------------------------------------------------
 
     def set_output_dir(self, path: Path) -> None:
-        """Where :meth:`fit` writes ``gan_training.csv`` and ``figures/gan_losses.png``."""
+        """Where :meth:`fit` writes ``gan_training.csv``, ``figures/gan_losses.png`` and the
+        training checkpoint ``checkpoint/last.pt``."""
         self.output_dir = Path(path)
+
+    @property
+    def checkpoint_path(self) -> Path | None:
+        """The training checkpoint this learner writes (``None`` without an output dir)."""
+        return None if self.output_dir is None else self.output_dir / TRAINING_CHECKPOINT
+
+    def resume_from(self, path: Path | str) -> None:
+        """Make the next :meth:`fit` continue from the training checkpoint ``path`` (a
+        ``last.pt`` file, or a run dir holding ``checkpoint/last.pt``).
+
+        :meth:`fit` checks that the checkpoint was trained with the same parameters (only
+        ``epochs``, ``progress``, ``threads`` and ``checkpoint_every`` may change) on the same
+        training set, and raises :class:`CheckpointError` naming what differs otherwise.
+        """
+        path = Path(path)
+        if path.is_dir():
+            path = path / TRAINING_CHECKPOINT
+        if not path.is_file():
+            raise CheckpointError(
+                f"no GAN training checkpoint at {path}; give a run dir that holds "
+                f"{TRAINING_CHECKPOINT} or the .pt file itself"
+            )
+        self._resume_path = path
 
     @property
     def labels(self) -> list[str | None]:
@@ -230,6 +277,10 @@ class GanLearner(Learner):
         index = {label: i for i, label in enumerate(self._labels)}
         classes = np.array([index[d.label] for d in demos])
         self._meta.update(centre=centre.tolist(), scale=scale, n_dims=int(positions.shape[-1]))
+        digest = hashlib.sha1(np.ascontiguousarray(positions, dtype=np.float64).tobytes())
+        digest.update(classes.astype(np.int64).tobytes())
+        digest.update(json.dumps([str(label) for label in self._labels]).encode())
+        self._data_sha1 = digest.hexdigest()
         return (positions - centre) / scale, classes
 
     def _build_networks(self) -> tuple[Generator, Discriminator]:
@@ -286,9 +337,20 @@ class GanLearner(Learner):
             ],
         }
         positions, classes = self._training_arrays(demos)
+        resume = self._read_resume() if self._resume_path is not None else None
         device = self._device()
         cuda_devices = [torch.cuda.current_device()] if device.type == "cuda" else []
-        with _threads(self.params["threads"]), torch.random.fork_rng(devices=cuda_devices):
+        every = self.params["checkpoint_every"]
+
+        def on_epoch(snapshot: dict[str, Any]) -> None:
+            if every and snapshot["epoch"] % every == 0:
+                self._write_checkpoint(snapshot, "running")
+
+        with (
+            _threads(self.params["threads"]),
+            torch.random.fork_rng(devices=cuda_devices),
+            graceful_stop("GAN training") as stop,
+        ):
             torch.manual_seed(self.params["seed"])
             generator, discriminator = self._build_networks()
             result = train(
@@ -299,11 +361,13 @@ class GanLearner(Learner):
                 len(self._labels),
                 self._training_config(),
                 progress=self.params["progress"],
+                stop=stop,
+                on_epoch=on_epoch,
+                resume=resume,
             )
         self._generator = generator.cpu().eval()
         self._discriminator = discriminator.cpu().eval()
         self.history = result.history
-        last = result.history[-1]
         self._training = {
             "epochs": result.epochs,
             "stopped": result.stopped,
@@ -311,18 +375,121 @@ class GanLearner(Learner):
             "train_seconds": result.seconds,
             "fit_time_s": time.perf_counter() - started,
             "device": str(device),
-            "final": {
-                key: last[key] for key in ("dilate", "shape", "temporal", "jerk", "d_accuracy")
-            },
         }
-        if self.output_dir is not None:
+        if result.resumed_epoch:
+            self._training["resumed"] = {
+                "from": str(self._resume_path),
+                "epoch": result.resumed_epoch,
+            }
+        if result.history:
+            last = result.history[-1]
+            self._training["final"] = {
+                key: last[key] for key in ("dilate", "shape", "temporal", "jerk", "d_accuracy")
+            }
+        saved = None
+        if result.snapshot is not None:
+            status = "interrupted" if result.stopped == "interrupted" else "finished"
+            saved = self._write_checkpoint(
+                {**result.snapshot, "stopped": result.stopped, "message": result.message}, status
+            )
+        if self.output_dir is not None and result.history:
             history.write_csv(result.history, self.output_dir / history.CSV_NAME)
             history.plot_losses(
                 result.history,
                 self.output_dir / "figures" / history.FIGURE_NAME,
                 title=f"GAN training ({result.epochs} epochs, {result.stopped})",
             )
+        if result.stopped == "interrupted":
+            self._generator = None  # the weights of an unfinished run are not a model
+            raise RunInterrupted(
+                f"{result.message}; "
+                + (f"checkpoint: {saved}" if saved else "no epoch had completed, nothing saved"),
+                result.signal or "SIGINT",
+                saved,
+                {**self._training, "max_epochs": self.params["epochs"]},
+            )
         return self
+
+    # -- training checkpoints -----------------------------------------------------------------
+
+    def _write_checkpoint(self, snapshot: dict[str, Any], status: str) -> Path | None:
+        """Write ``snapshot`` to :attr:`checkpoint_path` (temporary file, fsync, rename)."""
+        import torch
+
+        path = self.checkpoint_path
+        if path is None:
+            return None
+        path.parent.mkdir(parents=True, exist_ok=True)
+        payload = {
+            "format": CHECKPOINT_FORMAT,
+            "status": status,
+            "params": self.params,
+            "labels": [None if label is None else str(label) for label in self._labels],
+            "data_sha1": self._data_sha1,
+            "meta": self._meta,
+            "snapshot": snapshot,
+        }
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        with tmp.open("wb") as handle:
+            torch.save(payload, handle)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+        return path
+
+    def _read_resume(self) -> dict[str, Any]:
+        """The snapshot of :attr:`_resume_path`, checked against this learner and its data."""
+        import torch
+
+        path = self._resume_path
+        assert path is not None
+        try:
+            payload = torch.load(path, map_location="cpu", weights_only=True)
+        except Exception as err:  # the unpickler raises many kinds on damaged files
+            raise CheckpointError(
+                f"cannot read the GAN training checkpoint {path} (truncated or not a "
+                f"checkpoint: {' '.join(str(err).split())[:200]}); resume from another run or "
+                "train from scratch"
+            ) from err
+        if not isinstance(payload, dict) or payload.get("format") != CHECKPOINT_FORMAT:
+            raise CheckpointError(
+                f"{path} is not an lfdkit GAN training checkpoint (format "
+                f"{payload.get('format') if isinstance(payload, dict) else type(payload).__name__!r}"
+                f", expected {CHECKPOINT_FORMAT!r})"
+            )
+        saved = payload["params"]
+        changed = [
+            f"{key}={saved.get(key)!r} there, {value!r} here"
+            for key, value in self.params.items()
+            if key not in RESUMABLE_CHANGES and saved.get(key) != value
+        ]
+        if changed:
+            raise CheckpointError(
+                f"checkpoint {path} was trained with other learner settings: "
+                f"{'; '.join(changed)}. Resume with the same settings (only "
+                f"{', '.join(RESUMABLE_CHANGES)} may change) or train from scratch"
+            )
+        labels = [None if label is None else str(label) for label in self._labels]
+        n_dims, saved_dims = self._meta["n_dims"], payload["meta"].get("n_dims")
+        if payload["labels"] != labels or saved_dims != n_dims:
+            raise CheckpointError(
+                f"checkpoint {path} was trained on {saved_dims}-D demonstrations of classes "
+                f"{payload['labels']}; this run has {n_dims}-D demonstrations of {labels}"
+            )
+        if payload["data_sha1"] != self._data_sha1:
+            raise CheckpointError(
+                f"checkpoint {path} was trained on other demonstrations (same classes and dims, "
+                "different values): the dataset, its preprocessing, the representation or the "
+                "seed changed since. Resume with the config it was trained with"
+            )
+        snapshot = payload["snapshot"]
+        if snapshot["epoch"] > self.params["epochs"]:
+            raise ConfigError(
+                f"checkpoint {path} has already trained {snapshot['epoch']} epochs, more than "
+                f"learner.epochs={self.params['epochs']}; raise learner.epochs"
+            )
+        log.info("resuming GAN training from %s (epoch %d)", path, snapshot["epoch"])
+        return snapshot
 
     # -- generation -------------------------------------------------------------------------
 
@@ -437,7 +604,7 @@ class GanLearner(Learner):
             )
         try:
             weights = torch.load(path / WEIGHTS_FILE, map_location="cpu", weights_only=True)
-        except (OSError, RuntimeError, EOFError, ValueError, pickle.UnpicklingError) as err:
+        except Exception as err:  # the unpickler raises many kinds on damaged files
             raise CheckpointError(
                 f"cannot read the GAN weights {path / WEIGHTS_FILE}: {err}"
             ) from err
@@ -459,6 +626,22 @@ class GanLearner(Learner):
             ) from err
         learner._generator, learner._discriminator = generator.eval(), discriminator.eval()
         return learner
+
+    def check_compatible(self, params: dict[str, Any], path: Path) -> None:
+        """Raise :class:`CheckpointError` if this loaded learner's networks are not the ones
+        ``params`` (a config's learner node) describe: ``n_points``, ``latent_dim``, ``width``
+        and ``depth`` must agree."""
+        changed = [
+            f"{key}={self.params[key]!r} there, {params[key]!r} here"
+            for key in ARCHITECTURE
+            if key in params and params[key] != self.params[key]
+        ]
+        if changed:
+            raise CheckpointError(
+                f"the GAN in {path} was trained with other network settings: "
+                f"{'; '.join(changed)}. Set them to the checkpoint's values (its "
+                f"{META_FILE} lists them) or train a new model"
+            )
 
     def report(self) -> dict[str, Any]:
         """Training summary (epochs, why it stopped, final losses, time) for ``metrics.json``."""

@@ -12,6 +12,12 @@ is compared with the real one of the same class it was drawn beside. Training st
 ``accuracy_tolerance`` of 0.5 for ``patience`` epochs and the DILATE term has not improved by a
 relative ``min_delta`` for as long. A NaN or exploding loss stops training and restores the
 weights of the last good epoch.
+
+After every completed epoch :func:`train` can hand a *snapshot* to a callback: the networks,
+their EMA, both optimisers, the history and torch's random state. Training started from a
+snapshot (``resume=``) continues exactly as the uninterrupted run would have. A stop request
+(:class:`lfdkit.interrupt.StopRequest`, set by Ctrl-C/SIGTERM) ends training between two steps;
+the networks go back to the last completed epoch, whose snapshot the result carries.
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ import copy
 import logging
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -27,6 +34,7 @@ import torch
 import torch.nn.functional as F
 
 from lfdkit.errors import LfdError
+from lfdkit.interrupt import StopRequest
 from lfdkit.learners.gan.dilate import dilate, jerk
 from lfdkit.learners.gan.networks import Discriminator, Generator
 
@@ -77,9 +85,15 @@ class TrainingConfig:
 @dataclass
 class TrainingResult:
     history: list[dict[str, float]] = field(default_factory=list)
-    stopped: str = "max_epochs"  # "converged", "max_epochs" or "diverged"
+    stopped: str = "max_epochs"  # "converged", "max_epochs", "diverged" or "interrupted"
     message: str = ""
     seconds: float = 0.0
+    #: The snapshot of the last completed epoch (``None`` if none completed).
+    snapshot: dict[str, Any] | None = None
+    #: The signal that interrupted training (``"SIGINT"``/``"SIGTERM"``), if one did.
+    signal: str | None = None
+    #: The epoch training started from (0, or the resumed snapshot's epoch).
+    resumed_epoch: int = 0
 
     @property
     def epochs(self) -> int:
@@ -197,6 +211,30 @@ def _divergence(row: dict[str, float], reference: float | None, factor: float) -
     return None
 
 
+def _snapshot(
+    trainer: _Trainer, result: TrainingResult, reference: float | None, seconds: float
+) -> dict[str, Any]:
+    """Everything needed to continue after the epoch just completed."""
+    snapshot: dict[str, Any] = {
+        "epoch": result.epochs,
+        "trainer": trainer.state(),
+        "history": [dict(row) for row in result.history],
+        "reference": reference,
+        "seconds": seconds,
+        "rng": torch.get_rng_state(),
+    }
+    if trainer.data.is_cuda:
+        snapshot["cuda_rng"] = torch.cuda.get_rng_state(trainer.data.device)
+    return snapshot
+
+
+def _restore_snapshot(trainer: _Trainer, snapshot: dict[str, Any]) -> None:
+    trainer.restore(snapshot["trainer"])
+    torch.set_rng_state(snapshot["rng"])
+    if trainer.data.is_cuda and "cuda_rng" in snapshot:
+        torch.cuda.set_rng_state(snapshot["cuda_rng"], trainer.data.device)
+
+
 def train(
     generator: Generator,
     discriminator: Discriminator,
@@ -205,24 +243,66 @@ def train(
     n_classes: int,
     cfg: TrainingConfig,
     progress: bool = False,
+    stop: StopRequest | None = None,
+    on_epoch: Callable[[dict[str, Any]], None] | None = None,
+    resume: dict[str, Any] | None = None,
 ) -> TrainingResult:
     """Train in place on ``data`` ``(n_demos, n_points, n_dims)`` with class indices ``labels``
-    ``(n_demos,)``; uses (and advances) torch's global random state."""
+    ``(n_demos,)``; uses (and advances) torch's global random state.
+
+    ``on_epoch(snapshot)`` is called after every completed epoch; ``resume`` is such a snapshot
+    to continue from; ``stop`` is polled between steps (see the module doc).
+    """
     from tqdm.auto import tqdm
 
     trainer = _Trainer(generator, discriminator, data, labels, n_classes, cfg)
     steps = cfg.steps_per_epoch or max(1, math.ceil(len(data) / cfg.batch_size))
     result = TrainingResult()
     started = time.perf_counter()
+    previous_seconds = 0.0
     good_state = None
     reference = None
+    if resume is not None:
+        _restore_snapshot(trainer, resume)
+        result.history = [dict(row) for row in resume["history"]]
+        result.resumed_epoch = int(resume["epoch"])
+        reference, previous_seconds = resume["reference"], float(resume["seconds"])
+        good_state = resume
+        if resume.get("stopped") in ("converged", "diverged"):
+            result.stopped, result.message = resume["stopped"], resume.get("message", "")
+    first = result.epochs + 1
+    finished = result.stopped in ("converged", "diverged")
     # disable=None: a bar on terminals only, not in logs and captured output.
     bar = tqdm(
-        range(1, cfg.max_epochs + 1), desc="gan", unit="epoch", disable=None if progress else True
+        range(first, cfg.max_epochs + 1 if not finished else first),
+        desc="gan",
+        unit="epoch",
+        initial=first - 1,
+        total=cfg.max_epochs,
+        disable=None if progress else True,
     )
     for epoch in bar:
         epoch_started = time.perf_counter()
-        rows = [trainer.step() for _ in range(steps)]
+        rows = []
+        try:
+            for _ in range(steps):
+                if stop is not None and stop.requested:
+                    break
+                rows.append(trainer.step())
+        except KeyboardInterrupt:  # outside the main thread, or a handler-less Ctrl-C
+            result.signal = "SIGINT"
+        if len(rows) < steps and result.signal is None and stop is not None:
+            result.signal = stop.signal  # stopped between two steps of this epoch
+        if result.signal is not None:
+            result.stopped = "interrupted"
+            result.message = (
+                f"GAN training interrupted by {result.signal} during epoch {epoch}; "
+                f"kept epoch {epoch - 1}"
+            )
+            if good_state is not None:
+                _restore_snapshot(trainer, good_state)
+            log.warning(result.message)
+            break
         row = {key: sum(r[key] for r in rows) / steps for key in rows[0]}
         row = {"epoch": float(epoch), **row, "seconds": time.perf_counter() - epoch_started}
         reason = _divergence(row, reference, cfg.divergence_factor)
@@ -233,7 +313,7 @@ def train(
                     f"GAN training diverged in its first epoch: {reason}. Lower learner.lr, "
                     "raise learner.gamma or lower the loss weights"
                 )
-            trainer.restore(good_state)
+            trainer.restore(good_state["trainer"])
             result.stopped = "diverged"
             result.message = (
                 f"GAN training diverged at epoch {epoch}: {reason}; kept the weights of "
@@ -243,7 +323,11 @@ def train(
             break
         reference = row["loss_g"] if reference is None else reference
         result.history.append(row)
-        good_state = trainer.state()
+        good_state = _snapshot(
+            trainer, result, reference, previous_seconds + time.perf_counter() - started
+        )
+        if on_epoch is not None:
+            on_epoch(good_state)
         bar.set_postfix(
             d_acc=f"{row['d_accuracy']:.2f}", dilate=f"{row['dilate']:.3g}", refresh=False
         )
@@ -255,6 +339,8 @@ def train(
             )
             break
     bar.close()
-    generator.load_state_dict(trainer.ema.state_dict())
-    result.seconds = time.perf_counter() - started
+    result.snapshot = good_state
+    if result.stopped != "interrupted":
+        generator.load_state_dict(trainer.ema.state_dict())
+    result.seconds = previous_seconds + time.perf_counter() - started
     return result
