@@ -13,6 +13,7 @@ from __future__ import annotations
 import importlib
 import logging
 import math
+import signal
 import sys
 from pathlib import Path
 from typing import Any
@@ -96,38 +97,51 @@ def run_job(cfg: Any) -> float | None:
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
 
-    from lfdkit.interrupt import RunInterrupted
+    from lfdkit.interrupt import RunInterrupted, abort_on_signal
     from lfdkit.pipeline import Pipeline
     from lfdkit.report import DirectoryInUse, claim
 
     hydra_cfg = HydraConfig.get()
     out = Path(hydra_cfg.runtime.output_dir)
     multirun = hydra_cfg.mode == RunMode.MULTIRUN
-    try:
-        with claim(out):  # another live run in this dir: stop before touching its files
-            (out / ERROR_FILE).unlink(missing_ok=True)  # left by an earlier run into this dir
-            try:
-                result = Pipeline.from_config(cfg, out).run()
-                value = _objective(cfg, result.metrics)
-            except RunInterrupted:
+    with abort_on_signal() as received:
+        try:
+            with claim(out):  # another live run in this dir: stop before touching its files
+                (out / ERROR_FILE).unlink(missing_ok=True)  # left by an earlier run into this dir
+                try:
+                    result = Pipeline.from_config(cfg, out).run()
+                    value = _objective(cfg, result.metrics)
+                except RunInterrupted:
+                    raise
+                except LfdError as err:
+                    (out / ERROR_FILE).write_text(f"{type(err).__name__}: {err}\n")
+                    raise
+        except RunInterrupted as stopped:
+            # The whole multirun stops too: the user or the scheduler asked for it.
+            print(f"lfdkit: interrupted: {' '.join(str(stopped).split())}", file=sys.stderr)
+            if stopped.checkpoint is not None:
+                overrides = [
+                    o for o in hydra_cfg.overrides.task if not o.startswith("learner.resume=")
+                ]
+                command = " ".join(["lfdkit", *overrides, f"learner.resume={out}"])
+                print(f"lfdkit: partial report in {out}; resume with: {command}", file=sys.stderr)
+            sys.exit(stopped.exit_code)
+        except LfdError as err:
+            if not multirun:
+                sys.exit(fail(str(err)))
+            where = "" if isinstance(err, DirectoryInUse) else f" ({ERROR_FILE} in {out})"
+            log.error("job %s failed%s: %s", hydra_cfg.job.num, where, err)
+            return math.nan if cfg.get("objective") else None
+        except (KeyboardInterrupt, Exception):
+            if not received.requested:
                 raise
-            except LfdError as err:
-                (out / ERROR_FILE).write_text(f"{type(err).__name__}: {err}\n")
-                raise
-    except RunInterrupted as stopped:
-        # The whole multirun stops too: the user or the scheduler asked for it.
-        print(f"lfdkit: interrupted: {' '.join(str(stopped).split())}", file=sys.stderr)
-        if stopped.checkpoint is not None:
-            overrides = [o for o in hydra_cfg.overrides.task if not o.startswith("learner.resume=")]
-            command = " ".join(["lfdkit", *overrides, f"learner.resume={out}"])
-            print(f"lfdkit: partial report in {out}; resume with: {command}", file=sys.stderr)
-        sys.exit(stopped.exit_code)
-    except LfdError as err:
-        if not multirun:
-            sys.exit(fail(str(err)))
-        where = "" if isinstance(err, DirectoryInUse) else f" ({ERROR_FILE} in {out})"
-        log.error("job %s failed%s: %s", hydra_cfg.job.num, where, err)
-        return math.nan if cfg.get("objective") else None
+            # Stopped outside GAN training (or a library turned the KeyboardInterrupt into
+            # another error): nothing to save, and no metrics.json was written.
+            print(
+                f"lfdkit: interrupted by {received.signal}; {out} holds no finished report",
+                file=sys.stderr,
+            )
+            sys.exit(128 + int(getattr(signal, str(received.signal))))
     reproduction = result.metrics["reproduction"]
     shown = ", ".join(f"{k}={v:.4g}" for k, v in reproduction.items() if k in ("mse", "dtw", "dca"))
     log.info("report in %s (%s; generation %.3f ms)", out, shown, result.metrics["generation_ms"])

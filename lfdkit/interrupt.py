@@ -97,3 +97,28 @@ def graceful_stop(what: str = "training") -> Iterator[StopRequest]:
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, handler)
+
+
+@contextmanager
+def abort_on_signal() -> Iterator[StopRequest]:
+    """Inside the block SIGINT and SIGTERM stop the work at once (``KeyboardInterrupt``) and
+    are recorded in the yielded :class:`StopRequest`, so that the caller can report an
+    interruption even when a library turned the ``KeyboardInterrupt`` into another error (numba
+    does while compiling). :func:`graceful_stop` blocks inside take precedence."""
+    stop = StopRequest()
+    if threading.current_thread() is not threading.main_thread():
+        yield stop
+        return
+
+    def handle(signum: int, frame: FrameType | None) -> None:
+        stop.request(signal.Signals(signum).name)
+        raise KeyboardInterrupt
+
+    previous = {signum: signal.getsignal(signum) for signum in SIGNALS}
+    for signum in SIGNALS:
+        signal.signal(signum, handle)
+    try:
+        yield stop
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)

@@ -203,9 +203,7 @@ class Pipeline:
 
     def _check_loaded(self, path: Path) -> None:
         """A loaded learner must fit this config: its architecture, classes and dims."""
-        check = getattr(self.model, "check_compatible", None)
-        if check is not None:
-            check(plugin_params("learner", self.cfg["learner"])[1], path)
+        self.model.check_compatible(plugin_params("learner", self.cfg["learner"])[1], path)
         assert self.train is not None
         made = self.model.generate(self.label)
         if made.n_dims != self.train.n_dims:

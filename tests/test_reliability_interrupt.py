@@ -73,6 +73,7 @@ def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> dict[str, np.ndar
     return result.trajectories
 
 
+@pytest.mark.slow
 def test_sigterm_saves_checkpoint_and_partial_report_then_resume_matches(
     tmp_path: Path, uninterrupted: dict[str, np.ndarray]
 ) -> None:
@@ -112,6 +113,7 @@ def test_sigterm_saves_checkpoint_and_partial_report_then_resume_matches(
     np.testing.assert_allclose(trajectories["generated"], uninterrupted["generated"], atol=1e-6)
 
 
+@pytest.mark.slow
 def test_ctrl_c_in_process_then_resume_from_checkpoint_path(
     tmp_path: Path, uninterrupted: dict[str, np.ndarray]
 ) -> None:
@@ -146,6 +148,7 @@ def test_ctrl_c_in_process_then_resume_from_checkpoint_path(
     )
 
 
+@pytest.mark.slow
 def test_sigkill_leaves_only_whole_files_and_resume_completes(
     tmp_path: Path, uninterrupted: dict[str, np.ndarray]
 ) -> None:
@@ -237,3 +240,49 @@ def test_second_ctrl_c_aborts_at_once() -> None:
             os.kill(os.getpid(), signal.SIGINT)
             time.sleep(0.5)
     assert signal.getsignal(signal.SIGTERM) is before
+
+
+SLOW_PLUGIN = '''
+import time
+from pathlib import Path
+
+from lfdkit.learners.mean import MeanLearner
+from lfdkit.registry import LEARNERS
+
+
+@LEARNERS.register("slow_mean")
+class SlowMean(MeanLearner):
+    """The mean learner, after a long wait; turns Ctrl-C into another error if asked (as numba
+    does while it compiles)."""
+
+    def fit(self, demos):
+        Path("fit_started").write_text("")
+        try:
+            time.sleep(120)
+        except KeyboardInterrupt:
+            if Path("convert").exists():
+                raise RuntimeError("no compiled object yet") from None
+            raise
+        return super().fit(demos)
+'''
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+@pytest.mark.parametrize("converted", [False, True])
+def test_a_signal_outside_gan_training_ends_with_one_line(
+    tmp_path: Path, sig: signal.Signals, converted: bool
+) -> None:
+    (tmp_path / "slow_mean.py").write_text(SLOW_PLUGIN)
+    if converted:
+        (tmp_path / "convert").write_text("")
+    job = _start_cli(["learner.name=slow_mean", "plugins=[slow_mean.py]"], tmp_path)
+    _wait_for("fit_started", tmp_path)
+    job.send_signal(sig)
+    _, stderr = job.communicate(timeout=60)
+    assert job.returncode == 128 + sig, stderr
+    assert f"lfdkit: interrupted by {sig.name};" in stderr and "no finished report" in stderr
+    assert "Traceback" not in stderr
+    (run_dir,) = tmp_path.glob("outputs/*/*")
+    assert report.status(run_dir) == "unfinished"
+    assert not (run_dir / report.LOCK_FILE).exists()

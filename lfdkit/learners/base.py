@@ -41,6 +41,12 @@ class Learner(ABC):
     def load(cls, path: Path) -> Learner:
         """Read a checkpoint written by :meth:`save`."""
 
+    def check_compatible(self, params: dict[str, Any], path: Path) -> None:
+        """Raise :class:`~lfdkit.errors.CheckpointError` if this learner, loaded from ``path``,
+        is not what ``params`` (the run config's learner node) describe, e.g. other network
+        sizes. The default checks nothing."""
+        return None
+
     def report(self) -> dict[str, Any]:
         """Scalars for ``metrics.json`` under ``learner`` (training time, epochs, ...)."""
         return {}
