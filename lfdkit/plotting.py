@@ -7,6 +7,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from lfdkit.atomic import atomic_path
+
 if TYPE_CHECKING:
     from lfdkit.pipeline import Pipeline, RunResult
 
@@ -52,7 +54,8 @@ def plot_learned(result: RunResult, path: Path) -> None:
     ax.set_title(f"{result.metrics['learner']['name']} on {result.label!r}")
     ax.legend(loc="best", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
 
 
@@ -70,7 +73,8 @@ def plot_dimensions(result: RunResult, path: Path) -> None:
         ax.set_ylabel("xyz"[k] if k < 3 else f"dim {k}")
     axes[-1, 0].set_xlabel("normalised time")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
 
 
@@ -105,7 +109,8 @@ def plot_preprocessing_3d(pipeline: Pipeline, path: Path) -> bool:
         ax.set_title(f"fitted plane, residual RMS {plane.residual_rms:.3g} {raw.units}")
     ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
     return True
 

@@ -42,6 +42,7 @@ import numpy as np
 import yaml
 from hydra.experimental.callback import Callback
 
+from lfdkit.atomic import atomic_path, write_text
 from lfdkit.errors import DataError
 from lfdkit.experiments.launchers import job_overrides
 
@@ -207,7 +208,7 @@ def markdown(table: Table, jobs: Sequence[Job], spec: dict[str, Any]) -> str:
 
 def write_tables(table: Table, jobs: Sequence[Job], spec: dict[str, Any], out: Path) -> None:
     """``summary.csv`` (mean, std, n per cell) and ``jobs.csv`` (one line per job)."""
-    with (out / "summary.csv").open("w", newline="") as stream:
+    with atomic_path(out / "summary.csv") as tmp, tmp.open("w", newline="") as stream:
         writer = csv.writer(stream)
         writer.writerow(
             ["method", *[f"{c} {part}" for c in table.columns for part in ("mean", "std", "n")]]
@@ -218,7 +219,7 @@ def write_tables(table: Table, jobs: Sequence[Job], spec: dict[str, Any], out: P
                 row += list(table.cells.get((method, column), ("", "", 0)))
             writer.writerow(row)
     keys = list(dict.fromkeys([*filter(None, [spec.get("columns")]), *spec.get("panels", [])]))
-    with (out / "jobs.csv").open("w", newline="") as stream:
+    with atomic_path(out / "jobs.csv") as tmp, tmp.open("w", newline="") as stream:
         writer = csv.writer(stream)
         writer.writerow(["job", "status", "method", *keys, *spec["metrics"]])
         for job in jobs:
@@ -277,7 +278,8 @@ def plot_grid(jobs: Sequence[Job], spec: dict[str, Any], path: Path) -> bool:
                 )
     fig.suptitle(spec.get("title", ""), fontsize=10)
     fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.35 / fig.get_figheight()))
-    fig.savefig(path, dpi=80)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=80)
     plt.close(fig)
     return True
 
@@ -288,7 +290,7 @@ def write_summary(sweep_dir: Path) -> str:
     spec = summary_spec(jobs)
     table = aggregate(jobs, spec)
     text = markdown(table, jobs, spec)
-    (sweep_dir / "summary.md").write_text(text)
+    write_text(sweep_dir / "summary.md", text)
     write_tables(table, jobs, spec, sweep_dir)
     plot_grid(jobs, spec, sweep_dir / "summary_grid.png")
     return text

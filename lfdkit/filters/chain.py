@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from lfdkit.atomic import atomic_path
 from lfdkit.datasets.files import NUMPY_READ_ERRORS
 from lfdkit.errors import CheckpointError, ConfigError
 from lfdkit.filters.base import Filter
@@ -96,7 +97,8 @@ class FilterChain:
             for name, step in self.steps
             for key, value in step.state().items()
         }
-        np.savez(path, **arrays, **{STEPS_KEY: np.array(self.signature(), dtype=str)})
+        with atomic_path(path) as tmp:
+            np.savez(tmp, **arrays, **{STEPS_KEY: np.array(self.signature(), dtype=str)})
 
     def load(self, path: Path) -> None:
         """Restore what :meth:`save` wrote; CheckpointError naming ``path`` if it is truncated,

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from lfdkit.atomic import atomic_path, write_text
 from lfdkit.datasets.files import NUMPY_READ_ERRORS
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.learners.base import Learner
@@ -217,7 +218,8 @@ class PerLabelLearner(Learner):
             for index, state in enumerate(self._states.values())
             for key, value in state.items()
         }
-        np.savez(path / "model.npz", **arrays)
+        with atomic_path(path / "model.npz") as tmp:
+            np.savez(tmp, **arrays)
         meta = {
             "learner": self.registry_name,
             "params": self.params(),
@@ -225,7 +227,7 @@ class PerLabelLearner(Learner):
             "units": self._units,
             "library": library_version(self.library),
         }
-        (path / "learner.json").write_text(json.dumps(meta, indent=2))
+        write_text(path / "learner.json", json.dumps(meta, indent=2))
 
     @classmethod
     def load(cls, path: Path) -> PerLabelLearner:

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from lfdkit.atomic import atomic_path, write_text
 from lfdkit.errors import CheckpointError, ConfigError
 from lfdkit.filters.resample import resample_demo
 from lfdkit.learners._per_label import META_FILE, RETRAIN, check_params, read_arrays, read_meta
@@ -65,7 +66,8 @@ class MeanLearner(Learner):
 
     def save(self, path: Path) -> None:
         path.mkdir(parents=True, exist_ok=True)
-        np.savez(path / "means.npz", **{f"class_{i}": m for i, m in enumerate(self.means.values())})
+        with atomic_path(path / "means.npz") as tmp:
+            np.savez(tmp, **{f"class_{i}": m for i, m in enumerate(self.means.values())})
         meta = {
             "learner": "mean",
             "labels": [None if k is None else k for k in self.means],
@@ -73,7 +75,7 @@ class MeanLearner(Learner):
             "units": self.units,
             "n_points": self.n_points,
         }
-        (path / META_FILE).write_text(json.dumps(meta, indent=2))
+        write_text(path / META_FILE, json.dumps(meta, indent=2))
 
     @classmethod
     def load(cls, path: Path) -> MeanLearner:

@@ -22,6 +22,7 @@ from typing import Any, Literal
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from lfdkit.atomic import atomic_path
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.robots.base import Execution, Robot
 from lfdkit.types import Demonstration
@@ -431,7 +432,8 @@ class DrawingRobot(Robot):
         rms = execution.info.get("tracking_rms_mm", float(np.sqrt(np.mean(error_mm**2))))
         right.set_title(f"tracking error (RMS {rms:.2f} mm)")
         figure.tight_layout()
-        figure.savefig(path, dpi=120)
+        with atomic_path(path) as tmp:
+            figure.savefig(tmp, dpi=120)
         plt.close(figure)
         written = [path]
         if execution.frames is not None and len(execution.frames):

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from lfdkit.atomic import atomic_path, write_text
 from lfdkit.errors import ConfigError
 from lfdkit.types import Demonstration
 
@@ -164,14 +165,15 @@ def main(argv: list[str]) -> int:
                 executed_mm, sensor_rng, args.sensor_noise_mm, args.spike_rate, args.spike_mm
             )
             name = f"{label}_{index:02d}.npz"
-            np.savez(
-                args.out / name,
-                positions=reading,
-                times=execution.times,
-                label=np.array(label),
-                true_positions=executed_mm,
-                commanded=1000.0 * execution.commanded,
-            )
+            with atomic_path(args.out / name) as tmp:
+                np.savez(
+                    tmp,
+                    positions=reading,
+                    times=execution.times,
+                    label=np.array(label),
+                    true_positions=executed_mm,
+                    commanded=1000.0 * execution.commanded,
+                )
             rms = execution.info["tracking_rms_mm"]
             print(
                 f"{name}: {len(reading)} samples over {execution.times[-1]:.2f} s, "
@@ -182,6 +184,6 @@ def main(argv: list[str]) -> int:
     elapsed = time.perf_counter() - started
     settings = {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()}
     summary = {"settings": settings, "robot": params, "wall_s": elapsed, "demos": demos}
-    (args.out / "recording.json").write_text(json.dumps(summary, indent=2) + "\n")
+    write_text(args.out / "recording.json", json.dumps(summary, indent=2) + "\n")
     print(f"{len(demos)} demonstrations in {args.out} ({elapsed:.1f} s)")
     return 0

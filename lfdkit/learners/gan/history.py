@@ -6,6 +6,7 @@ import csv
 from collections.abc import Sequence
 from pathlib import Path
 
+from lfdkit.atomic import atomic_path
 from lfdkit.learners.gan.training import HISTORY_COLUMNS
 
 CSV_NAME = "gan_training.csv"
@@ -15,7 +16,7 @@ FIGURE_NAME = "gan_losses.png"
 def write_csv(history: Sequence[dict[str, float]], path: Path) -> Path:
     """One row per epoch with :data:`HISTORY_COLUMNS`."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as handle:
+    with atomic_path(path) as tmp, tmp.open("w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(HISTORY_COLUMNS))
         writer.writeheader()
         for row in history:
@@ -56,6 +57,7 @@ def plot_losses(history: Sequence[dict[str, float]], path: Path, title: str = ""
         fig.suptitle(title)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
     return path

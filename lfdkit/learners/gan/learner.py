@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
+from lfdkit.atomic import atomic_path, write_text
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.filters.resample import resample_demo
 from lfdkit.interrupt import RunInterrupted, graceful_stop
@@ -580,12 +581,13 @@ class GanLearner(Learner):
             **self._meta,
             "training": self._training,
         }
-        (path / META_FILE).write_text(json.dumps(meta, indent=2))
+        write_text(path / META_FILE, json.dumps(meta, indent=2))
         weights = {
             "generator": self._generator.state_dict(),
             "discriminator": self._discriminator.state_dict(),
         }
-        torch.save(weights, path / WEIGHTS_FILE)
+        with atomic_path(path / WEIGHTS_FILE) as tmp:
+            torch.save(weights, tmp)
 
     @classmethod
     def load(cls, path: Path) -> GanLearner:
