@@ -286,3 +286,19 @@ def test_a_signal_outside_gan_training_ends_with_one_line(
     (run_dir,) = tmp_path.glob("outputs/*/*")
     assert report.status(run_dir) == "unfinished"
     assert not (run_dir / report.LOCK_FILE).exists()
+
+
+def test_atomic_writes_leave_the_old_file_or_the_new_one(tmp_path: Path) -> None:
+    from lfdkit.atomic import atomic_path, write_text
+
+    target = tmp_path / "figure.png"
+    write_text(target, "old")
+    with pytest.raises(RuntimeError, match="killed"), atomic_path(target) as tmp:
+        assert tmp.suffix == ".png" and tmp.parent == tmp_path
+        tmp.write_text("half of the new")
+        raise RuntimeError("killed while writing")
+    assert target.read_text() == "old"
+    assert [p.name for p in tmp_path.iterdir()] == ["figure.png"]
+    with atomic_path(target) as tmp:
+        tmp.write_text("new")
+    assert target.read_text() == "new"
