@@ -338,7 +338,8 @@ class GanLearner(Learner):
             ],
         }
         positions, classes = self._training_arrays(demos)
-        resume = self._read_resume() if self._resume_path is not None else None
+        resume_path, self._resume_path = self._resume_path, None  # for this fit only
+        resume = self._read_resume(resume_path) if resume_path is not None else None
         device = self._device()
         cuda_devices = [torch.cuda.current_device()] if device.type == "cuda" else []
         every = self.params["checkpoint_every"]
@@ -379,7 +380,7 @@ class GanLearner(Learner):
         }
         if result.resumed_epoch:
             self._training["resumed"] = {
-                "from": str(self._resume_path),
+                "from": str(resume_path),
                 "epoch": result.resumed_epoch,
             }
         if result.history:
@@ -438,12 +439,10 @@ class GanLearner(Learner):
         os.replace(tmp, path)
         return path
 
-    def _read_resume(self) -> dict[str, Any]:
-        """The snapshot of :attr:`_resume_path`, checked against this learner and its data."""
+    def _read_resume(self, path: Path) -> dict[str, Any]:
+        """The snapshot in checkpoint ``path``, checked against this learner and its data."""
         import torch
 
-        path = self._resume_path
-        assert path is not None
         try:
             payload = torch.load(path, map_location="cpu", weights_only=True)
         except Exception as err:  # the unpickler raises many kinds on damaged files
