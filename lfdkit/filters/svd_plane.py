@@ -74,6 +74,11 @@ class SvdPlaneFilter(Filter):
         return (positions - self.centre) @ self.basis
 
     def inverse(self, positions: np.ndarray) -> np.ndarray:
+        if positions.shape[-1] != 2:
+            raise DataError(
+                f"filter 'svd_plane' lifts 2D plane coordinates back to 3D, got "
+                f"{positions.shape[-1]}D; pass the output of this step's forward"
+            )
         return self.centre + positions @ self.basis.T
 
     def report(self) -> dict[str, Any]:

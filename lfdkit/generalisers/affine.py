@@ -13,7 +13,9 @@ chords work alike:
    reflection can happen). With ``off_chord="kept"`` (the paper) ``s' = s`` and ``h' = h``; with
    ``off_chord="scaled"`` both are multiplied by ``|a'b'| / |ab|``, which makes the map a
    similarity: the shape is preserved at any size.
-3. The 6x6 linear system of eq. 22 gives the map ``M``, applied to every point (eq. 18).
+3. The 6x6 linear system of eq. 22 gives the map ``M``, applied to every point (eq. 18). It is
+   solved in the two chord frames, measured from ``a`` and ``a'``, so that neither the distance
+   of the data from the origin nor rounding can move the start or flip the map's orientation.
 
 In 3D the trajectory must lie in a plane (after ``svd_plane``, mapped back to dataset units).
 The new plane contains the new chord and is tilted as little as possible from the old one; the
@@ -34,6 +36,10 @@ Degenerate input:
   the map uses a virtual third point on the bisector at half a chord length from the chord,
   the limit of eq. 21 as ``s -> 0``; for points on the chord line the result is exact, since
   every affine map through the two point pairs agrees there;
+* a third point just off the chord (a nearly straight trajectory) is used as it is; in ``kept``
+  mode the map then shears along the new chord by ``s (1 - k) / h`` (``k``: the ratio of chord
+  lengths), which can reach 1e13, and start and goal are exact only to that map's rounding,
+  about ``1e-16 |M| |ab|``; ``scaled`` mode does not shear;
 * a via-point equal to its predecessor, or a NaN coordinate, raises a ConfigError.
 """
 
@@ -58,22 +64,32 @@ _TOLERANCE = 1e-9
 
 @dataclass(frozen=True)
 class AffineMap:
-    """``p' = linear @ p + offset`` for points ``p`` of shape ``(n_dims,)``.
+    """``p' = image + linear @ (p - anchor)`` for points ``p`` of shape ``(n_dims,)`` (eq. 18).
+
+    The map is anchored at the trajectory's start (``anchor``, sent to ``image``) rather than at
+    the origin, so it stays exact for data far from the origin: ``linear @ p + offset`` would
+    cancel two large terms at the start of a trajectory recorded a kilometre away.
 
     Attributes:
         linear: ``(n_dims, n_dims)`` matrix, positive determinant.
-        offset: ``(n_dims,)`` translation in dataset units.
+        anchor: ``(n_dims,)`` the fitted points' start, dataset units.
+        image: ``(n_dims,)`` where ``anchor`` goes, dataset units.
         third_point: index of the third point ``c`` in the fitted points, ``-1`` when the virtual
             point on the bisector was used, ``-2`` for the translation of a closed curve.
+        determinant: ``det(linear)``, from the chord frames where it is exact (a nearly straight
+            trajectory in ``kept`` mode shears so strongly that ``np.linalg.det(linear)`` is
+            rounding noise of either sign).
     """
 
     linear: np.ndarray
-    offset: np.ndarray
+    anchor: np.ndarray
+    image: np.ndarray
     third_point: int
+    determinant: float
 
     def apply(self, positions: np.ndarray) -> np.ndarray:
-        """Map ``(n_points, n_dims)`` positions (eq. 18)."""
-        return positions @ self.linear.T + self.offset
+        """Map ``(n_points, n_dims)`` positions."""
+        return self.image + (positions - self.anchor) @ self.linear.T
 
 
 def solve_eq22(source: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -142,7 +158,7 @@ def fit_affine(
     extent = max(float(np.abs(points - a).max()), 1e-300)  # size of the trajectory
     if length <= _TOLERANCE * extent:
         if new_length <= _TOLERANCE * extent:
-            return AffineMap(np.eye(points.shape[1]), start - a, -2)
+            return AffineMap(np.eye(points.shape[1]), a, start, -2, 1.0)
         raise DataError(
             f"the trajectory (or its piece between via-points) starts and ends at the same point "
             f"{a.tolist()} (a closed curve), "
@@ -164,25 +180,27 @@ def fit_affine(
         normal = normal / np.linalg.norm(normal)
         new_normal = _tilted_normal(normal, direction, new_direction)
         side, new_side = np.cross(normal, direction), np.cross(new_normal, new_direction)
-    middle, new_middle = (a + b) / 2, (start + goal) / 2
-    along = points @ direction - middle @ direction
+    relative = points - a  # every length below is measured from the start: no offset left
+    along = relative @ direction - length / 2  # signed distance from the perpendicular bisector
     third = int(np.argmin(np.abs(along)))  # eq. 20: nearest the perpendicular bisector
-    s, h = along[third], (points[third] - middle) @ side
+    s, h = along[third], relative[third] @ side
     if abs(h) <= _TOLERANCE * extent:
         third, s, h = -1, 0.0, length / 2
     scale = 1.0 if off_chord == "kept" else new_length / length
-    c = middle + s * direction + h * side
-    new_c = new_middle + scale * (s * new_direction + h * new_side)  # eq. 21
-    if normal is None:
-        matrix = solve_eq22(np.stack([a, b, c]), np.stack([start, goal, new_c]))
-        return AffineMap(matrix[:, :2], matrix[:, 2], third)
-    basis, new_basis = np.stack([direction, side], 1), np.stack([new_direction, new_side], 1)
-    source = (np.stack([a, b, c]) - a) @ basis
-    target = (np.stack([start, goal, new_c]) - start) @ new_basis
+    # a, b, c in the chord frame (direction, side) from a; a', b', c' (eq. 21) in the new chord's
+    # frame from a'. As |s| <= length / 2 (a and b are that far from the bisector), the system's
+    # condition number is about max(length / |h|, |h| / length) <= 1 / _TOLERANCE. Its solution
+    # is upper triangular, diag(new_length / length, scale): the map never reflects.
+    source = np.array([[0.0, 0.0], [length, 0.0], [length / 2 + s, h]])
+    target = np.array([[0.0, 0.0], [new_length, 0.0], [new_length / 2 + scale * s, scale * h]])
     matrix = solve_eq22(source, target)
-    linear = new_basis @ matrix[:, :2] @ basis.T + scale * np.outer(new_normal, normal)
-    offset = start + new_basis @ matrix[:, 2] - linear @ a
-    return AffineMap(linear, offset, third)
+    basis, new_basis = np.stack([direction, side], 1), np.stack([new_direction, new_side], 1)
+    linear = new_basis @ matrix[:, :2] @ basis.T
+    determinant = new_length / length * scale
+    if normal is not None:
+        linear = linear + scale * np.outer(new_normal, normal)
+        determinant *= scale
+    return AffineMap(linear, a, start + new_basis @ matrix[:, 2], third, determinant)
 
 
 @GENERALISERS.register("affine")
@@ -202,7 +220,8 @@ class AffineGeneraliser(Generaliser):
                 f"generaliser 'affine': off_chord = {off_chord!r} should be 'kept' or 'scaled'"
             )
         self.off_chord = off_chord
-        self._last: dict[str, Any] = {}
+        #: The last call's maps, one per piece between start, via-points and goal.
+        self.maps: list[AffineMap] = []
 
     def generalise(
         self,
@@ -240,7 +259,7 @@ class AffineGeneraliser(Generaliser):
                 raise
             # A closed curve opened by via-points: the pieces between them are open and get maps
             # of their own; the curve moved to the start only places the via-points on it.
-            whole = AffineMap(np.eye(n_dims), start - positions[0], -2)
+            whole = AffineMap(np.eye(n_dims), positions[0], start, -2, 1.0)
         generalised = whole.apply(positions)
         maps = [whole]
         if via:
@@ -252,14 +271,17 @@ class AffineGeneraliser(Generaliser):
                 piece_map = fit_affine(piece, anchors[j], anchors[j + 1], self.off_chord, normal)
                 generalised[bounds[j] : bounds[j + 1] + 1] = piece_map.apply(piece)
                 maps.append(piece_map)
-        self._last = {
-            "n_pieces": len(maps),
-            "third_point_index": maps[0].third_point,
-            "virtual_third_points": sum(m.third_point == -1 for m in maps),
-            "min_det": float(min(np.linalg.det(m.linear) for m in maps)),
-        }
+        self.maps = maps
         return trajectory.with_positions(generalised)
 
     def report(self) -> dict[str, Any]:
         """The last call's pieces, first third-point index, virtual points and smallest det."""
-        return {"off_chord": self.off_chord, **self._last}
+        if not self.maps:
+            return {"off_chord": self.off_chord}
+        return {
+            "off_chord": self.off_chord,
+            "n_pieces": len(self.maps),
+            "third_point_index": self.maps[0].third_point,
+            "virtual_third_points": sum(m.third_point == -1 for m in self.maps),
+            "min_det": float(min(m.determinant for m in self.maps)),
+        }

@@ -3,6 +3,9 @@
 The DMP (``movement_primitives``, paper eq. 1) imitates the trajectory to generalise, the same
 input the affine generaliser gets, then integrates open loop from the new start towards the new
 goal. A DMP cannot be told to pass through intermediate points, so via-points are refused.
+The rollout integrates on a grid of its own, at least ``4 * (alpha_y + beta_y)`` steps, and is
+sampled at the trajectory's time stamps (:func:`lfdkit.learners._mp.dmp_rollout`), so
+trajectories of a few points stay stable.
 """
 
 from __future__ import annotations

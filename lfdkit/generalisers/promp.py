@@ -6,9 +6,14 @@ covariance of the training demonstrations' weights: the directions in which the 
 vary are the ones the trajectory bends in. An isotropic term ``(prior_std * radius)^2`` (radius:
 the trajectory's RMS distance from its centroid) keeps the conditioning well posed where the
 demonstrations do not vary (LASA demonstrations all end at the same point); with no demonstrations
-it is the whole covariance. The result is the conditioned mean, passing exactly through the new
-start (phase 0), goal (phase 1) and via-points (at the phases of the nearest points of the
-start-goal conditioned mean, in order).
+it is the whole covariance. The isotropic standard deviation is at least 1% of the largest
+standard deviation of the demonstrations' weights, so that conditioning stays well posed when the
+demonstrations vary far more than the trajectory is large (a near-constant trajectory): the
+library conditions on one point after another, and a covariance spanning many more orders of
+magnitude loses the first points (the start, missed by 700 units for a move of 1e5).
+The result is the conditioned mean, passing exactly through the new start (phase 0), goal (phase
+1) and via-points (at the phases of the nearest points of the start-goal conditioned mean, in
+order).
 """
 
 from __future__ import annotations
@@ -32,6 +37,10 @@ from lfdkit.learners._mp import (
 from lfdkit.learners._per_label import library_version
 from lfdkit.registry import GENERALISERS
 from lfdkit.types import Demonstration, DemoSet
+
+#: Smallest isotropic prior variance, relative to the largest variance of the demonstrations'
+#: weights (a standard deviation of 1%).
+_MIN_ISOTROPIC = 1e-4
 
 
 @GENERALISERS.register("promp")
@@ -71,22 +80,22 @@ class PrompGeneraliser(Generaliser):
             trajectory.times, positions, self.n_weights_per_dim, self.regularization
         )
         radius = float(np.sqrt(np.mean(np.sum((positions - positions.mean(0)) ** 2, axis=1))))
-        cov = (self.prior_std * max(radius, 1e-12)) ** 2 * np.eye(len(mean))
+        variance = (self.prior_std * max(radius, 1e-12)) ** 2
         self._n_demos = 0 if demos is None else len(demos)
+        spread = np.zeros((len(mean), len(mean)))
         if demos is not None and len(demos) > 1:
             if demos.n_dims != trajectory.n_dims:
                 raise DataError(
                     f"generaliser 'promp': demonstrations are {demos.n_dims}D but the trajectory "
                     f"is {trajectory.n_dims}D; pass the demonstrations in dataset units"
                 )
-            cov = (
-                cov
-                + promp_weight_distribution(
-                    [(d.times, d.positions) for d in demos],
-                    self.n_weights_per_dim,
-                    self.regularization,
-                )[1]
-            )
+            spread = promp_weight_distribution(
+                [(d.times, d.positions) for d in demos],
+                self.n_weights_per_dim,
+                self.regularization,
+            )[1]
+            variance = max(variance, _MIN_ISOTROPIC * float(np.linalg.norm(spread, 2)))
+        cov = variance * np.eye(len(mean)) + spread
         return mean, cov
 
     def generalise(

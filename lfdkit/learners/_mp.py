@@ -6,6 +6,7 @@ optional extra (``pip install 'lfdkit[baselines]'``).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -101,10 +102,14 @@ def dmp_rollout(
     n_dims, n_weights_per_dim = weights.shape
     times = times - times[0]
     duration = float(times[-1])
+    # Integration steps of their own (at least the library's default step for alpha_y = 25):
+    # a step as long as the gap between a few samples makes the integration unstable (a 2-point
+    # trajectory ended thousands of times its size away).
+    n_steps = max(len(times) - 1, math.ceil(4 * (alpha_y + beta_y)))
     dmp = dmp_module.DMP(
         n_dims,
         execution_time=duration,
-        dt=duration / (len(times) - 1),
+        dt=duration / n_steps,
         n_weights_per_dim=n_weights_per_dim,
         smooth_scaling=smooth_scaling,
         alpha_y=alpha_y,

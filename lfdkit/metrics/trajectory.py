@@ -17,14 +17,60 @@ reference's length, uniformly in sample index (i.e. in normalised time). Alignme
 * ``jerk``: mean squared third derivative with respect to normalised time (the trajectory's
   duration taken as 1), ``units^2``.
 * ``start_error`` / ``goal_error``: distance between first / last points.
+
+Inputs need at least one point each, the same ``n_dims`` and finite coordinates; anything else
+raises :class:`~lfdkit.errors.DataError` naming the metric. Degenerate inputs have defined
+values: ``dca`` is 0 when either trajectory is a single repeated point (distance correlation's
+convention for zero distance variance), ``procrustes`` is 0 against such a reference (the best
+similarity shrinks the candidate onto it), and ``jerk`` is 0 below 4 points. Distances are
+computed from coordinate differences, so the metrics are as exact far from the origin as near it.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from lfdkit.errors import DataError
 from lfdkit.metrics.base import Metric
 from lfdkit.registry import METRICS
+
+
+def check_trajectory(name: str, role: str, positions: object) -> np.ndarray:
+    """``positions`` as a finite float ``(n_points >= 1, n_dims >= 1)`` array, else DataError.
+
+    Args:
+        name: the metric, for the message.
+        role: ``"candidate"`` or ``"reference"``.
+    """
+    try:
+        array = np.asarray(positions, dtype=float)
+    except (TypeError, ValueError) as err:
+        raise DataError(f"metric '{name}': {role} is not an array of numbers ({err})") from err
+    if array.ndim != 2 or array.shape[0] < 1 or array.shape[1] < 1:
+        raise DataError(
+            f"metric '{name}': {role} has shape {array.shape}; expected (n_points, n_dims) "
+            "with at least one point"
+        )
+    finite = np.isfinite(array).all(axis=1)
+    if not finite.all():
+        raise DataError(
+            f"metric '{name}': {role} has NaN or inf at point {int(np.argmin(finite))}; "
+            "only finite trajectories can be scored"
+        )
+    return array
+
+
+def check_pair(name: str, candidate: object, reference: object) -> tuple[np.ndarray, np.ndarray]:
+    """Both trajectories checked by :func:`check_trajectory`, with the same ``n_dims``."""
+    candidate = check_trajectory(name, "candidate", candidate)
+    reference = check_trajectory(name, "reference", reference)
+    if candidate.shape[1] != reference.shape[1]:
+        raise DataError(
+            f"metric '{name}': candidate is {candidate.shape[1]}D but reference is "
+            f"{reference.shape[1]}D; compare trajectories in the same space (both in dataset "
+            "units, or both preprocessed)"
+        )
+    return candidate, reference
 
 
 def resample_to(positions: np.ndarray, n_points: int) -> np.ndarray:
@@ -36,17 +82,28 @@ def resample_to(positions: np.ndarray, n_points: int) -> np.ndarray:
     return np.stack([np.interp(new, old, positions[:, k]) for k in range(positions.shape[1])], 1)
 
 
-def mse(candidate: np.ndarray, reference: np.ndarray) -> float:
+def _mean_squared_distance(candidate: np.ndarray, reference: np.ndarray) -> float:
     aligned = resample_to(candidate, len(reference))
     return float(np.mean(np.sum((aligned - reference) ** 2, axis=1)))
 
 
+def mse(candidate: np.ndarray, reference: np.ndarray) -> float:
+    return _mean_squared_distance(*check_pair("mse", candidate, reference))
+
+
 def rmse(candidate: np.ndarray, reference: np.ndarray) -> float:
-    return float(np.sqrt(mse(candidate, reference)))
+    return float(np.sqrt(_mean_squared_distance(*check_pair("rmse", candidate, reference))))
 
 
-def _squared_costs(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.maximum(np.sum(a**2, 1)[:, None] + np.sum(b**2, 1)[None, :] - 2.0 * a @ b.T, 0.0)
+def _distances(a: np.ndarray, b: np.ndarray, kind: str) -> np.ndarray:
+    """``(len(a), len(b))`` point distances (``"euclidean"`` or ``"sqeuclidean"``).
+
+    From coordinate differences: ``|a|^2 + |b|^2 - 2 a.b`` would cancel every digit of the
+    distances between curves far from the origin.
+    """
+    from scipy.spatial.distance import cdist
+
+    return cdist(a, b, kind)
 
 
 def _kernels():
@@ -56,17 +113,19 @@ def _kernels():
 
 
 def dtw(candidate: np.ndarray, reference: np.ndarray) -> float:
-    return float(np.sqrt(_kernels().dtw_accumulated(_squared_costs(candidate, reference))))
+    costs = _distances(*check_pair("dtw", candidate, reference), "sqeuclidean")
+    return float(np.sqrt(_kernels().dtw_accumulated(costs)))
 
 
 def frechet(candidate: np.ndarray, reference: np.ndarray) -> float:
-    costs = np.sqrt(_squared_costs(candidate, reference))
+    costs = _distances(*check_pair("frechet", candidate, reference), "euclidean")
     return float(_kernels().frechet_accumulated(costs))
 
 
 def dca(candidate: np.ndarray, reference: np.ndarray) -> float:
     import dcor  # 5 s to import: only when the metric is used
 
+    candidate, reference = check_pair("dca", candidate, reference)
     aligned = resample_to(candidate, len(reference))
     return float(dcor.distance_correlation(aligned, reference))
 
@@ -85,6 +144,7 @@ def similarity_align(candidate: np.ndarray, reference: np.ndarray) -> np.ndarray
 
 
 def procrustes(candidate: np.ndarray, reference: np.ndarray) -> float:
+    candidate, reference = check_pair("procrustes", candidate, reference)
     aligned = similarity_align(resample_to(candidate, len(reference)), reference)
     radius = np.sqrt(np.mean(np.sum((reference - reference.mean(0)) ** 2, axis=1)))
     residual = np.sqrt(np.mean(np.sum((aligned - reference) ** 2, axis=1)))
@@ -92,6 +152,7 @@ def procrustes(candidate: np.ndarray, reference: np.ndarray) -> float:
 
 
 def jerk(candidate: np.ndarray, reference: np.ndarray | None = None) -> float:
+    candidate = check_trajectory("jerk", "candidate", candidate)
     if len(candidate) < 4:
         return 0.0
     dt = 1.0 / (len(candidate) - 1)
@@ -100,10 +161,12 @@ def jerk(candidate: np.ndarray, reference: np.ndarray | None = None) -> float:
 
 
 def start_error(candidate: np.ndarray, reference: np.ndarray) -> float:
+    candidate, reference = check_pair("start_error", candidate, reference)
     return float(np.linalg.norm(candidate[0] - reference[0]))
 
 
 def goal_error(candidate: np.ndarray, reference: np.ndarray) -> float:
+    candidate, reference = check_pair("goal_error", candidate, reference)
     return float(np.linalg.norm(candidate[-1] - reference[-1]))
 
 

@@ -123,7 +123,15 @@ class BezierRepresentation(Representation):
                     "lower representation.n_segments (or degree) or resample to more points"
                 )
             t = self._parameter(demo)
-            controls = self._solve(self.basis(t), demo.positions)
+            controls, determined = self._solve(self.basis(t), demo.positions)
+            if not determined:
+                raise DataError(
+                    f"representation 'bezier': the fit of {demo.source or 'a demonstration'} is "
+                    f"under-determined: its samples leave part of the curve free (the largest "
+                    f"gap between samples is {100 * float(np.max(np.diff(t))):.0f}% of its "
+                    f"duration for {self.n_controls} control points); lower "
+                    "representation.n_segments (or degree) or resample the demonstration"
+                )
             self.controls.append(controls)
             residual = self.basis(t) @ controls - demo.positions
             self.fit_rmse.append(float(np.sqrt(np.mean(np.sum(residual**2, axis=1)))))
@@ -133,7 +141,18 @@ class BezierRepresentation(Representation):
     def _parameter(demo: Demonstration) -> np.ndarray:
         return (demo.times - demo.times[0]) / (demo.times[-1] - demo.times[0])
 
-    def _solve(self, basis: np.ndarray, positions: np.ndarray) -> np.ndarray:
+    def _solve(self, basis: np.ndarray, positions: np.ndarray) -> tuple[np.ndarray, bool]:
+        """Least-squares control points ``(n_controls, n_dims)`` and whether they are unique.
+
+        Samples that leave a segment (or, for a high degree, a direction of the curve) without
+        data make the system rank-deficient; its minimum-norm solution would pull the free
+        control points towards the origin of the coordinates, so it is reported instead. The
+        fit is about the positions' mean: the basis sums to one and the C1 rows to zero, so
+        this is the same curve, but its rounding no longer grows with the distance from the
+        origin.
+        """
+        centre = positions.mean(axis=0)
+        positions = positions - centre
         if self.method == "quadratic" and self.continuity == 1 and self.n_segments > 1:
             constraints = _c1_constraints(self.n_segments)
             n, m = basis.shape[1], constraints.shape[0]
@@ -141,8 +160,10 @@ class BezierRepresentation(Representation):
             kkt[:n, :n] = basis.T @ basis
             kkt[:n, n:], kkt[n:, :n] = constraints.T, constraints
             rhs = np.vstack([basis.T @ positions, np.zeros((m, positions.shape[1]))])
-            return np.linalg.lstsq(kkt, rhs, rcond=None)[0][:n]
-        return np.linalg.lstsq(basis, positions, rcond=None)[0]
+            solution, _, rank, _ = np.linalg.lstsq(kkt, rhs, rcond=None)
+            return solution[:n] + centre, rank == n + m
+        solution, _, rank, _ = np.linalg.lstsq(basis, positions, rcond=None)
+        return solution + centre, rank == basis.shape[1]
 
     def _sample(
         self, index: int, t: np.ndarray, controls: np.ndarray | None = None
