@@ -13,7 +13,6 @@ from __future__ import annotations
 import importlib
 import logging
 import math
-import signal
 import sys
 from pathlib import Path
 from typing import Any
@@ -28,6 +27,11 @@ register_resolvers()
 
 #: Left in a job's output dir by a run that stopped on an :class:`LfdError`.
 ERROR_FILE = "error.txt"
+
+#: The output dir of the job running now (for the message of a signal that ends it).
+_RUN_DIR: Path | None = None
+#: How to resume the job running now, if it is a multirun job: in place (its sweep folder).
+_IN_PLACE = False
 
 #: Sub-command -> "module:function" taking ``argv`` and returning an exit code.
 COMMANDS = {
@@ -84,6 +88,41 @@ def _objective(cfg: Any, metrics: dict[str, Any]) -> float | None:
     return float(flat[name])
 
 
+def _resume_hint(out: Path) -> str:
+    """``resume with: lfdkit ...`` for the job in ``out``: the job's own overrides plus
+    ``learner.resume``; a multirun job is resumed in place, so that its sweep folder ends
+    complete."""
+    from hydra.core.hydra_config import HydraConfig
+
+    overrides = [
+        o
+        for o in HydraConfig.get().overrides.task
+        if not o.startswith(("learner.resume=", "hydra.run.dir="))
+    ]
+    words = ["lfdkit", *overrides, f"learner.resume={out}"]
+    if _IN_PLACE:
+        words.append(f"hydra.run.dir={out}")
+    return "resume with: " + " ".join(words)
+
+
+def _farewell(signal_name: str) -> str:
+    """What a signal that ends the process says: whether the run dir holds a finished report
+    and, if a training checkpoint was kept, how to resume."""
+    from lfdkit import report
+
+    out = _RUN_DIR
+    report.release_all()
+    if out is None:
+        return f"lfdkit: interrupted by {signal_name} before a run started"
+    state = report.status(out)
+    if state == report.COMPLETE:
+        return f"lfdkit: interrupted by {signal_name}; the report in {out} had been finished"
+    message = f"lfdkit: interrupted by {signal_name}; {out} holds no finished report"
+    if (out / "checkpoint" / "last.pt").is_file():
+        message += f"; its training checkpoint was kept, {_resume_hint(out)}"
+    return message
+
+
 def run_job(cfg: Any) -> float | None:
     """One Hydra job: build the pipeline, run it into the job's output dir, report.
 
@@ -97,51 +136,43 @@ def run_job(cfg: Any) -> float | None:
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
 
-    from lfdkit.interrupt import RunInterrupted, abort_on_signal
+    from lfdkit.interrupt import RunInterrupted
     from lfdkit.pipeline import Pipeline
     from lfdkit.report import DirectoryInUse, claim
 
     hydra_cfg = HydraConfig.get()
     out = Path(hydra_cfg.runtime.output_dir)
     multirun = hydra_cfg.mode == RunMode.MULTIRUN
-    with abort_on_signal() as received:
-        try:
-            with claim(out):  # another live run in this dir: stop before touching its files
-                (out / ERROR_FILE).unlink(missing_ok=True)  # left by an earlier run into this dir
-                try:
-                    result = Pipeline.from_config(cfg, out).run()
-                    value = _objective(cfg, result.metrics)
-                except RunInterrupted:
-                    raise
-                except LfdError as err:
-                    (out / ERROR_FILE).write_text(f"{type(err).__name__}: {err}\n")
-                    raise
-        except RunInterrupted as stopped:
-            # The whole multirun stops too: the user or the scheduler asked for it.
-            print(f"lfdkit: interrupted: {' '.join(str(stopped).split())}", file=sys.stderr)
-            if stopped.checkpoint is not None:
-                overrides = [
-                    o for o in hydra_cfg.overrides.task if not o.startswith("learner.resume=")
-                ]
-                command = " ".join(["lfdkit", *overrides, f"learner.resume={out}"])
-                print(f"lfdkit: partial report in {out}; resume with: {command}", file=sys.stderr)
-            sys.exit(stopped.exit_code)
-        except LfdError as err:
-            if not multirun:
-                sys.exit(fail(str(err)))
-            where = "" if isinstance(err, DirectoryInUse) else f" ({ERROR_FILE} in {out})"
-            log.error("job %s failed%s: %s", hydra_cfg.job.num, where, err)
-            return math.nan if cfg.get("objective") else None
-        except (KeyboardInterrupt, Exception):
-            if not received.requested:
+    global _RUN_DIR, _IN_PLACE
+    _RUN_DIR, _IN_PLACE = out, multirun
+    try:
+        with claim(out):  # another live run in this dir: stop before touching its files
+            (out / ERROR_FILE).unlink(missing_ok=True)  # left by an earlier run into this dir
+            try:
+                result = Pipeline.from_config(cfg, out).run()
+                value = _objective(cfg, result.metrics)
+            except RunInterrupted:
                 raise
-            # Stopped outside GAN training (or a library turned the KeyboardInterrupt into
-            # another error): nothing to save, and no metrics.json was written.
-            print(
-                f"lfdkit: interrupted by {received.signal}; {out} holds no finished report",
-                file=sys.stderr,
-            )
-            sys.exit(128 + int(getattr(signal, str(received.signal))))
+            except LfdError as err:
+                (out / ERROR_FILE).write_text(f"{type(err).__name__}: {err}\n")
+                raise
+    except RunInterrupted as stopped:
+        # The whole multirun stops too: the user or the scheduler asked for it.
+        print(f"lfdkit: interrupted: {' '.join(str(stopped).split())}", file=sys.stderr)
+        if stopped.checkpoint is not None:
+            print(f"lfdkit: partial report in {out}; {_resume_hint(out)}", file=sys.stderr)
+        sys.exit(stopped.exit_code)
+    except KeyboardInterrupt:  # the second Ctrl-C in GAN training: abort without saving
+        print(_farewell("SIGINT"), file=sys.stderr)
+        sys.exit(130)
+    except LfdError as err:
+        if not multirun:
+            sys.exit(fail(str(err)))
+        where = "" if isinstance(err, DirectoryInUse) else f" ({ERROR_FILE} in {out})"
+        log.error("job %s failed%s: %s", hydra_cfg.job.num, where, err)
+        return math.nan if cfg.get("objective") else None
+    finally:
+        _RUN_DIR = None
     reproduction = result.metrics["reproduction"]
     shown = ", ".join(f"{k}={v:.4g}" for k, v in reproduction.items() if k in ("mse", "dtw", "dca"))
     log.info("report in %s (%s; generation %.3f ms)", out, shown, result.metrics["generation_ms"])
@@ -149,7 +180,14 @@ def run_job(cfg: Any) -> float | None:
 
 
 def main(argv: list[str] | None = None) -> int | None:
-    argv = list(sys.argv[1:] if argv is None else argv)
+    """The ``lfdkit`` command; SIGINT/SIGTERM outside GAN training end it with one line."""
+    from lfdkit.interrupt import exit_on_signal
+
+    with exit_on_signal(_farewell):
+        return _main(list(sys.argv[1:] if argv is None else argv))
+
+
+def _main(argv: list[str]) -> int | None:
     if argv and argv[0] in COMMANDS:
         module, _, function = COMMANDS[argv[0]].partition(":")
         try:

@@ -10,9 +10,11 @@ caught; there the block only catches ``KeyboardInterrupt``.
 from __future__ import annotations
 
 import logging
+import os
 import signal
+import sys
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -100,25 +102,32 @@ def graceful_stop(what: str = "training") -> Iterator[StopRequest]:
 
 
 @contextmanager
-def abort_on_signal() -> Iterator[StopRequest]:
-    """Inside the block SIGINT and SIGTERM stop the work at once (``KeyboardInterrupt``) and
-    are recorded in the yielded :class:`StopRequest`, so that the caller can report an
-    interruption even when a library turned the ``KeyboardInterrupt`` into another error (numba
-    does while compiling). :func:`graceful_stop` blocks inside take precedence."""
-    stop = StopRequest()
+def exit_on_signal(farewell: Callable[[str], str]) -> Iterator[None]:
+    """Inside the block SIGINT and SIGTERM end the process at once with exit code 128 + N,
+    after printing ``farewell(signal name)`` to stderr (the farewell also releases what must
+    not outlive the process, such as run-dir locks).
+
+    Raising ``KeyboardInterrupt`` at an arbitrary point is not safe: numba's compiler callbacks
+    swallow it (the signal is lost) or crash on it. Outside GAN training there is nothing to
+    save, every file is written atomically, and ``metrics.json`` comes last, so ending the
+    process is the honest answer. :func:`graceful_stop` blocks inside take precedence.
+    """
     if threading.current_thread() is not threading.main_thread():
-        yield stop
+        yield
         return
 
     def handle(signum: int, frame: FrameType | None) -> None:
-        stop.request(signal.Signals(signum).name)
-        raise KeyboardInterrupt
+        try:
+            message = farewell(signal.Signals(signum).name)
+            print(" ".join(message.split()), file=sys.stderr, flush=True)
+        finally:
+            os._exit(128 + signum)
 
     previous = {signum: signal.getsignal(signum) for signum in SIGNALS}
     for signum in SIGNALS:
         signal.signal(signum, handle)
     try:
-        yield stop
+        yield
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, handler)

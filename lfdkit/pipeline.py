@@ -221,7 +221,16 @@ class Pipeline:
                 f"learner '{self.cfg['learner']['name']}' fits in one step and cannot resume; "
                 "drop learner.resume"
             )
-        source = self.find_resumable() if self.resume is True else Path(str(self.resume))
+        if self.resume is True:
+            source = self.find_resumable()
+        else:
+            source = Path(str(self.resume))
+            if not source.exists():
+                raise ConfigError(
+                    f"learner.resume={self.resume!r}: no such file or folder; give true (the "
+                    "newest interrupted run of this config under outputs/) or the path of a run "
+                    "dir or checkpoint"
+                )
         log.info("resuming training from %s", source)
         resume_from(source)
 
@@ -236,17 +245,31 @@ class Pipeline:
     def find_resumable(self, root: Path | None = None) -> Path:
         """The newest run dir under ``root`` (default ``./outputs``) that was interrupted or
         killed with a training checkpoint, and whose config matches this one's dataset,
-        preprocessing, representation, split, seed and learner settings."""
+        preprocessing, representation, split, seed and learner settings. A run that a finished
+        run under ``root`` already resumed is not picked again."""
+        import json
+
         import yaml
 
         from lfdkit import report
 
         root = Path.cwd() / "outputs" if root is None else Path(root)
         mine = self._resume_signature(self.cfg)
+        resumed = set()
+        for metrics_file in root.glob("**/metrics.json"):
+            try:
+                metrics = json.loads(metrics_file.read_text())
+                source = metrics["learner"]["resumed"]["from"]
+            except (OSError, ValueError, KeyError, TypeError):
+                continue
+            if metrics.get("status") == report.COMPLETE:
+                resumed.add(Path(source).resolve())
         found, other = [], 0
         for checkpoint in root.glob("**/checkpoint/last.pt"):
             run_dir = checkpoint.parent.parent
             if run_dir == self.output_dir or report.status(run_dir) == report.COMPLETE:
+                continue
+            if checkpoint.resolve() in resumed:
                 continue
             try:
                 theirs = yaml.safe_load((run_dir / CONFIG_FILE).read_text())

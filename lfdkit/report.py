@@ -128,6 +128,13 @@ def claim(out: Path) -> Iterator[None]:
         lock.unlink(missing_ok=True)
 
 
+def release_all() -> None:
+    """Remove the locks of every directory this process holds (before it exits abruptly)."""
+    for out in list(_HELD):
+        (out / LOCK_FILE).unlink(missing_ok=True)
+        _HELD.discard(out)
+
+
 def flatten(metrics: dict[str, Any], prefix: str = "") -> dict[str, Any]:
     """``{"a": {"b": 1}}`` -> ``{"a.b": 1}``."""
     flat: dict[str, Any] = {}

@@ -58,8 +58,11 @@ def test_damaged_training_checkpoint(trained: Path, tmp_path: Path, damage: str)
         checkpoint.write_text("epoch,loss\n1,0.5\n")
     with pytest.raises(
         CheckpointError, match=f"cannot read the GAN training checkpoint {checkpoint}"
-    ):
+    ) as error:
         _resume(run)
+    reason = {"truncated": "truncated", "empty": "empty file", "text": "not a torch checkpoint"}
+    assert reason[damage] in str(error.value)
+    assert "weights_only" not in str(error.value)  # not torch's advice to unpickle it anyway
 
 
 def test_training_checkpoint_from_other_learner_settings(trained: Path) -> None:

@@ -112,6 +112,11 @@ def test_sigterm_saves_checkpoint_and_partial_report_then_resume_matches(
     assert new_metrics["learner"]["epochs"] == 300
     np.testing.assert_allclose(trajectories["generated"], uninterrupted["generated"], atol=1e-6)
 
+    # That run has been resumed: learner.resume=true does not pick it again.
+    again = _start_cli([*OVERRIDES, "learner.resume=true"], tmp_path)
+    _, stderr = again.communicate(timeout=300)
+    assert again.returncode == 2 and "found no interrupted run of this config" in stderr
+
 
 @pytest.mark.slow
 def test_ctrl_c_in_process_then_resume_from_checkpoint_path(
@@ -252,32 +257,34 @@ from lfdkit.registry import LEARNERS
 
 @LEARNERS.register("slow_mean")
 class SlowMean(MeanLearner):
-    """The mean learner, after a long wait; turns Ctrl-C into another error if asked (as numba
-    does while it compiles)."""
+    """The mean learner with a long wait in fit() or, after training, in generate()."""
+
+    def _wait(self, phase):
+        if Path(phase).exists():
+            Path(phase).unlink()
+            Path("waiting").write_text(phase)
+            time.sleep(120)
 
     def fit(self, demos):
-        Path("fit_started").write_text("")
-        try:
-            time.sleep(120)
-        except KeyboardInterrupt:
-            if Path("convert").exists():
-                raise RuntimeError("no compiled object yet") from None
-            raise
+        self._wait("fit")
         return super().fit(demos)
+
+    def generate(self, label=None, n_points=None):
+        self._wait("generate")
+        return super().generate(label, n_points)
 '''
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
-@pytest.mark.parametrize("converted", [False, True])
+@pytest.mark.parametrize("phase", ["fit", "generate"])
 def test_a_signal_outside_gan_training_ends_with_one_line(
-    tmp_path: Path, sig: signal.Signals, converted: bool
+    tmp_path: Path, sig: signal.Signals, phase: str
 ) -> None:
     (tmp_path / "slow_mean.py").write_text(SLOW_PLUGIN)
-    if converted:
-        (tmp_path / "convert").write_text("")
+    (tmp_path / phase).write_text("")
     job = _start_cli(["learner.name=slow_mean", "plugins=[slow_mean.py]"], tmp_path)
-    _wait_for("fit_started", tmp_path)
+    _wait_for("waiting", tmp_path)
     job.send_signal(sig)
     _, stderr = job.communicate(timeout=60)
     assert job.returncode == 128 + sig, stderr

@@ -19,6 +19,7 @@ import hashlib
 import json
 import logging
 import os
+import pickle
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -68,6 +69,21 @@ def _threads(n_threads: int) -> Iterator[None]:
     finally:
         torch.set_num_threads(torch_before)
         numba.set_num_threads(numba_before)
+
+
+def _unreadable(path: Path, err: Exception) -> str:
+    """Why torch could not read ``path``, in words (not torch's advice to unpickle unknown
+    files without ``weights_only``)."""
+    if path.is_file() and path.stat().st_size == 0:
+        return "empty file"
+    with path.open("rb") as handle:
+        is_zip = handle.read(4) == b"PK\x03\x04"  # torch.save writes zip archives
+    if not is_zip:
+        return "not a torch checkpoint"
+    if isinstance(err, pickle.UnpicklingError) or "weights_only" in str(err):
+        return "not an lfdkit checkpoint, or truncated"
+    first_line = (str(err).strip().splitlines() or [type(err).__name__])[0]
+    return f"truncated or damaged: {first_line[:120]}"
 
 
 def _check(condition: bool, key: str, expected: str, value: Any) -> None:
@@ -447,9 +463,8 @@ class GanLearner(Learner):
             payload = torch.load(path, map_location="cpu", weights_only=True)
         except Exception as err:  # the unpickler raises many kinds on damaged files
             raise CheckpointError(
-                f"cannot read the GAN training checkpoint {path} (truncated or not a "
-                f"checkpoint: {' '.join(str(err).split())[:200]}); resume from another run or "
-                "train from scratch"
+                f"cannot read the GAN training checkpoint {path} ({_unreadable(path, err)}); "
+                "resume from another run or train from scratch"
             ) from err
         if not isinstance(payload, dict) or payload.get("format") != CHECKPOINT_FORMAT:
             raise CheckpointError(
@@ -607,7 +622,8 @@ class GanLearner(Learner):
             weights = torch.load(path / WEIGHTS_FILE, map_location="cpu", weights_only=True)
         except Exception as err:  # the unpickler raises many kinds on damaged files
             raise CheckpointError(
-                f"cannot read the GAN weights {path / WEIGHTS_FILE}: {err}"
+                f"cannot read the GAN weights {path / WEIGHTS_FILE} "
+                f"({_unreadable(path / WEIGHTS_FILE, err)})"
             ) from err
         learner = cls(**meta["params"])
         learner._labels = list(meta["labels"])
