@@ -29,16 +29,31 @@ def cfg():
     return make
 
 
+def _cli_env() -> dict[str, str]:
+    return {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"), "HYDRA_FULL_ERROR": "0"}
+
+
 def run_cli(args: list[str], cwd: Path, timeout: float = 600) -> subprocess.CompletedProcess:
     """``python -m lfdkit ARGS`` in ``cwd`` (so ``outputs/`` lands there)."""
-    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"), "HYDRA_FULL_ERROR": "0"}
     return subprocess.run(
         [sys.executable, "-m", "lfdkit", *args],
         cwd=cwd,
-        env=env,
+        env=_cli_env(),
         capture_output=True,
         text=True,
         timeout=timeout,
+    )
+
+
+def start_cli(args: list[str], cwd: Path) -> subprocess.Popen[str]:
+    """:func:`run_cli` started in the background (to signal it or run others beside it)."""
+    return subprocess.Popen(
+        [sys.executable, "-m", "lfdkit", *args],
+        cwd=cwd,
+        env=_cli_env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
     )
 
 

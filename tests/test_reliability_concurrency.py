@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import run_cli
+from conftest import run_cli, start_cli
 
 from lfdkit import Pipeline, compose, report
 from lfdkit.config import register_resolvers
@@ -24,18 +24,6 @@ from lfdkit.config import register_resolvers
 pytestmark = pytest.mark.slow
 
 QUICK = ["report.figures=false", "timing_repeats=1"]
-
-
-def _start(args: list[str], cwd: Path) -> subprocess.Popen[str]:
-    env = {**os.environ, "HYDRA_FULL_ERROR": "0"}
-    return subprocess.Popen(
-        [sys.executable, "-m", "lfdkit", *args],
-        cwd=cwd,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
 
 
 def _finish(jobs: list[subprocess.Popen[str]]) -> None:
@@ -50,7 +38,7 @@ def _reports(root: Path) -> list[Path]:
 
 def test_runs_started_together_get_their_own_dirs(tmp_path: Path) -> None:
     seeds = (1, 2, 3)
-    _finish([_start([*QUICK, f"seed={s}"], tmp_path) for s in seeds])
+    _finish([start_cli([*QUICK, f"seed={s}"], tmp_path) for s in seeds])
     runs = _reports(tmp_path / "outputs")
     assert len(runs) == len(seeds)  # before run ids, same-second runs shared one folder
     for run in runs:
@@ -67,7 +55,7 @@ def test_runs_started_together_get_their_own_dirs(tmp_path: Path) -> None:
 
 
 def test_multiruns_started_together_keep_every_job(tmp_path: Path) -> None:
-    _finish([_start(["-m", *QUICK, f"seed={a},{b}"], tmp_path) for a, b in ((1, 2), (3, 4))])
+    _finish([start_cli(["-m", *QUICK, f"seed={a},{b}"], tmp_path) for a, b in ((1, 2), (3, 4))])
     sweeps = sorted((tmp_path / "outputs" / "multirun").glob("*/*"))
     assert len(sweeps) == 2
     seeds = []

@@ -9,8 +9,6 @@ from __future__ import annotations
 import json
 import os
 import signal
-import subprocess
-import sys
 import threading
 import time
 from pathlib import Path
@@ -19,6 +17,7 @@ import numpy as np
 import pytest
 import torch
 import yaml
+from conftest import start_cli
 
 from lfdkit import Pipeline, compose, report
 from lfdkit.errors import CheckpointError, ConfigError, DataError
@@ -52,18 +51,6 @@ def _checkpoint_epoch(path: Path) -> int:
     return int(payload["snapshot"]["epoch"])
 
 
-def _start_cli(args: list[str], cwd: Path) -> subprocess.Popen[str]:
-    env = {**os.environ, "HYDRA_FULL_ERROR": "0"}
-    return subprocess.Popen(
-        [sys.executable, "-m", "lfdkit", *args],
-        cwd=cwd,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-
-
 @pytest.fixture(scope="module")
 def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> dict[str, np.ndarray]:
     """The trajectories of the same seeded run, never stopped."""
@@ -77,7 +64,7 @@ def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> dict[str, np.ndar
 def test_sigterm_saves_checkpoint_and_partial_report_then_resume_matches(
     tmp_path: Path, uninterrupted: dict[str, np.ndarray]
 ) -> None:
-    job = _start_cli(OVERRIDES, tmp_path)
+    job = start_cli(OVERRIDES, tmp_path)
     checkpoint = _wait_for(f"outputs/*/*/{TRAINING_CHECKPOINT}", tmp_path)
     job.send_signal(signal.SIGTERM)
     _, stderr = job.communicate(timeout=120)
@@ -100,7 +87,7 @@ def test_sigterm_saves_checkpoint_and_partial_report_then_resume_matches(
         Pipeline.from_run_dir(run_dir)
 
     # learner.resume=true finds that run (the newest interrupted one of this config).
-    resumed = _start_cli([*OVERRIDES, "learner.resume=true"], tmp_path)
+    resumed = start_cli([*OVERRIDES, "learner.resume=true"], tmp_path)
     _, stderr = resumed.communicate(timeout=300)
     assert resumed.returncode == 0, stderr
     (new_dir,) = [
@@ -113,7 +100,7 @@ def test_sigterm_saves_checkpoint_and_partial_report_then_resume_matches(
     np.testing.assert_allclose(trajectories["generated"], uninterrupted["generated"], atol=1e-6)
 
     # That run has been resumed: learner.resume=true does not pick it again.
-    again = _start_cli([*OVERRIDES, "learner.resume=true"], tmp_path)
+    again = start_cli([*OVERRIDES, "learner.resume=true"], tmp_path)
     _, stderr = again.communicate(timeout=300)
     assert again.returncode == 2 and "found no interrupted run of this config" in stderr
 
@@ -161,7 +148,7 @@ def test_sigkill_leaves_only_whole_files_and_resume_completes(
     epochs_seen = []
     (tmp_path / "kills").mkdir()
     for kill_after in (0.3, 1.1):
-        job = _start_cli(args, tmp_path / "kills")
+        job = start_cli(args, tmp_path / "kills")
         checkpoint = _wait_for(f"outputs/*/*/{TRAINING_CHECKPOINT}", tmp_path / "kills")
         time.sleep(kill_after)
         job.kill()
@@ -172,7 +159,7 @@ def test_sigkill_leaves_only_whole_files_and_resume_completes(
         epochs_seen.append(_checkpoint_epoch(checkpoint))  # loads: a whole file
         yaml.safe_load((run_dir / "config.yaml").read_text())
         leftovers = [p.name for p in checkpoint.parent.iterdir() if p != checkpoint]
-        assert all(name.startswith(".last.pt.") for name in leftovers), leftovers
+        assert all(name.startswith(".last.") for name in leftovers), leftovers
         checkpoint.rename(checkpoint.with_name("killed.pt"))  # keep the next kill separate
         (tmp_path / "kills" / "outputs").rename(tmp_path / f"kill-{len(epochs_seen)}")
     assert all(1 <= epoch < 300 for epoch in epochs_seen)
@@ -283,7 +270,7 @@ def test_a_signal_outside_gan_training_ends_with_one_line(
 ) -> None:
     (tmp_path / "slow_mean.py").write_text(SLOW_PLUGIN)
     (tmp_path / phase).write_text("")
-    job = _start_cli(["learner.name=slow_mean", "plugins=[slow_mean.py]"], tmp_path)
+    job = start_cli(["learner.name=slow_mean", "plugins=[slow_mean.py]"], tmp_path)
     _wait_for("waiting", tmp_path)
     job.send_signal(sig)
     _, stderr = job.communicate(timeout=60)

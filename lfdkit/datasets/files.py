@@ -28,8 +28,6 @@ from __future__ import annotations
 import csv
 import io
 import logging
-import zipfile
-import zlib
 from collections import Counter
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -37,6 +35,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from lfdkit.archive import NUMPY_READ_ERRORS
 from lfdkit.datasets.base import Dataset
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.registry import DATASETS
@@ -48,9 +47,6 @@ SUFFIXES = (".csv", ".npy", ".npz")
 TIME_COLUMNS = ("t", "time", "times")
 POSITION_COLUMNS = ("x", "y", "z")
 HEADER_HINT = "a header row such as 'x,y' or 't,x,y,z'"
-
-#: What ``np.load`` raises on a truncated, empty or foreign file.
-NUMPY_READ_ERRORS = (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error)
 
 
 def _fail(path: Path, reason: str) -> DataError:

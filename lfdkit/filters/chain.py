@@ -21,8 +21,8 @@ from typing import Any
 
 import numpy as np
 
+from lfdkit.archive import read_npz
 from lfdkit.atomic import atomic_path
-from lfdkit.datasets.files import NUMPY_READ_ERRORS
 from lfdkit.errors import CheckpointError, ConfigError
 from lfdkit.filters.base import Filter
 from lfdkit.registry import FILTERS, RESERVED_KEYS
@@ -105,18 +105,7 @@ class FilterChain:
         incomplete or was written by a chain with other steps."""
         path = Path(path)
         again = f"re-run the run that wrote {path.name}"
-        if not path.is_file():
-            raise CheckpointError(
-                f"preprocessing state {path} is missing; the run directory is incomplete: {again}"
-            )
-        try:
-            with np.load(path, allow_pickle=False) as archive:
-                saved = {key: archive[key] for key in archive.files}
-        except NUMPY_READ_ERRORS as err:
-            raise CheckpointError(
-                f"preprocessing state {path} cannot be read ({type(err).__name__}: {err}); it is "
-                f"truncated or corrupt: {again}"
-            ) from err
+        saved = read_npz(path, "preprocessing state", "the run directory is incomplete", again)
         steps = saved.pop(STEPS_KEY, None)
         mismatch = (
             f"use the preprocess settings of the run that wrote it (its config.yaml); this "

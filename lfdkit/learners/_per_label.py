@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from lfdkit.archive import read_npz
 from lfdkit.atomic import atomic_path, write_text
-from lfdkit.datasets.files import NUMPY_READ_ERRORS
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.learners.base import Learner
 from lfdkit.types import Demonstration, DemoSet
@@ -100,19 +100,8 @@ def read_meta(
 
 def read_arrays(file: Path) -> dict[str, np.ndarray]:
     """Every array of the checkpoint archive ``file`` (``.npz``), or a CheckpointError."""
-    if not file.is_file():
-        raise CheckpointError(
-            f"checkpoint file {file} is missing; the folder is incomplete (copy the whole "
-            f"learner/ folder): {RETRAIN}"
-        )
-    try:
-        with np.load(file, allow_pickle=False) as stored:
-            arrays = {key: stored[key] for key in stored.files}
-    except NUMPY_READ_ERRORS as err:
-        raise CheckpointError(
-            f"checkpoint file {file} cannot be read ({type(err).__name__}: {err}); it is "
-            f"truncated or corrupt: {RETRAIN}"
-        ) from err
+    incomplete = "the folder is incomplete (copy the whole learner/ folder)"
+    arrays = read_npz(file, "checkpoint file", incomplete, RETRAIN)
     for key, value in arrays.items():
         if not np.issubdtype(value.dtype, np.number) or not np.all(np.isfinite(value)):
             raise CheckpointError(

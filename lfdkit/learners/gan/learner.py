@@ -447,12 +447,10 @@ class GanLearner(Learner):
             "meta": self._meta,
             "snapshot": snapshot,
         }
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        with tmp.open("wb") as handle:
+        with atomic_path(path) as tmp, tmp.open("wb") as handle:
             torch.save(payload, handle)
             handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
+            os.fsync(handle.fileno())  # on disk before the rename makes it the checkpoint
         return path
 
     def _read_resume(self, path: Path) -> dict[str, Any]:
