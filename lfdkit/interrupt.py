@@ -72,12 +72,26 @@ class StopRequest:
 
 
 @contextmanager
+def _handling(handle: Callable[[int, FrameType | None], None]) -> Iterator[None]:
+    """``handle`` for SIGINT and SIGTERM inside the block, the previous handlers after it.
+    Outside the main thread signals cannot be caught: nothing is installed."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {signum: signal.getsignal(signum) for signum in SIGNALS}
+    for signum in SIGNALS:
+        signal.signal(signum, handle)
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+
+
+@contextmanager
 def graceful_stop(what: str = "training") -> Iterator[StopRequest]:
     """Catch SIGINT and SIGTERM inside the block as a :class:`StopRequest` (see module doc)."""
     stop = StopRequest()
-    if threading.current_thread() is not threading.main_thread():
-        yield stop
-        return
 
     def handle(signum: int, frame: FrameType | None) -> None:
         name = signal.Signals(signum).name
@@ -91,14 +105,8 @@ def graceful_stop(what: str = "training") -> Iterator[StopRequest]:
             what,
         )
 
-    previous = {signum: signal.getsignal(signum) for signum in SIGNALS}
-    for signum in SIGNALS:
-        signal.signal(signum, handle)
-    try:
+    with _handling(handle):
         yield stop
-    finally:
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
 
 
 @contextmanager
@@ -112,9 +120,6 @@ def exit_on_signal(farewell: Callable[[str], str]) -> Iterator[None]:
     save, every file is written atomically, and ``metrics.json`` comes last, so ending the
     process is the honest answer. :func:`graceful_stop` blocks inside take precedence.
     """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
 
     def handle(signum: int, frame: FrameType | None) -> None:
         try:
@@ -123,11 +128,5 @@ def exit_on_signal(farewell: Callable[[str], str]) -> Iterator[None]:
         finally:
             os._exit(128 + signum)
 
-    previous = {signum: signal.getsignal(signum) for signum in SIGNALS}
-    for signum in SIGNALS:
-        signal.signal(signum, handle)
-    try:
+    with _handling(handle):
         yield
-    finally:
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
