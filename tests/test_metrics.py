@@ -83,3 +83,14 @@ def test_every_metric_is_registered(curve) -> None:
     for name in m.FUNCTIONS:
         value = METRICS.build(name)(curve + 0.1, curve)
         assert np.isfinite(value)
+
+
+@pytest.mark.slow  # dcor's import compiles numba kernels (20-30 s on these machines)
+def test_dca_equals_dcor_reference() -> None:
+    dcor = pytest.importorskip("dcor")
+    rng = np.random.default_rng(3)
+    for n_points, n_dims in [(2, 1), (7, 2), (200, 2), (300, 3)]:
+        x = rng.normal(size=(n_points, n_dims))
+        y = np.tanh(x @ rng.normal(size=(n_dims, n_dims))) + 0.3 * rng.normal(size=x.shape)
+        assert m.dca(x, y) == pytest.approx(dcor.distance_correlation(x, y), abs=1e-12)
+    assert m.dca(np.ones((5, 2)), rng.normal(size=(5, 2))) == 0.0

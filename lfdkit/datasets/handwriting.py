@@ -14,13 +14,19 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.ndimage import gaussian_filter1d
-from scipy.spatial.transform import Rotation
 
 from lfdkit.datasets.base import Dataset
 from lfdkit.errors import ConfigError
 from lfdkit.registry import DATASETS
 from lfdkit.types import Demonstration, DemoSet
+
+
+def gaussian_filter1d(values: np.ndarray, sigma: float, **kwargs: object) -> np.ndarray:
+    """scipy's ``gaussian_filter1d``, imported on first use (scipy.ndimage costs 0.1 s)."""
+    from scipy.ndimage import gaussian_filter1d as smooth
+
+    return smooth(values, sigma, **kwargs)  # type: ignore[arg-type]
+
 
 #: Key points of each character's pen path in a unit box; the pen never lifts.
 TEMPLATES: dict[str, tuple[tuple[float, float], ...]] = {
@@ -276,6 +282,8 @@ class HandwritingDataset(Dataset):
 
     def plane_rotation(self) -> np.ndarray:
         """``(3, 3)`` rotation taking the drawing plane's (x, y, normal) axes to the world."""
+        from scipy.spatial.transform import Rotation
+
         return Rotation.from_euler("xy", self.plane_tilt_deg, degrees=True).as_matrix()
 
     def load(self) -> DemoSet:

@@ -9,8 +9,9 @@ reference's length, uniformly in sample index (i.e. in normalised time). Alignme
 * ``dtw``: ``sqrt`` of the smallest sum of squared point distances along a monotone alignment
   (the convention of tslearn's ``dtw``).
 * ``frechet``: discrete Fréchet distance.
-* ``dca``: distance correlation (``dcor``) between the paired samples: 1 for any rotation,
-  uniform scaling and translation of the reference, 0 for independent curves.
+* ``dca``: distance correlation (Székely's V-statistic, the value of ``dcor``'s
+  ``distance_correlation``, against which it is tested) between the paired samples: 1 for any
+  rotation, uniform scaling and translation of the reference, 0 for independent curves.
 * ``procrustes``: RMS residual after the best similarity alignment (rotation without
   reflection, uniform scale, translation) of the candidate onto the reference, divided by the
   reference's RMS radius: 0 for a similar shape.
@@ -122,12 +123,30 @@ def frechet(candidate: np.ndarray, reference: np.ndarray) -> float:
     return float(_kernels().frechet_accumulated(costs))
 
 
-def dca(candidate: np.ndarray, reference: np.ndarray) -> float:
-    import dcor  # 5 s to import: only when the metric is used
+def _centred_distances(points: np.ndarray) -> np.ndarray:
+    """The double-centred ``(n, n)`` matrix of pairwise distances between ``points``."""
+    distances = _distances(points, points, "euclidean")
+    row_means = distances.mean(axis=1)
+    return distances - row_means[:, None] - row_means[None, :] + row_means.mean()
 
+
+def distance_correlation(x: np.ndarray, y: np.ndarray) -> float:
+    """Distance correlation of paired samples ``x`` ``(n, p)`` and ``y`` ``(n, q)`` (V-statistic).
+
+    A few milliseconds of numpy for a few hundred points; 0 when either sample has no distance
+    variance (a single repeated point).
+    """
+    a, b = _centred_distances(x), _centred_distances(y)
+    covariance = float(np.mean(a * b))
+    variance = float(np.sqrt(np.mean(a * a) * np.mean(b * b)))
+    if variance <= 0.0 or not np.isfinite(variance):
+        return 0.0
+    return float(np.sqrt(min(max(covariance / variance, 0.0), 1.0)))
+
+
+def dca(candidate: np.ndarray, reference: np.ndarray) -> float:
     candidate, reference = check_pair("dca", candidate, reference)
-    aligned = resample_to(candidate, len(reference))
-    return float(dcor.distance_correlation(aligned, reference))
+    return distance_correlation(resample_to(candidate, len(reference)), reference)
 
 
 def similarity_align(candidate: np.ndarray, reference: np.ndarray) -> np.ndarray:
