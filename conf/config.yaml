@@ -1,17 +1,23 @@
 # lfdkit's main config. Each group below is one pipeline stage; `lfdkit GROUP=OPTION` swaps it
 # and `lfdkit GROUP.KEY=VALUE` changes one of its parameters. `lfdkit plugins` lists the options.
+#
+# The default run is the paper's pipeline on built-in data: the handwritten '7' recorded in 3D
+# with sensor noise and spikes -> MAD clipping -> SVD plane -> Bezier -> GAN -> affine map to a
+# new start and goal -> drawn by the simulated UR5e (the kinematic robot without the sim extra).
+# `lfdkit experiment=quick` is the 2D mean-learner run of a few seconds.
 defaults:
-  - dataset: handwriting
-  - preprocess: planar
+  - dataset: handwriting_3d
+  - preprocess: robot3d
   - representation: bezier
-  - learner: mean
-  - generaliser: none
-  - robot: none
+  - learner: gan
+  - generaliser: affine
+  - robot: auto
   # _self_ before experiment: an experiment preset may override top-level keys (split, metrics).
   - _self_
-  - experiment: none
-  # Names the failed jobs of a multirun and ends it with exit code 2 (lfdkit/experiments/launchers.py).
-  - override hydra/callbacks: failed_jobs
+  - experiment: null
+  # Names the failed jobs of a multirun and ends it with exit code 2; writes summary.md/csv
+  # into every multirun's sweep dir (lfdkit/experiments/).
+  - override hydra/callbacks: lfdkit
 
 # Random seed of augmentation and learning.
 seed: 0
@@ -21,6 +27,18 @@ split:
   # Demonstrations per class held out for evaluation (the last ones); 0 evaluates on the
   # training demonstrations.
   n_test: 0
+# Where the generaliser takes the learned trajectory (dataset units; lfdkit/task.py).
+task:
+  # New start and goal, [x, y] or [x, y, z]; null: derived from the demonstrations' mean
+  # start-goal chord, turned by turn_deg about its middle (in the demonstrations' plane),
+  # stretched by `stretch` and moved by `shift` = [along, across] chord lengths.
+  start: null
+  goal: null
+  # Points [[x, y], ...] the trajectory must pass through, in order.
+  via_points: []
+  turn_deg: 30.0
+  stretch: 1.5
+  shift: [0.3, -0.3]
 # Metrics of the learned trajectory against each reference demonstration.
 metrics: [mse, rmse, dtw, frechet, dca, jerk, start_error, goal_error]
 # Calls of generate() timed for `generation_ms` (the median is reported).

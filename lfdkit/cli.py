@@ -173,10 +173,32 @@ def run_job(cfg: Any) -> float | None:
         return math.nan if cfg.get("objective") else None
     finally:
         _RUN_DIR = None
-    reproduction = result.metrics["reproduction"]
-    shown = ", ".join(f"{k}={v:.4g}" for k, v in reproduction.items() if k in ("mse", "dtw", "dca"))
-    log.info("report in %s (%s; generation %.3f ms)", out, shown, result.metrics["generation_ms"])
+    log.info("report in %s (%s)", out, headline(result.metrics))
     return value
+
+
+#: The numbers the last line of a run shows, per section of ``metrics.json``.
+HEADLINE = {
+    "reproduction": ("mse", "dtw", "dca"),
+    "generalisation": ("dca", "procrustes", "goal_error"),
+    "robot": ("tracking_rms_mm", "demo_dca", "demo_procrustes"),
+}
+
+
+def headline(metrics: dict[str, Any]) -> str:
+    """``reproduction mse=.. dtw=..; generalisation (affine) dca=..; robot (ur5e) ..``."""
+    parts = []
+    for section, keys in HEADLINE.items():
+        node = metrics.get(section)
+        if not isinstance(node, dict):
+            continue
+        numbers = " ".join(
+            f"{k}={node[k]:.4g}" for k in keys if isinstance(node.get(k), (int, float))
+        )
+        name = f" ({node['name']})" if "name" in node else ""
+        parts.append(f"{section}{name} {numbers}")
+    parts.append(f"generation {metrics['generation_ms']:.3f} ms")
+    return "; ".join(parts)
 
 
 def main(argv: list[str] | None = None) -> int | None:

@@ -16,7 +16,6 @@ PLUGIN_GROUPS = ("dataset", "representation", "learner", "generaliser", "robot")
 #: Pipeline-level keys of group nodes, never passed to a plugin's constructor.
 PIPELINE_KEYS = {
     "learner": ("checkpoint", "resume"),
-    "generaliser": ("start", "goal", "via_points"),
 }
 
 

@@ -35,6 +35,7 @@ BUILTIN_MODULES: tuple[str, ...] = (
     "lfdkit.robots.none",
     "lfdkit.robots.kinematic",
     "lfdkit.robots.ur5e",
+    "lfdkit.robots.auto",
     "lfdkit.metrics.trajectory",
     "lfdkit.learners.dmp",
     "lfdkit.learners.promp",

@@ -25,6 +25,7 @@ from lfdkit.filters.resample import resample_demo
 from lfdkit.interrupt import RunInterrupted
 from lfdkit.learners.base import Learner
 from lfdkit.registry import DATASETS, GENERALISERS, LEARNERS, METRICS, REPRESENTATIONS, ROBOTS
+from lfdkit.task import Task, is_set, resolve_task, task_settings
 from lfdkit.types import Demonstration, DemoSet
 
 log = logging.getLogger(__name__)
@@ -46,18 +47,6 @@ class RunResult:
     metrics: dict[str, Any]
     trajectories: dict[str, np.ndarray] = field(default_factory=dict)
     label: str | None = None
-
-
-def _point(value: Any, what: str, n_dims: int) -> np.ndarray:
-    try:
-        point = np.asarray(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError) as err:
-        raise ConfigError(f"{what} = {value!r} is not a list of numbers") from err
-    if point.shape != (n_dims,):
-        raise ConfigError(f"{what} = {value!r} needs {n_dims} coordinates (the dataset's dims)")
-    if not np.all(np.isfinite(point)):
-        raise ConfigError(f"{what} = {value!r} contains NaN or inf")
-    return point
 
 
 def _int_setting(value: Any, key: str, minimum: int) -> int:
@@ -121,6 +110,12 @@ class Pipeline:
             None if self.checkpoint else LEARNERS.build(learner_name, learner_params)
         )
         self.generaliser = GENERALISERS.build(*plugin_params("generaliser", c["generaliser"]))
+        self.task_node = task_settings(c.get("task"))
+        if not self.generaliser.active and is_set(self.task_node):
+            raise ConfigError(
+                "task.start / task.goal / task.via_points are set but generaliser=none ignores "
+                "them; add generaliser=affine (or dmp, promp), or drop the task points"
+            )
         self.robot = ROBOTS.build(*plugin_params("robot", c["robot"]))
         metric_names = c.get("metrics") or []
         self.metric_names = [metric_names] if isinstance(metric_names, str) else list(metric_names)
@@ -181,21 +176,39 @@ class Pipeline:
     def fit(self) -> Pipeline:
         """Load, split, preprocess, represent and learn (or load the learner checkpoint)."""
         self.raw = self.dataset.load()
+        labels = ", ".join(repr(label) for label in self.raw.labels)
+        log.info(
+            "dataset %s: %d %dD demonstrations of %s",
+            self.cfg["dataset"]["name"],
+            len(self.raw),
+            self.raw.n_dims,
+            labels,
+        )
         train_raw, test_raw = split_demos(self.raw, self.n_test)
         self.train_raw = train_raw
+        steps = " -> ".join(name for name, _ in self.chain) or "none"
+        log.info("preprocessing: %s", steps)
         self.train = self.chain.fit_transform(train_raw)
         self.clean_train = self.chain.transform(train_raw)
         self.test = None if test_raw is None else self.chain.transform(test_raw)
         self._share_output_dir()
         started = time.perf_counter()
         if self.checkpoint:
+            log.info("learner %s: loading %s", self.cfg["learner"]["name"], self.checkpoint)
             self.learner = self.learner_cls.load(Path(self.checkpoint))
             self._check_loaded(Path(self.checkpoint))
         else:
             self.representation.fit(self.train)
             training = self.representation.training_set(np.random.default_rng(self.seed))
+            log.info(
+                "representation %s: %d training trajectories from %d demonstrations",
+                self.cfg["representation"]["name"],
+                len(training),
+                len(self.train),
+            )
             if self.resume:
                 self._resume_learner()
+            log.info("learner %s: fitting", self.cfg["learner"]["name"])
             self.model.fit(training)
         self.fit_seconds = time.perf_counter() - started
         self.fitted = True
@@ -316,23 +329,39 @@ class Pipeline:
 
     def generalise(
         self,
-        start: Sequence[float],
-        goal: Sequence[float],
+        start: Sequence[float] | None = None,
+        goal: Sequence[float] | None = None,
         via_points: Sequence[Sequence[float]] = (),
         trajectory: Demonstration | None = None,
     ) -> Demonstration:
-        """The learned (or given) trajectory adapted to ``start``, ``goal`` and via-points."""
-        trajectory = trajectory if trajectory is not None else self.generate()
-        task = self._task(trajectory.n_dims, start, goal, via_points)
-        return self.generaliser.generalise(trajectory, *task, demos=self._demos_in_units())
+        """The learned (or given) trajectory adapted to ``start``, ``goal`` and via-points.
 
-    def _task(
-        self, n_dims: int, start: Any, goal: Any, via_points: Sequence[Any]
-    ) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
-        start_point = _point(start, "generaliser.start", n_dims)
-        goal_point = _point(goal, "generaliser.goal", n_dims)
-        vias = [_point(v, f"generaliser.via_points[{i}]", n_dims) for i, v in enumerate(via_points)]
-        return start_point, goal_point, vias
+        Without ``start`` and ``goal``, the config's ``task:`` (given or derived from the
+        demonstrations, :mod:`lfdkit.task`) is used.
+        """
+        trajectory = trajectory if trajectory is not None else self.generate()
+        task = self.task(trajectory.n_dims, start, goal, via_points)
+        return self.generaliser.generalise(
+            trajectory, task.start, task.goal, task.via_points, demos=self._demos_in_units()
+        )
+
+    def task(
+        self,
+        n_dims: int,
+        start: Sequence[float] | None = None,
+        goal: Sequence[float] | None = None,
+        via_points: Sequence[Sequence[float]] = (),
+    ) -> Task:
+        """The generalisation task: the given points, else the config's ``task:`` node."""
+        if start is not None or goal is not None:
+            node = {**self.task_node, "start": start, "goal": goal, "via_points": list(via_points)}
+        else:
+            node = self.task_node
+        demos = self._demos_in_units()
+        if demos is not None:
+            label = self.label
+            demos = demos.replace(list(demos.with_label(label))) if label is not None else demos
+        return resolve_task(node, n_dims, demos)
 
     def _demos_in_units(self) -> DemoSet | None:
         """The training demonstrations, preprocessed, mapped back to dataset units."""
@@ -442,6 +471,7 @@ class Pipeline:
         if self.generaliser.active:
             final = self._run_generaliser(generated, metrics, trajectories)
         if self.robot.active:
+            log.info("robot %s: executing the trajectory", self.robot.registry_name)
             execution = self.robot.execute(final)
             trajectories["commanded"] = execution.commanded
             trajectories["executed"] = execution.executed
@@ -453,6 +483,7 @@ class Pipeline:
             self.execution = execution
         result = RunResult(self.output_dir, metrics, trajectories, label)
         if self.output_dir is not None:
+            log.info("writing the report and figures")
             report.write(self, result)
         return result
 
@@ -460,38 +491,40 @@ class Pipeline:
         self, generated: Demonstration, metrics: dict[str, Any], trajectories: dict[str, np.ndarray]
     ) -> Demonstration:
         node = self.cfg["generaliser"]
-        if node.get("start") is None or node.get("goal") is None:
-            raise ConfigError(
-                f"generaliser '{node['name']}' needs generaliser.start=[...] and "
-                "generaliser.goal=[...] (dataset units)"
-            )
-        via_points = node.get("via_points") or []
-        task = self._task(generated.n_dims, node["start"], node["goal"], via_points)
+        task = self.task(generated.n_dims)
+        log.info(
+            "generaliser %s: to start %s, goal %s%s",
+            node["name"],
+            np.round(task.start, 3).tolist(),
+            np.round(task.goal, 3).tolist(),
+            " (derived from the demonstrations: task.turn_deg, stretch, shift)"
+            if task.derived
+            else "",
+        )
+        via_points = task.via_points
         demos = self._demos_in_units()
         durations = []
         for _ in range(self.timing_repeats):
             started = time.perf_counter()
-            generalised = self.generaliser.generalise(generated, *task, demos=demos)
+            generalised = self.generaliser.generalise(
+                generated, task.start, task.goal, via_points, demos=demos
+            )
             durations.append(time.perf_counter() - started)
         elapsed = float(np.median(durations))
         if not np.all(np.isfinite(generalised.positions)):
             raise DataError(f"generaliser '{node['name']}' returned NaN or inf")
-        from lfdkit.metrics import trajectory as m
-
         g, base = generalised.positions, generated.positions
         scores = {
-            "dca": m.dca(g, base),
-            "procrustes": m.procrustes(g, base),
-            "start_error": float(np.linalg.norm(g[0] - np.asarray(node["start"], float))),
-            "goal_error": float(np.linalg.norm(g[-1] - np.asarray(node["goal"], float))),
+            "dca": METRICS.build("dca")(g, base),
+            "procrustes": METRICS.build("procrustes")(g, base),
+            "start_error": float(np.linalg.norm(g[0] - task.start)),
+            "goal_error": float(np.linalg.norm(g[-1] - task.goal)),
             "time_ms": 1000.0 * elapsed,
             **self.generaliser.report(),
         }
         if via_points:
-            distances = [
-                np.min(np.linalg.norm(g - np.asarray(v, float), axis=1)) for v in via_points
-            ]
+            distances = [np.min(np.linalg.norm(g - v, axis=1)) for v in via_points]
             scores["via_point_error"] = float(np.max(distances))
-        metrics["generalisation"] = {"name": node["name"], **scores}
+        metrics["generalisation"] = {"name": node["name"], **scores, "task": task.report()}
         trajectories["generalised"] = g
         return generalised

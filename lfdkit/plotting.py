@@ -34,25 +34,70 @@ def _line(ax, points: np.ndarray, **style) -> None:
     ax.plot(*points[:, :3].T, **style)
 
 
+def _units(result: RunResult) -> str:
+    units = str(result.metrics.get("units") or "")
+    return f" [{units}]" if units else ""
+
+
+def _title(result: RunResult) -> str:
+    """``gan on '7'`` plus the generaliser, when there is one."""
+    title = f"{result.metrics['learner']['name']} on {result.label!r}"
+    generalisation = result.metrics.get("generalisation")
+    if generalisation:
+        title += f", generalised by {generalisation['name']}"
+    return title
+
+
+def _task_markers(ax, result: RunResult) -> None:
+    """The task's new start (green), goal (red cross) and via-points (black diamonds)."""
+    task = (result.metrics.get("generalisation") or {}).get("task")
+    if not task:
+        return
+    start, goal = np.asarray(task["start"]), np.asarray(task["goal"])
+    ax.scatter(*start[:3, None], color="tab:green", marker="o", s=60, zorder=6, label="new start")
+    ax.scatter(*goal[:3, None], color="tab:red", marker="X", s=70, zorder=6, label="new goal")
+    for i, via in enumerate(task.get("via_points") or []):
+        via = np.asarray(via)
+        ax.scatter(
+            *via[:3, None],
+            color="k",
+            marker="D",
+            s=40,
+            zorder=6,
+            label="via-points" if i == 0 else None,
+        )
+
+
 def plot_learned(result: RunResult, path: Path) -> None:
-    """Demonstrations (grey), the learned trajectory (red), the generalised one (blue)."""
+    """Demonstrations (grey), held-out references (black dotted), the learned trajectory (red)
+    with its start and goal, the generalised one (blue) with the task's start, goal and
+    via-points. A multi-class run shows the class that was generated, named in the title."""
     plt = _pyplot()
     t = result.trajectories
     fig, ax = _axes(plt, t["generated"].shape[1])
-    for i, demo in enumerate(t["demos"]):
+    demos = t["demos"]
+    if "demo_labels" in t and result.label is not None:
+        demos = demos[t["demo_labels"] == str(result.label)]
+    for i, demo in enumerate(demos):
         _line(ax, demo, color="0.6", lw=0.8, label="demonstrations" if i == 0 else None)
-    _line(ax, t["generated"], color="tab:red", lw=2.2, label="learned")
+    if result.metrics.get("n_demos", {}).get("test"):
+        for i, reference in enumerate(t["reference"]):
+            label = "held-out demonstrations" if i == 0 else None
+            _line(ax, reference, color="k", lw=0.9, ls=":", label=label)
+    generated = t["generated"]
+    _line(ax, generated, color="tab:red", lw=2.2, label="learned")
+    ax.scatter(*generated[0, :3, None], color="k", marker="o", s=30, zorder=5, label="start")
+    ax.scatter(*generated[-1, :3, None], color="k", marker="s", s=30, zorder=5, label="goal")
     if "generalised" in t:
-        g = t["generalised"]
-        _line(ax, g, color="tab:blue", lw=2.2, ls="--", label="generalised")
-        ax.scatter(*g[[0, -1], :3].T, color="tab:blue", marker="o", s=40, zorder=5)
-    start = t["generated"][0]
-    ax.scatter(*start[:3, None], color="k", marker="o", s=30, zorder=5, label="start")
-    units = result.metrics.get("units", "")
-    ax.set_xlabel(f"x [{units}]")
-    ax.set_ylabel(f"y [{units}]")
-    ax.set_title(f"{result.metrics['learner']['name']} on {result.label!r}")
-    ax.legend(loc="best", fontsize=8)
+        _line(ax, t["generalised"], color="tab:blue", lw=2.2, ls="--", label="generalised")
+        _task_markers(ax, result)
+    units = _units(result)
+    ax.set_xlabel(f"x{units}")
+    ax.set_ylabel(f"y{units}")
+    if generated.shape[1] == 3:
+        ax.set_zlabel(f"z{units}")
+    ax.set_title(_title(result), fontsize=10)
+    ax.legend(loc="best", fontsize=7)
     fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110)
@@ -60,32 +105,37 @@ def plot_learned(result: RunResult, path: Path) -> None:
 
 
 def plot_dimensions(result: RunResult, path: Path) -> None:
-    """Each coordinate over normalised time (the paper's Fig. 6)."""
+    """Each coordinate over normalised time (the paper's Fig. 6), with a legend and units."""
     plt = _pyplot()
     t = result.trajectories
     n_dims = t["generated"].shape[1]
-    fig, axes = plt.subplots(n_dims, 1, figsize=(7, 2.2 * n_dims), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(n_dims, 1, figsize=(7, 2.2 * n_dims + 0.6), sharex=True, squeeze=False)
     phase = np.linspace(0.0, 1.0, len(t["generated"]))
+    demos = t["demos"]
+    if "demo_labels" in t and result.label is not None:
+        demos = demos[t["demo_labels"] == str(result.label)]
+    units = _units(result)
     for k, ax in enumerate(axes[:, 0]):
-        for demo in t["demos"]:
-            ax.plot(phase, demo[:, k], color="0.65", lw=0.8)
-        ax.plot(phase, t["generated"][:, k], color="tab:red", lw=1.8)
-        ax.set_ylabel("xyz"[k] if k < 3 else f"dim {k}")
-    axes[-1, 0].set_xlabel("normalised time")
+        for i, demo in enumerate(demos):
+            demo_phase = np.linspace(0.0, 1.0, len(demo))
+            label = "demonstrations" if i == 0 else None
+            ax.plot(demo_phase, demo[:, k], color="0.65", lw=0.8, label=label)
+        ax.plot(phase, t["generated"][:, k], color="tab:red", lw=1.8, label="learned")
+        ax.set_ylabel(("xyz"[k] if k < 3 else f"dim {k}") + units)
+    axes[0, 0].legend(loc="best", fontsize=8)
+    axes[0, 0].set_title(f"{_title(result)}: each coordinate over time", fontsize=10)
+    axes[-1, 0].set_xlabel("normalised time (0: start, 1: end)")
     fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110)
     plt.close(fig)
 
 
-def plot_preprocessing_3d(pipeline: Pipeline, path: Path) -> bool:
-    """Raw 3D points, the clipped outliers and the fitted plane. False when not 3D."""
+def _draw_preprocessing_3d(ax, pipeline: Pipeline) -> bool:
+    """Raw 3D points, the outliers ``mad`` clipped and the ``svd_plane`` fit, on a 3D ``ax``."""
     raw = getattr(pipeline, "train_raw", None)
     if raw is None or raw.n_dims != 3:
         return False
-    plt = _pyplot()
-    fig = plt.figure(figsize=(7, 6))
-    ax = fig.add_subplot(projection="3d")
     points = np.concatenate([d.positions for d in raw])
     ax.scatter(*points.T, s=1, color="0.5", alpha=0.5, label="raw points")
     from lfdkit.filters.mad import MadFilter
@@ -100,14 +150,27 @@ def plot_preprocessing_3d(pipeline: Pipeline, path: Path) -> bool:
     if mask is not None and len(mask) == len(points):  # mad saw the raw points (first step)
         ax.scatter(*points[mask].T, s=6, color="tab:red", label=f"clipped ({int(mask.sum())})")
     plane = pipeline.chain.find("svd_plane")
+    title = f"{len(raw)} raw 3D recordings"
     if isinstance(plane, SvdPlaneFilter):
         coords = (points - plane.centre) @ plane.basis
         lo, hi = coords.min(0), coords.max(0)
         u, v = np.meshgrid(np.linspace(lo[0], hi[0], 2), np.linspace(lo[1], hi[1], 2))
         surface = plane.centre + u[..., None] * plane.basis[:, 0] + v[..., None] * plane.basis[:, 1]
         ax.plot_surface(*np.moveaxis(surface, -1, 0), alpha=0.25, color="tab:blue")
-        ax.set_title(f"fitted plane, residual RMS {plane.residual_rms:.3g} {raw.units}")
-    ax.legend(loc="upper left", fontsize=8)
+        title = f"fitted plane, residual RMS {plane.residual_rms:.3g} {raw.units}"
+    ax.set_title(title, fontsize=10)
+    ax.legend(loc="upper left", fontsize=7)
+    return True
+
+
+def plot_preprocessing_3d(pipeline: Pipeline, path: Path) -> bool:
+    """Raw 3D points, the clipped outliers and the fitted plane. False when not 3D."""
+    plt = _pyplot()
+    fig = plt.figure(figsize=(7, 6))
+    ax = fig.add_subplot(projection="3d")
+    if not _draw_preprocessing_3d(ax, pipeline):
+        plt.close(fig)
+        return False
     fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110)
@@ -115,10 +178,116 @@ def plot_preprocessing_3d(pipeline: Pipeline, path: Path) -> bool:
     return True
 
 
+def _flat(points: np.ndarray, centre: np.ndarray, basis: np.ndarray | None) -> np.ndarray:
+    """``points`` in 2D: as they are, or their coordinates in the plane ``basis`` ``(2, d)``."""
+    return points[:, :2] if basis is None else (points - centre) @ basis.T
+
+
+def plot_overview(pipeline: Pipeline, result: RunResult, path: Path) -> None:
+    """The whole run at a glance, four panels.
+
+    1. the raw recordings (3D: with the outliers ``mad`` clipped and the ``svd_plane`` fit);
+    2. the learned trajectory among the demonstrations;
+    3. the generalised trajectory with the task's new start, goal and via-points;
+    4. the path the robot executed over the commanded one.
+
+    Panels 2-4 are in the dataset's units; 3D data is drawn in its demonstrations' plane.
+    """
+    from lfdkit.task import plane_basis
+
+    plt = _pyplot()
+    t = result.trajectories
+    fig = plt.figure(figsize=(13, 10))
+    units = _units(result)
+    demos = t["demos"]
+    if "demo_labels" in t and result.label is not None:
+        demos = demos[t["demo_labels"] == str(result.label)]
+    all_points = np.concatenate(list(demos))
+    basis = plane_basis(all_points) if all_points.shape[1] == 3 else None
+    centre = all_points.mean(axis=0)
+    axis_names = ("plane u", "plane v") if basis is not None else ("x", "y")
+
+    raw_ax = fig.add_subplot(2, 2, 1, projection="3d" if pipeline.train_raw.n_dims == 3 else None)
+    if not _draw_preprocessing_3d(raw_ax, pipeline):
+        for i, demo in enumerate(pipeline.train_raw):
+            label = "raw demonstrations" if i == 0 else None
+            raw_ax.plot(*demo.positions[:, :2].T, color="0.5", lw=0.8, label=label)
+        raw_ax.set_title(f"{len(pipeline.train_raw)} raw demonstrations", fontsize=10)
+        raw_ax.set_aspect("equal", adjustable="datalim")
+        raw_ax.legend(loc="best", fontsize=7)
+
+    def planar(index: int, title: str):
+        ax = fig.add_subplot(2, 2, index)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel(axis_names[0] + units)
+        ax.set_ylabel(axis_names[1] + units)
+        ax.set_title(title, fontsize=10)
+        return ax
+
+    def draw(ax, points: np.ndarray, **style) -> None:
+        ax.plot(*_flat(points, centre, basis).T, **style)
+
+    def mark(ax, point: np.ndarray, **style) -> None:
+        ax.scatter(*_flat(np.asarray(point)[None], centre, basis).T, zorder=6, **style)
+
+    reproduction = result.metrics.get("reproduction", {})
+    score = ", ".join(f"{k} {reproduction[k]:.3g}" for k in ("dtw", "dca") if k in reproduction)
+    learned_ax = planar(2, f"learned by {result.metrics['learner']['name']} ({score})")
+    for i, demo in enumerate(demos):
+        draw(learned_ax, demo, color="0.6", lw=0.8, label="demonstrations" if i == 0 else None)
+    draw(learned_ax, t["generated"], color="tab:red", lw=2.0, label="learned")
+    learned_ax.legend(loc="best", fontsize=7)
+
+    generalisation = result.metrics.get("generalisation")
+    if "generalised" in t and generalisation:
+        general_ax = planar(
+            3,
+            f"generalised by {generalisation['name']} (Procrustes "
+            f"{generalisation['procrustes']:.2g}, DCA {generalisation['dca']:.3f})",
+        )
+        draw(general_ax, t["generated"], color="tab:red", lw=1.0, alpha=0.5, label="learned")
+        draw(general_ax, t["generalised"], color="tab:blue", lw=2.0, label="generalised")
+        task = generalisation["task"]
+        mark(general_ax, t["generated"][0], color="0.4", marker="o", s=30, label="old start")
+        mark(general_ax, t["generated"][-1], color="0.4", marker="X", s=40, label="old goal")
+        mark(general_ax, task["start"], color="tab:green", marker="o", s=60, label="new start")
+        mark(general_ax, task["goal"], color="tab:red", marker="X", s=70, label="new goal")
+        for i, via in enumerate(task.get("via_points") or []):
+            label = "via-points" if i == 0 else None
+            mark(general_ax, via, color="k", marker="D", s=40, label=label)
+        general_ax.legend(loc="best", fontsize=7)
+    else:
+        general_ax = planar(3, "no generaliser (generaliser=none)")
+
+    robot = result.metrics.get("robot")
+    if "executed" in t and robot:
+        plane = pipeline.robot.plane
+        n_dims = t["generated"].shape[1]
+        commanded = plane.to_plane(t["commanded"])[:, :n_dims]
+        executed = plane.to_plane(t["executed"])[:, :n_dims]
+        robot_ax = planar(
+            4,
+            f"executed by {robot['name']} (tracking RMS {robot['tracking_rms_mm']:.2g} mm, "
+            f"DCA to the demonstrations {robot.get('demo_dca', float('nan')):.3f})",
+        )
+        draw(robot_ax, commanded, color="k", lw=1.2, ls="--", label="commanded")
+        draw(robot_ax, executed, color="tab:purple", lw=1.6, label="executed")
+        robot_ax.legend(loc="best", fontsize=7)
+    else:
+        planar(4, "no robot (robot=none)")
+    fig.suptitle(f"lfdkit run: {_title(result)}", fontsize=12)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=90)
+    plt.close(fig)
+
+
 def draw_all(pipeline: Pipeline, result: RunResult, folder: Path) -> list[str]:
     """Draw every figure that applies; return their file names."""
     folder.mkdir(parents=True, exist_ok=True)
     made = []
+    plot_overview(pipeline, result, folder / "overview.png")
+    made.append("overview.png")
     plot_learned(result, folder / "learned.png")
     made.append("learned.png")
     plot_dimensions(result, folder / "dimensions.png")

@@ -15,13 +15,23 @@ def reports(root: Path) -> list[Path]:
     return sorted(p.parent for p in root.rglob("metrics.json"))
 
 
-def test_default_run(tmp_path: Path) -> None:
-    done = run_cli([], tmp_path)
+def test_default_run_is_the_papers_pipeline(tmp_path: Path) -> None:
+    done = run_cli(["learner.progress=false"], tmp_path, base=())
     assert done.returncode == 0, done.stderr
     (run,) = reports(tmp_path / "outputs")
     metrics = json.loads((run / "metrics.json").read_text())
     assert metrics["label"] == "7" and (run / "trajectories.npz").is_file()
-    assert "report in" in done.stderr + done.stdout
+    assert metrics["learner"]["name"] == "gan"
+    assert metrics["preprocess"]["mad"]["n_clipped"] > 0
+    assert metrics["preprocess"]["svd_plane"]["residual_rms"] < 0.5  # mm: noise 0.15 mm
+    generalisation = metrics["generalisation"]
+    assert generalisation["name"] == "affine" and generalisation["procrustes"] <= 1e-6
+    assert generalisation["task"]["derived"]
+    assert metrics["robot"]["name"] in ("ur5e", "kinematic")
+    assert metrics["robot"]["demo_dca"] > 0.95
+    assert (run / "figures" / "overview.png").is_file()
+    output = done.stderr + done.stdout
+    assert "report in" in output and "generalisation" in output and "robot" in output
 
 
 def test_two_job_multirun(tmp_path: Path) -> None:
@@ -30,6 +40,12 @@ def test_two_job_multirun(tmp_path: Path) -> None:
     runs = reports(tmp_path / "outputs" / "multirun")
     labels = sorted(json.loads((r / "metrics.json").read_text())["label"] for r in runs)
     assert labels == ["Angle", "GShape"]
+    (summary,) = (tmp_path / "outputs" / "multirun").glob("*/*/summary.md")
+    rows = [
+        line for line in summary.read_text().splitlines() if line.startswith("| dataset.shape=")
+    ]
+    assert len(rows) == 2 and all("| ok |" in row for row in rows), summary.read_text()
+    assert (summary.parent / "jobs.csv").is_file()
 
 
 @pytest.mark.parametrize(

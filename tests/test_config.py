@@ -20,20 +20,29 @@ def options(group: str) -> list[str]:
     return sorted(p.stem for p in (CONF / group).glob("*.yaml"))
 
 
+def named_plugin(cfg, group: str, option: str) -> str:
+    return str(cfg(f"{group}={option}")[group]["name"])
+
+
 @pytest.mark.parametrize("group", PLUGIN_GROUPS)
-def test_file_names_equal_registry_names(group: str) -> None:
+def test_every_plugin_has_its_option_and_presets_name_plugins(cfg, group: str) -> None:
+    """``conf/<group>/<name>.yaml`` selects plugin ``name``; other options are presets of a
+    registered plugin (``handwriting_3d`` is ``handwriting`` with ``as_3d: true``)."""
     registry = REGISTRY_OF_GROUP[group]
-    assert set(options(group)) == set(registry.names())
-    for name in options(group):
-        node = yaml.safe_load((CONF / group / f"{name}.yaml").read_text())
-        assert node["name"] == name, f"conf/{group}/{name}.yaml names '{node['name']}'"
+    assert set(registry.names()) <= set(options(group))
+    for option in options(group):
+        name = named_plugin(cfg, group, option)
+        assert name in registry, f"conf/{group}/{option}.yaml names unregistered '{name}'"
+        if option in registry:
+            assert name == option, f"conf/{group}/{option}.yaml names '{name}'"
 
 
 def test_every_group_has_a_default() -> None:
     defaults = yaml.safe_load((CONF / "config.yaml").read_text())["defaults"]
     chosen = {k: v for d in defaults if isinstance(d, dict) for k, v in d.items()}
-    for group in (*PLUGIN_GROUPS, "preprocess", "experiment"):
+    for group in (*PLUGIN_GROUPS, "preprocess"):
         assert group in chosen and chosen[group] in options(group), group
+    assert chosen["experiment"] is None  # no preset: the plain run of the groups above
 
 
 @pytest.mark.parametrize("name", options("preprocess"))
@@ -53,7 +62,8 @@ def test_every_option_composes_and_builds(cfg, group: str, option: str, tmp_path
     config = cfg(*overrides)
     name, params = plugin_params(group, config[group])
     plugin = REGISTRY_OF_GROUP[group].build(name, params)
-    assert plugin.registry_name == option
+    # auto robots report the robot they chose
+    assert plugin.registry_name == name or (name == "auto" and plugin.registry_name == "ur5e")
 
 
 @pytest.mark.parametrize("option", options("experiment"))

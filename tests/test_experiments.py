@@ -74,8 +74,20 @@ def test_experiment_sweeps_name_existing_options(experiment: str) -> None:
     for option in options:
         if option != "gan":  # the GAN's config arrives with its learner
             assert (conf / group / f"{option}.yaml").is_file(), option
-    callback = node["hydra"]["callbacks"]["summary"]["_target_"]
-    assert callback == "lfdkit.experiments.summary.SummaryCallback"
+    assert "summary" in node  # the default hydra/callbacks=lfdkit writes it
+
+
+def test_every_multirun_has_the_summary_and_failed_jobs_callbacks() -> None:
+    conf = Path(__file__).resolve().parents[1] / "conf"
+    config = yaml.safe_load((conf / "config.yaml").read_text())
+    assert {"override hydra/callbacks": "lfdkit"} in config["defaults"]
+    callbacks = yaml.safe_load((conf / "hydra" / "callbacks" / "lfdkit.yaml").read_text())
+    targets = [node["_target_"] for node in callbacks.values()]
+    # Hydra calls end-of-multirun callbacks in reverse order: the summary before the exit.
+    assert targets == [
+        "lfdkit.experiments.launchers.FailedJobsCallback",
+        "lfdkit.experiments.summary.SummaryCallback",
+    ]
 
 
 SPEC = {
@@ -196,8 +208,8 @@ def test_table2_multirun_writes_its_summary(tmp_path: Path) -> None:
             "-m",
             "experiment=table2",
             "dataset.shape=Sshape",
-            "generaliser.start=[-120,100]",
-            "generaliser.goal=[80,-60]",
+            "task.start=[-120,100]",
+            "task.goal=[80,-60]",
             f"hydra.sweep.dir={sweep_dir}",
         ],
         tmp_path,

@@ -26,9 +26,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import run_cli
+from conftest import compose, run_cli
 
-from lfdkit.config import compose
 from lfdkit.pipeline import Pipeline
 
 pytestmark = pytest.mark.slow
@@ -39,7 +38,7 @@ SWEEP = [
     "report.figures=false",
     "plugins=[plugins/savgol.py]",
     "+preprocess.filters.savgol.window=21",
-    "hydra/callbacks=failed_jobs",
+    "hydra/callbacks=lfdkit",
 ]
 
 

@@ -36,7 +36,7 @@ def test_four_trials_improve_on_the_first_and_write_the_best(tmp_path: Path) -> 
             "hydra.sweeper.n_trials=4",
             f"hydra.sweeper.storage={storage}",
             f"hydra.sweep.dir={sweep_dir}",
-            "hydra/callbacks=failed_jobs",
+            "hydra/callbacks=lfdkit",
             "learner.epochs=10",
             "learner.min_epochs=1",
             "learner.n_points=50",

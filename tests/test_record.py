@@ -107,12 +107,12 @@ def test_table3_draws_recordings_in_the_world_frame(tmp_path: Path, cfg) -> None
     config = cfg(
         "experiment=table3",
         "label=X",
-        "task=turned",
+        "variant=turned",
         "robot=kinematic",
         f"dataset.path={recordings}",
     )
     start = np.asarray(config.tasks.X.turned.start, dtype=float)
-    assert list(config.generaliser.start) == list(start)
+    assert list(config.task.start) == list(start)
     result = Pipeline.from_config(config, tmp_path / "run").run()
     executed = result.trajectories["executed"]
     np.testing.assert_allclose(executed[0], start / 1000.0, atol=1e-9)  # mm on the board -> m

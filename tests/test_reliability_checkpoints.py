@@ -11,8 +11,9 @@ import shutil
 from pathlib import Path
 
 import pytest
+from conftest import compose
 
-from lfdkit import Pipeline, compose
+from lfdkit import Pipeline
 from lfdkit.errors import CheckpointError, ConfigError
 from lfdkit.learners.gan.learner import META_FILE, TRAINING_CHECKPOINT, WEIGHTS_FILE
 

@@ -16,9 +16,9 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import run_cli, start_cli
+from conftest import compose, run_cli, start_cli
 
-from lfdkit import Pipeline, compose, report
+from lfdkit import Pipeline, report
 from lfdkit.config import register_resolvers
 
 pytestmark = pytest.mark.slow

@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 import torch
 import yaml
-from conftest import start_cli
+from conftest import compose, start_cli
 
-from lfdkit import Pipeline, compose, report
+from lfdkit import Pipeline, report
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.experiments.summary import load_jobs
 from lfdkit.interrupt import RunInterrupted, graceful_stop

@@ -9,6 +9,7 @@ defaults:
   - override /preprocess: none
   - override /learner: mean
   - override /generaliser: none
+  - override /robot: none
 
 # Noise goes on the resampled demonstrations, before normalisation: sigma is in the dataset's
 # units and is the noise the learners see.
@@ -41,6 +42,3 @@ hydra:
       learner: gan,dmp,promp,gmr,mean
       dataset.shape: Angle,CShape,GShape,Sshape
       preprocess.filters.noise.sigma: 0.0,3.0
-  callbacks:
-    summary:
-      _target_: lfdkit.experiments.summary.SummaryCallback

@@ -1,15 +1,16 @@
 # @package _global_
 # Table 2 of the paper: generalisation to a start and goal far from the demonstrations
 # (LASA units; the demonstrations lie within about [-50, 50]^2 and end at the origin). Every
-# generaliser adapts the same learned trajectory (learner=mean by default; add learner=gan to
-# generalise the GAN's): DCA, Procrustes shape error, start/goal error and time.
+# generaliser adapts the same trajectory, learned by the GAN (learner=mean for a quick look):
+# DCA, Procrustes shape error, start/goal error and time. Two affine rows: 'affine scaled'
+# (lfdkit's default, a similarity map) and 'affine kept' (eq. 21 taken literally, the paper).
 #   lfdkit -m experiment=table2
-# The affine rows use the paper's eq. 21 (off_chord=kept); the similarity variant:
-#   lfdkit -m experiment=table2 generaliser=affine generaliser.off_chord=scaled
 defaults:
   - override /dataset: lasa
-  - override /learner: mean
+  - override /preprocess: planar
+  - override /learner: gan
   - override /generaliser: affine
+  - override /robot: none
 
 split:
   n_test: 0
@@ -19,7 +20,7 @@ summary:
   title: "Table 2: generalisation to far start and goal points"
   # off_chord labels the affine rows (kept: the paper; scaled: a similarity map).
   rows: [generaliser.name, generaliser.off_chord]
-  order: [affine kept, affine scaled, dmp, promp]
+  order: [affine scaled, affine kept, dmp, promp]
   metrics:
     DCA: generalisation.dca
     Procrustes: generalisation.procrustes
@@ -33,10 +34,7 @@ hydra:
     dir: ${hydra.runtime.cwd}/outputs/multirun/table2/${now:%Y-%m-%d_%H-%M-%S}-${lfdkit.run_id:}
   sweeper:
     params:
-      generaliser: affine,dmp,promp
+      generaliser: affine,affine_kept,dmp,promp
       dataset.shape: Angle,CShape,GShape,Sshape
-      generaliser.start: "[-120,100],[100,150]"
-      generaliser.goal: "[80,-60],[150,40]"
-  callbacks:
-    summary:
-      _target_: lfdkit.experiments.summary.SummaryCallback
+      task.start: "[-120,100],[100,150]"
+      task.goal: "[80,-60],[150,40]"

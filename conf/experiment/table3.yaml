@@ -2,16 +2,15 @@
 # Table 3 of the paper: letters 'A', 'G' and 'X' recorded on the simulated UR5e, cleaned (MAD,
 # SVD plane), learned, generalised to a new start and goal on the writing board and drawn by the
 # UR5e again. DCA and Procrustes shape error of the executed path against the demonstrations
-# (both resampled by arc length), affine vs DMP generalisation. First record the
-# demonstrations (about 15 s), then run the sweep from the same folder:
+# (both resampled by arc length), the GAN's trajectory generalised by the affine map (scaled:
+# lfdkit's default similarity; kept: eq. 21 as the paper writes it) and by a DMP. First record
+# the demonstrations, then run the sweep from the same folder:
 #   lfdkit record recordings/ur5e
 #   lfdkit -m experiment=table3        (summary.md/csv and summary_grid.png in the sweep dir)
-# The similarity variant of the affine rows:
-#   lfdkit -m experiment=table3 generaliser=affine generaliser.off_chord=scaled
 defaults:
   - override /dataset: files
   - override /preprocess: robot3d
-  - override /learner: mean
+  - override /learner: gan
   - override /generaliser: affine
   - override /robot: ur5e
 
@@ -32,7 +31,7 @@ robot:
 # Two tasks per letter on the board (world mm): the demonstrations' start moved by (45, -35) mm
 # in the board's axes, and their start-goal chord turned by 25 degrees and made 1.4 times
 # longer (mild), or turned by 90 degrees and made 1.5 times longer (turned).
-task: mild
+variant: mild
 tasks:
   A:
     mild: {start: [32.9, 46.6, 900.1], goal: [8.2, 44.9, 909.0]}
@@ -43,30 +42,27 @@ tasks:
   X:
     mild: {start: [32.9, 46.6, 900.1], goal: [10.6, 93.5, 921.0]}
     turned: {start: [32.9, 46.6, 900.1], goal: [-23.5, 41.3, 919.9]}
-generaliser:
-  start: ${tasks.${label}.${task}.start}
-  goal: ${tasks.${label}.${task}.goal}
+task:
+  start: ${tasks.${label}.${variant}.start}
+  goal: ${tasks.${label}.${variant}.goal}
 
 summary:
   title: "Table 3: letters recorded on the UR5e, generalised and executed"
   # off_chord labels the affine rows (kept: the paper; scaled: a similarity map), as in table2.
   rows: [generaliser.name, generaliser.off_chord]
-  order: [affine kept, affine scaled, dmp]
+  order: [affine scaled, affine kept, dmp]
   columns: label
   metrics:
     DCA: robot.demo_dca
     Procrustes: robot.demo_procrustes
     Tracking RMS (mm): robot.tracking_rms_mm
-  panels: [label, task]
+  panels: [label, variant]
 
 hydra:
   sweep:
     dir: ${hydra.runtime.cwd}/outputs/multirun/table3/${now:%Y-%m-%d_%H-%M-%S}-${lfdkit.run_id:}
   sweeper:
     params:
-      generaliser: affine,dmp
+      generaliser: affine,affine_kept,dmp
       label: A,G,X
-      task: mild,turned
-  callbacks:
-    summary:
-      _target_: lfdkit.experiments.summary.SummaryCallback
+      variant: mild,turned

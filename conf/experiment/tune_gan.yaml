@@ -12,7 +12,10 @@
 # ("learner.lr=tag(log, interval(1e-4, 1e-3))").
 defaults:
   - override /dataset: lasa
+  - override /preprocess: planar
   - override /learner: gan
+  - override /generaliser: none
+  - override /robot: none
   - override /hydra/sweeper: optuna
   - override /hydra/sweeper/sampler: tpe
 

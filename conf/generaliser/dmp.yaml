@@ -1,9 +1,5 @@
 # DMP baseline: the trajectory imitated by a DMP, rolled out to the new start and goal.
 name: dmp
-# New start and goal in the dataset's units; required. A DMP takes no via-points.
-start: null
-goal: null
-via_points: []
 n_weights_per_dim: 30
 alpha_y: 25.0
 beta_y: 6.25

@@ -1,5 +1,2 @@
 # No generalisation stage.
 name: none
-start: null
-goal: null
-via_points: []

@@ -8,7 +8,7 @@ a finished one ``metrics.json``.
 
 :class:`FailedJobsCallback` reads those files when the multirun ends and, if any job failed,
 ends the process with exit code 2 and one ``lfdkit: error:`` line naming the failed jobs. It
-is selected by ``conf/hydra/callbacks/failed_jobs.yaml`` (``hydra/callbacks=failed_jobs``);
+is selected by ``conf/hydra/callbacks/lfdkit.yaml`` (``hydra/callbacks=lfdkit``, the default);
 Hydra calls ``on_multirun_end`` callbacks in reverse order of their config, so an
 experiment's own callbacks (the summary) still run first.
 """
@@ -33,6 +33,16 @@ def job_overrides(folder: Path) -> list[str]:
     return [str(o) for o in yaml.safe_load(overrides_file.read_text()) or []]
 
 
+def varying_overrides(folders: list[Path]) -> dict[str, list[str]]:
+    """Each job folder's overrides that not every job of ``folders`` shares, by folder name
+    (all of them when there is one job)."""
+    overrides = {folder.name: job_overrides(folder) for folder in folders}
+    if len(overrides) < 2:
+        return overrides
+    shared = set.intersection(*(set(o) for o in overrides.values()))
+    return {name: [o for o in found if o not in shared] for name, found in overrides.items()}
+
+
 def failure_message(sweep_dir: Path) -> str | None:
     """One line naming every failed job under ``sweep_dir``; None when all finished.
 
@@ -46,11 +56,9 @@ def failure_message(sweep_dir: Path) -> str | None:
     failed = [job for job in jobs if job.error is not None]
     if not failed:
         return None
-    overrides = {job.folder.name: job_overrides(job.folder) for job in jobs}
-    shared = set.intersection(*(set(o) for o in overrides.values()))
+    overrides = varying_overrides([job.folder for job in jobs])
     names = ", ".join(
-        f"{job.folder.name} ({' '.join(o for o in overrides[job.folder.name] if o not in shared)})"
-        for job in failed
+        f"{job.folder.name} ({' '.join(overrides[job.folder.name])})" for job in failed
     )
     return (
         f"{len(failed)} of {len(jobs)} jobs in {sweep_dir} failed: {names}; "

@@ -1,4 +1,4 @@
-"""One summary per experiment multirun: a table with methods as rows, a CSV and a figure grid.
+"""One summary per multirun: a table with methods as rows, a CSV and a figure grid.
 
 A multirun directory holds one folder per job (Hydra's ``<sweep dir>/<job number>``), each with
 ``.hydra/config.yaml`` and, when the job finished, the report's ``metrics.json`` and
@@ -22,8 +22,11 @@ tasks and seeds of the sweep. Written next to the job folders:
 * ``summary_grid.png``: demonstrations (grey), learned (red) and generalised (blue dashed)
   trajectories, one panel per method and ``panels`` combination.
 
+A multirun whose config has no ``summary`` node (``lfdkit -m dataset.shape=A,G,X``) gets one
+row per job, labelled by its overrides, with the main metrics (:data:`MAIN_METRICS`).
+
 ``lfdkit summary DIR`` rebuilds them from an existing multirun directory; the Hydra callback
-:class:`SummaryCallback` writes them when an experiment's multirun ends.
+:class:`SummaryCallback` writes them when any multirun ends.
 """
 
 from __future__ import annotations
@@ -44,7 +47,7 @@ from hydra.experimental.callback import Callback
 
 from lfdkit.atomic import atomic_path, write_text
 from lfdkit.errors import DataError
-from lfdkit.experiments.launchers import job_overrides
+from lfdkit.experiments.launchers import job_overrides, varying_overrides
 
 log = logging.getLogger(__name__)
 
@@ -77,8 +80,27 @@ def show(value: Any) -> str:
     return str(value)
 
 
+#: ``rows`` of the summary of a multirun without a ``summary`` node: one row per job.
+BY_JOB = "overrides"
+#: Metrics of that summary (label -> metric), those that some job reports.
+MAIN_METRICS = {
+    "MSE": "reproduction.mse",
+    "DTW": "reproduction.dtw",
+    "DCA": "reproduction.dca",
+    "Generation (ms)": "generation_ms",
+    "Fit (s)": "fit_seconds",
+    "Generalisation DCA": "generalisation.dca",
+    "Generalisation Procrustes": "generalisation.procrustes",
+    "Robot DCA": "robot.demo_dca",
+    "Tracking RMS (mm)": "robot.tracking_rms_mm",
+}
+
+
 def method_of(job: Job, spec: dict[str, Any]) -> str:
-    """The row label of ``job``: the values of the ``rows`` key(s) that are set, joined."""
+    """The row label of ``job``: the values of the ``rows`` key(s) that are set, joined (or,
+    for :data:`BY_JOB`, the job's own overrides)."""
+    if spec["rows"] == BY_JOB:
+        return " ".join(spec["labels"].get(job.folder.name, [])) or f"job {job.folder.name}"
     keys = spec["rows"] if isinstance(spec["rows"], list) else [spec["rows"]]
     return " ".join(show(v) for v in (lookup(job.config, k) for k in keys) if v is not None)
 
@@ -114,12 +136,25 @@ def load_jobs(sweep_dir: Path) -> list[Job]:
 
 
 def summary_spec(jobs: Sequence[Job]) -> dict[str, Any]:
-    """The experiment's ``summary`` node (from the first job's config)."""
+    """The experiment's ``summary`` node (from the first job's config); without one, a row per
+    job (its overrides) and the :data:`MAIN_METRICS` that some job reports."""
     spec = jobs[0].config.get("summary")
+    if spec is None:
+        reported = {
+            label: key
+            for label, key in MAIN_METRICS.items()
+            if any(isinstance(lookup(j.metrics, key), (int, float)) for j in jobs if j.metrics)
+        }
+        return {
+            "title": "Multirun summary",
+            "rows": BY_JOB,
+            "labels": varying_overrides([j.folder for j in jobs]),
+            "metrics": reported or MAIN_METRICS,
+        }
     if not isinstance(spec, dict) or "rows" not in spec or "metrics" not in spec:
         raise DataError(
-            f"the jobs in {jobs[0].folder.parent} have no 'summary' node with 'rows' and "
-            "'metrics' in their config; run an experiment (lfdkit -m experiment=table1)"
+            f"the jobs in {jobs[0].folder.parent} have a 'summary' node without 'rows' and "
+            "'metrics' in their config; see lfdkit/experiments/summary.py"
         )
     return spec
 
@@ -186,11 +221,16 @@ def _number(value: float) -> str:
 def markdown(table: Table, jobs: Sequence[Job], spec: dict[str, Any]) -> str:
     """The summary table (means) with what it averages over and any failed jobs."""
     lines = [f"# {spec.get('title', 'Experiment summary')}", ""]
-    lines.append("| Method | " + " | ".join(table.columns) + " |")
-    lines.append("|---|" + "---|" * len(table.columns))
+    by_job = spec["rows"] == BY_JOB
+    status = ["Status"] if by_job else []
+    lines.append("| " + " | ".join(["Job" if by_job else "Method", *status, *table.columns]) + " |")
+    lines.append("|---|" + "---|" * (len(status) + len(table.columns)))
     for method in table.methods:
         cells = [table.cells.get((method, c)) for c in table.columns]
         shown = [_number(cell[0]) if cell else "n/a" for cell in cells]
+        if by_job:
+            ok = any(j.metrics is not None for j in jobs if method_of(j, spec) == method)
+            shown.insert(0, "ok" if ok else "failed")
         lines.append(f"| {method} | " + " | ".join(shown) + " |")
     lines.append("")
     for key in spec.get("panels", []):
@@ -312,12 +352,7 @@ def main(argv: list[str]) -> int:
 class SummaryCallback(Callback):
     """Hydra callback: write the summary next to the job folders when the multirun ends.
 
-    Enable it in an experiment config::
-
-        hydra:
-          callbacks:
-            summary:
-              _target_: lfdkit.experiments.summary.SummaryCallback
+    Every multirun has it (``conf/hydra/callbacks/lfdkit.yaml``, the default ``hydra/callbacks``).
     """
 
     def on_multirun_end(self, config: Any, **kwargs: Any) -> None:
@@ -325,6 +360,6 @@ class SummaryCallback(Callback):
         try:
             write_summary(sweep_dir)
         except DataError as err:
-            log.error("no experiment summary written: %s", err)
+            log.error("no multirun summary written: %s", err)
             return
-        log.info("experiment summary in %s", sweep_dir / "summary.md")
+        log.info("multirun summary in %s", sweep_dir / "summary.md")

@@ -209,12 +209,12 @@ class AffineGeneraliser(Generaliser):
 
     Args:
         off_chord: how the distance of the third point from the chord follows a change of
-            chord length: ``"kept"`` as in the paper (eq. 21: the shape stretches along the
-            chord only), or ``"scaled"`` with the chord (a similarity map: the shape is
-            preserved at any size, DCA 1 and Procrustes error 0).
+            chord length: ``"scaled"`` with the chord (the default: a similarity map, the shape
+            is preserved at any size, DCA 1 and Procrustes error 0), or ``"kept"`` as eq. 21
+            reads literally (the shape stretches along the chord only).
     """
 
-    def __init__(self, off_chord: Literal["kept", "scaled"] = "kept") -> None:
+    def __init__(self, off_chord: Literal["kept", "scaled"] = "scaled") -> None:
         if off_chord not in ("kept", "scaled"):
             raise ConfigError(
                 f"generaliser 'affine': off_chord = {off_chord!r} should be 'kept' or 'scaled'"

@@ -70,7 +70,7 @@ class DmpGeneraliser(Generaliser):
         if len(via_points):
             raise ConfigError(
                 "generaliser 'dmp' cannot pass through via-points (a DMP only takes a start and "
-                "a goal); set generaliser.via_points=[] or use generaliser=affine or promp"
+                "a goal); set task.via_points=[] or use generaliser=affine or promp"
             )
         start = check_point("dmp", "start", start, trajectory.n_dims)
         goal = check_point("dmp", "goal", goal, trajectory.n_dims)
