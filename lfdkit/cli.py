@@ -209,6 +209,55 @@ def main(argv: list[str] | None = None) -> int | None:
         return _main(list(sys.argv[1:] if argv is None else argv))
 
 
+#: Hydra's flags that take no value and leave the overrides to be run.
+_RUN_FLAGS = ("-m", "--multirun")
+
+
+def _check_words(argv: list[str]) -> None:
+    """A first word that is neither a sub-command, an override nor a flag is a typo."""
+    if not argv or "=" in argv[0] or argv[0].startswith(("-", "~", "+")):
+        return
+    from lfdkit.registry import closest
+
+    close = closest(argv[0], COMMANDS)
+    hint = f" Did you mean 'lfdkit {close}'?" if close else ""
+    raise ConfigError(
+        f"unknown command '{argv[0]}'.{hint} Commands: {', '.join(COMMANDS)}; a run takes "
+        "overrides KEY=VALUE (lfdkit --help)"
+    )
+
+
+def _first_of_each_sweep(argv: list[str]) -> list[str] | None:
+    """The overrides of ``argv`` with each sweep (``a=1,2``, ``range(..)``) cut to its first
+    value, to check them all in one composition before Hydra starts; None when ``argv`` has
+    other Hydra flags (``--help``, ``--cfg``) that Hydra must see as they are."""
+    if any(arg.startswith("-") and arg not in _RUN_FLAGS for arg in argv):
+        return None
+    overrides = [arg for arg in argv if arg not in _RUN_FLAGS]
+    if len(overrides) == len(argv):
+        return overrides
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
+
+    try:
+        parsed = OverridesParser.create().parse_overrides(overrides)
+    except HydraException as err:
+        raise ConfigError(" ".join(str(err).split())) from err
+    first = []
+    for override, text in zip(parsed, overrides, strict=True):
+        if override.is_sweep_override():
+            if override.is_hydra_override():  # the sweeper's own search spaces (Optuna)
+                continue
+            try:
+                value = next(iter(override.sweep_string_iterator()))
+            except (StopIteration, HydraException, ValueError):
+                continue  # a search space (interval, tag) only the sweeper understands
+            first.append(f"{override.get_key_element()}={value}")
+        else:
+            first.append(text)
+    return first
+
+
 def _main(argv: list[str]) -> int | None:
     if argv and argv[0] in COMMANDS:
         module, _, function = COMMANDS[argv[0]].partition(":")
@@ -223,8 +272,10 @@ def _main(argv: list[str]) -> int | None:
 
     try:
         folder = config_dir()
-        if not any(arg.startswith("-") for arg in argv):  # Hydra flags (-m, --help) go to Hydra
-            compose_checked(argv)  # a bad override: one line and exit 2, before Hydra's report
+        _check_words(argv)
+        overrides = _first_of_each_sweep(argv)
+        if overrides is not None:
+            compose_checked(overrides)  # a bad override: one line and exit 2, before Hydra's
     except LfdError as err:
         return fail(str(err))
     sys.argv = [sys.argv[0], *argv]

@@ -86,7 +86,43 @@ def compose_checked(overrides: Sequence[str] = (), config_name: str = "config") 
         hint = f" Did you mean '{close}'?" if close else ""
         raise ConfigError(f"{message}.{hint} Available options: {options}") from err
     except (HydraException, OmegaConfBaseException) as err:
-        raise ConfigError(" ".join(str(err).split())) from err
+        message = " ".join(str(err).split())
+        unknown = _unknown_key(message)
+        if unknown is not None:
+            message = _unknown_key_message(unknown, overrides, config_name)
+        raise ConfigError(message) from err
+
+
+def _unknown_key(message: str) -> str | None:
+    """The dotted key of Hydra's "Could not override 'a.b'" (a key the config lacks)."""
+    prefix = "Could not override '"
+    if not message.startswith(prefix):
+        return None
+    return message[len(prefix) :].split("'", 1)[0]
+
+
+def _unknown_key_message(key: str, overrides: Sequence[str], config_name: str) -> str:
+    """``dataset has no key 'shap'. Did you mean 'dataset.shape'? Its keys: [...]``."""
+    from omegaconf import DictConfig
+
+    from lfdkit.registry import closest
+
+    rest = [o for o in overrides if not o.split("=", 1)[0].lstrip("~+").startswith(key)]
+    parent_key, _, leaf = key.rpartition(".")
+    try:
+        node: Any = compose(rest, config_name)
+        for part in filter(None, parent_key.split(".")):
+            node = node[part]
+    except Exception:  # the rest does not compose either: say what Hydra said
+        return f"Could not override '{key}': no such key in the config"
+    keys = sorted(str(k) for k in node.keys()) if isinstance(node, DictConfig) else []
+    where = f"'{parent_key}'" if parent_key else "the config"
+    close = closest(leaf, keys)
+    hint = f" Did you mean '{parent_key + '.' if parent_key else ''}{close}'?" if close else ""
+    return (
+        f"{where} has no key '{leaf}'.{hint} Its keys: {keys} (a new key needs a leading '+': "
+        f"+{key}=...)"
+    )
 
 
 def to_plain(node: Any) -> Any:

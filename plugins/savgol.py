@@ -7,8 +7,6 @@ file under ``plugins:``), or add it to any chain:
 
 from __future__ import annotations
 
-from scipy.signal import savgol_filter
-
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.filters.base import Filter
 from lfdkit.registry import FILTERS
@@ -32,6 +30,8 @@ class SavgolFilter(Filter):
         self.window, self.order = window, order
 
     def transform(self, demos: DemoSet) -> DemoSet:
+        from scipy.signal import savgol_filter  # 1 s to import: not when plugins are listed
+
         out = []
         for demo in demos:
             if demo.n_points < self.window:

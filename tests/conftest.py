@@ -26,7 +26,8 @@ def with_base(args: list[str] | tuple[str, ...], base: tuple[str, ...] = QUICK) 
     args = list(args)
     if (args and args[0] in COMMANDS) or any(a.startswith("experiment=") for a in args):
         return args
-    return [*base, *args]
+    flags = [a for a in args if a.startswith("-")]  # Hydra takes its flags before overrides
+    return [*flags, *base, *(a for a in args if not a.startswith("-"))]
 
 
 def compose(overrides: list[str] | tuple[str, ...] = (), base: tuple[str, ...] = QUICK):

@@ -44,7 +44,7 @@ def test_readme_starts_with_install_and_test_commands() -> None:
 def test_readme_commands(commands: list[str], tmp_path: Path) -> None:
     for command in commands:
         args = shlex.split(command, comments=True)[1:]
-        done = run_cli(args, tmp_path)
+        done = run_cli(args, tmp_path, base=())  # as written: no test base added
         assert done.returncode == 0, f"{command}\n{done.stderr[-3000:]}"
 
 

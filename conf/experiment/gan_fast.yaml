@@ -1,9 +1,14 @@
 # @package _global_
-# The GAN learner in a few seconds: fewer samples and steps, for tests and quick looks. Quality
-# is not the point: use learner=gan for results.
+# The GAN learner in a few seconds on the 2D handwriting (no generaliser, no robot): fewer
+# samples and steps, for tests and quick looks. Quality is not the point: use learner=gan for
+# results.
 #   lfdkit experiment=gan_fast
 defaults:
+  - override /dataset: handwriting
+  - override /preprocess: planar
   - override /learner: gan
+  - override /generaliser: none
+  - override /robot: none
 
 learner:
   n_points: 16
