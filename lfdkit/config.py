@@ -115,7 +115,7 @@ def _unknown_key_message(key: str, overrides: Sequence[str], config_name: str) -
             node = node[part]
     except Exception:  # the rest does not compose either: say what Hydra said
         return f"Could not override '{key}': no such key in the config"
-    keys = sorted(str(k) for k in node.keys()) if isinstance(node, DictConfig) else []
+    keys = sorted(str(k) for k in node) if isinstance(node, DictConfig) else []
     where = f"'{parent_key}'" if parent_key else "the config"
     close = closest(leaf, keys)
     hint = f" Did you mean '{parent_key + '.' if parent_key else ''}{close}'?" if close else ""

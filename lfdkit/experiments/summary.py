@@ -286,7 +286,7 @@ def plot_grid(jobs: Sequence[Job], spec: dict[str, Any], path: Path) -> bool:
     fig, axes = plt.subplots(
         len(combos),
         len(methods),
-        figsize=(2.6 * len(methods), 2.4 * len(combos)),
+        figsize=(3.2 * len(methods) + 0.6, 3.0 * len(combos) + 0.8),
         squeeze=False,
     )
     for r, combo in enumerate(combos):
@@ -303,23 +303,31 @@ def plot_grid(jobs: Sequence[Job], spec: dict[str, Any], path: Path) -> bool:
             for i, job in enumerate(matching):
                 with np.load(job.folder / "trajectories.npz") as saved:
                     if i == 0:
-                        for demo in saved["demos"]:
-                            ax.plot(demo[:, 0], demo[:, 1], color="0.7", lw=0.6)
-                        ax.plot(*saved["generated"][:, :2].T, color="tab:red", lw=1.4)
+                        for k, demo in enumerate(saved["demos"]):
+                            label = "demonstrations" if k == 0 else None
+                            ax.plot(demo[:, 0], demo[:, 1], color="0.7", lw=0.6, label=label)
+                        ax.plot(
+                            *saved["generated"][:, :2].T, color="tab:red", lw=1.4, label="learned"
+                        )
                     if "generalised" in saved.files:
-                        ax.plot(*saved["generalised"][:, :2].T, color="tab:blue", lw=1.2, ls="--")
+                        generalised = saved["generalised"][:, :2]
+                        label = "generalised" if i == 0 else None
+                        ax.plot(*generalised.T, color="tab:blue", lw=1.2, ls="--", label=label)
+                        ax.plot(*generalised[-1], "x", color="tab:blue", ms=5)
+            if r == 0 and c == 0:
+                ax.legend(loc="best", fontsize=7)
             ax.set_aspect("equal", adjustable="datalim")
             if r == 0:
-                ax.set_title(method, fontsize=10)
+                ax.set_title(method, fontsize=11)
             if c == 0:
                 names = [key.rsplit(".", 1)[-1] for key in panel_keys]
                 ax.set_ylabel(
-                    "\n".join(f"{n}={v}" for n, v in zip(names, combo, strict=True)), fontsize=8
+                    "\n".join(f"{n}={v}" for n, v in zip(names, combo, strict=True)), fontsize=10
                 )
-    fig.suptitle(spec.get("title", ""), fontsize=10)
-    fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.35 / fig.get_figheight()))
+    fig.suptitle(spec.get("title", ""), fontsize=12)
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.45 / fig.get_figheight()))
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=80)
+        fig.savefig(tmp, dpi=100)
     plt.close(fig)
     return True
 
