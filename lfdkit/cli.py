@@ -213,18 +213,61 @@ def main(argv: list[str] | None = None) -> int | None:
 _RUN_FLAGS = ("-m", "--multirun")
 
 
+#: Hydra's flags that take a value (the next word).
+_VALUE_FLAGS = (
+    "-c",
+    "--cfg",
+    "-p",
+    "--package",
+    "-i",
+    "--info",
+    "-cp",
+    "--config-path",
+    "-cn",
+    "--config-name",
+    "-cd",
+    "--config-dir",
+    "--experimental-rerun",
+)
+
+
 def _check_words(argv: list[str]) -> None:
-    """A first word that is neither a sub-command, an override nor a flag is a typo."""
-    if not argv or "=" in argv[0] or argv[0].startswith(("-", "~", "+")):
-        return
+    """A word that is neither a sub-command, an override, a flag nor a flag's value is a typo
+    (Hydra would answer with its override grammar)."""
     from lfdkit.registry import closest
 
-    close = closest(argv[0], COMMANDS)
-    hint = f" Did you mean 'lfdkit {close}'?" if close else ""
-    raise ConfigError(
-        f"unknown command '{argv[0]}'.{hint} Commands: {', '.join(COMMANDS)}; a run takes "
-        "overrides KEY=VALUE (lfdkit --help)"
-    )
+    for index, word in enumerate(argv):
+        if "=" in word or word.startswith(("-", "~", "+")):
+            continue
+        if index and argv[index - 1] in _VALUE_FLAGS:
+            continue
+        close = closest(word, COMMANDS)
+        if close or index == 0:
+            hint = f" Did you mean 'lfdkit {close}'?" if close else ""
+            raise ConfigError(
+                f"unknown command '{word}'.{hint} Commands: {', '.join(COMMANDS)} (the first "
+                "word); a run takes overrides KEY=VALUE (lfdkit --help)"
+            )
+        raise ConfigError(f"'{word}' is not an override; give KEY=VALUE (lfdkit --help)")
+
+
+def _check_group_sweep(key: str, values: list[str]) -> None:
+    """Every option a sweep over the config group ``key`` names exists (``learner=gan,meen``)."""
+    from lfdkit.config import config_dir
+    from lfdkit.registry import closest
+
+    folder = config_dir() / key
+    if not folder.is_dir():
+        return
+    options = sorted(p.stem for p in folder.glob("*.yaml"))
+    for value in values:
+        if value not in options:
+            close = closest(value, options)
+            hint = f" Did you mean '{close}'?" if close else ""
+            raise ConfigError(
+                f"Could not find '{key}/{value}' in the sweep {key}={','.join(values)}.{hint} "
+                f"Available options: {options}"
+            )
 
 
 def _first_of_each_sweep(argv: list[str]) -> list[str] | None:
@@ -249,10 +292,13 @@ def _first_of_each_sweep(argv: list[str]) -> list[str] | None:
             if override.is_hydra_override():  # the sweeper's own search spaces (Optuna)
                 continue
             try:
-                value = next(iter(override.sweep_string_iterator()))
-            except (StopIteration, HydraException, ValueError):
+                values = list(override.sweep_string_iterator())
+            except (HydraException, ValueError):
                 continue  # a search space (interval, tag) only the sweeper understands
-            first.append(f"{override.get_key_element()}={value}")
+            if not values:
+                continue
+            _check_group_sweep(override.get_key_element(), values)
+            first.append(f"{override.get_key_element()}={values[0]}")
         else:
             first.append(text)
     return first

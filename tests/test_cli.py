@@ -89,4 +89,4 @@ def test_plugins_listing_and_help(tmp_path: Path) -> None:
     )
     helped = run_cli(["--help"], tmp_path)
     assert helped.returncode == 0 and "lfdkit plugins" in helped.stdout
-    assert "dataset: files, handwriting, lasa" in helped.stdout
+    assert "dataset: files, handwriting, handwriting_3d, lasa" in helped.stdout
