@@ -24,7 +24,16 @@ from lfdkit.filters.chain import FilterChain
 from lfdkit.filters.resample import resample_demo
 from lfdkit.interrupt import RunInterrupted
 from lfdkit.learners.base import Learner
-from lfdkit.registry import DATASETS, GENERALISERS, LEARNERS, METRICS, REPRESENTATIONS, ROBOTS
+from lfdkit.registry import (
+    DATASETS,
+    GENERALISERS,
+    LEARNERS,
+    MAX_INT,
+    MAX_SEED,
+    METRICS,
+    REPRESENTATIONS,
+    ROBOTS,
+)
 from lfdkit.types import Demonstration, DemoSet
 
 log = logging.getLogger(__name__)
@@ -36,6 +45,8 @@ CONFIG_FILE = "config.yaml"
 RESUME_MAY_CHANGE = ("resume", "checkpoint", "epochs", "progress", "threads", "checkpoint_every")
 #: The config groups that must match for ``learner.resume=true`` to pick a run.
 RESUME_MUST_MATCH = ("dataset", "preprocess", "representation", "split", "seed", "learner")
+#: More timed calls than this would only make a run slow: the median has long settled.
+MAX_TIMING_REPEATS = 10_000
 
 
 @dataclass
@@ -51,7 +62,7 @@ class RunResult:
 def _point(value: Any, what: str, n_dims: int) -> np.ndarray:
     try:
         point = np.asarray(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError) as err:
+    except (TypeError, ValueError, OverflowError) as err:
         raise ConfigError(f"{what} = {value!r} is not a list of numbers") from err
     if point.shape != (n_dims,):
         raise ConfigError(f"{what} = {value!r} needs {n_dims} coordinates (the dataset's dims)")
@@ -60,10 +71,10 @@ def _point(value: Any, what: str, n_dims: int) -> np.ndarray:
     return point
 
 
-def _int_setting(value: Any, key: str, minimum: int) -> int:
+def _int_setting(value: Any, key: str, minimum: int, maximum: int = MAX_INT) -> int:
     """A top-level integer setting, checked where it enters."""
-    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-        raise ConfigError(f"{key} = {value!r} should be an integer >= {minimum}")
+    if isinstance(value, bool) or not isinstance(value, int) or not minimum <= value <= maximum:
+        raise ConfigError(f"{key} = {value!r} should be an integer in [{minimum}, {maximum}]")
     return value
 
 
@@ -92,12 +103,14 @@ class Pipeline:
         self.output_dir = output_dir
         load_plugins(plugin_entries(self.cfg), search_dirs=[project_root()])
         c = self.cfg
-        self.seed = _int_setting(c.get("seed", 0), "seed", 0)
+        self.seed = _int_setting(c.get("seed", 0), "seed", 0, MAX_SEED)
         split = c.get("split") or {}
         if not isinstance(split, dict):
             raise ConfigError(f"split = {split!r} should be a mapping such as {{n_test: 2}}")
         self.n_test = _int_setting(split.get("n_test", 0), "split.n_test", 0)
-        self.timing_repeats = _int_setting(c.get("timing_repeats", 20), "timing_repeats", 1)
+        self.timing_repeats = _int_setting(
+            c.get("timing_repeats", 20), "timing_repeats", 1, MAX_TIMING_REPEATS
+        )
         self.dataset = DATASETS.build(*plugin_params("dataset", c["dataset"]))
         self.chain = FilterChain.from_config((c.get("preprocess") or {}).get("filters"))
         self.representation = REPRESENTATIONS.build(
@@ -123,7 +136,12 @@ class Pipeline:
         self.generaliser = GENERALISERS.build(*plugin_params("generaliser", c["generaliser"]))
         self.robot = ROBOTS.build(*plugin_params("robot", c["robot"]))
         metric_names = c.get("metrics") or []
-        self.metric_names = [metric_names] if isinstance(metric_names, str) else list(metric_names)
+        metric_names = [metric_names] if isinstance(metric_names, str) else metric_names
+        if not isinstance(metric_names, list) or not all(isinstance(m, str) for m in metric_names):
+            raise ConfigError(f"metrics = {metric_names!r} should be a list of metric names")
+        if not isinstance(c.get("objective") or "", str):
+            raise ConfigError(f"objective = {c['objective']!r} should be a dotted metric name")
+        self.metric_names = metric_names
         self.metrics = {name: METRICS.build(name) for name in self.metric_names}
         self.raw: DemoSet | None = None
         self.train: DemoSet | None = None  # preprocessed, as the learner sees them
@@ -178,9 +196,34 @@ class Pipeline:
             if setter is not None:
                 setter(self.output_dir)
 
+    def validate(self) -> Pipeline:
+        """Load the data and check everything its shape decides before any training: the
+        label, the split, the generaliser's task points (dims, NaN) and the robot's reach of
+        them. Called by :meth:`fit`; an error here costs no training time."""
+        if self.raw is None:
+            self.raw = self.dataset.load()
+        wanted = self.cfg.get("label")
+        labels = [str(label) for label in self.raw.labels]
+        if wanted is not None and str(wanted) not in labels:
+            raise ConfigError(f"label={wanted!r} is not in the data; its classes: {labels}")
+        split_demos(self.raw, self.n_test)
+        if self.generaliser.active:
+            start, goal, vias = self._configured_task(self.raw.n_dims)
+            check_reach = getattr(self.robot, "check_reach", None)
+            if self.robot.active and check_reach is not None:
+                named = {"start": start, "goal": goal}
+                named.update({f"via_points[{i}]": via for i, via in enumerate(vias)})
+                for key, point in named.items():
+                    try:
+                        check_reach(point[None], self.raw.units)
+                    except DataError as err:
+                        raise DataError(f"generaliser.{key} = {point.tolist()}: {err}") from err
+        return self
+
     def fit(self) -> Pipeline:
         """Load, split, preprocess, represent and learn (or load the learner checkpoint)."""
-        self.raw = self.dataset.load()
+        self.validate()
+        assert self.raw is not None
         train_raw, test_raw = split_demos(self.raw, self.n_test)
         self.train_raw = train_raw
         self.train = self.chain.fit_transform(train_raw)
@@ -334,6 +377,19 @@ class Pipeline:
         vias = [_point(v, f"generaliser.via_points[{i}]", n_dims) for i, v in enumerate(via_points)]
         return start_point, goal_point, vias
 
+    def _configured_task(self, n_dims: int) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+        """``generaliser.start``, ``goal`` and ``via_points``, checked for ``n_dims``."""
+        node = self.cfg["generaliser"]
+        if node.get("start") is None or node.get("goal") is None:
+            raise ConfigError(
+                f"generaliser '{node['name']}' needs generaliser.start=[...] and "
+                "generaliser.goal=[...] (dataset units)"
+            )
+        via_points = node.get("via_points") or []
+        if not isinstance(via_points, list):
+            raise ConfigError(f"generaliser.via_points = {via_points!r} should be a list of points")
+        return self._task(n_dims, node["start"], node["goal"], via_points)
+
     def _demos_in_units(self) -> DemoSet | None:
         """The training demonstrations, preprocessed, mapped back to dataset units."""
         if self.train is None:
@@ -460,13 +516,8 @@ class Pipeline:
         self, generated: Demonstration, metrics: dict[str, Any], trajectories: dict[str, np.ndarray]
     ) -> Demonstration:
         node = self.cfg["generaliser"]
-        if node.get("start") is None or node.get("goal") is None:
-            raise ConfigError(
-                f"generaliser '{node['name']}' needs generaliser.start=[...] and "
-                "generaliser.goal=[...] (dataset units)"
-            )
         via_points = node.get("via_points") or []
-        task = self._task(generated.n_dims, node["start"], node["goal"], via_points)
+        task = self._configured_task(generated.n_dims)
         demos = self._demos_in_units()
         durations = []
         for _ in range(self.timing_repeats):

@@ -10,7 +10,10 @@ Register an implementation with a decorator::
 
 ``FILTERS.build("savgol", {"window": 21})`` checks the keys and simple types of the parameters
 against the constructor's signature before calling it, so a typo or a wrong type names the key,
-the plugin and what was expected.
+the plugin and what was expected. The same check holds every value to what numpy and torch can
+take, whatever the plugin: numbers (also inside lists) must be finite, integers must fit in 64
+bits, and a ``seed`` (or ``*_seed``) must lie in ``[0, 2**32 - 1]``. Ranges that depend on the
+plugin (``width >= 1``) are the constructor's to check.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from __future__ import annotations
 import collections.abc as cabc
 import difflib
 import inspect
+import math
 import types
 import typing
 from collections.abc import Callable, Iterator, Mapping
@@ -29,6 +33,10 @@ T = TypeVar("T")
 
 #: Keys of a config node that describe the plugin, not its parameters.
 RESERVED_KEYS = ("name", "plugins")
+#: The largest integer numpy's default integers (int64) hold.
+MAX_INT = 2**63 - 1
+#: The largest seed every random generator lfdkit uses accepts (numpy's legacy ``seed``).
+MAX_SEED = 2**32 - 1
 
 
 def closest(name: str, options: cabc.Iterable[str]) -> str | None:
@@ -167,6 +175,29 @@ def _matches(value: Any, annotation: Any) -> bool:
     return True
 
 
+def value_problem(key: str, value: Any) -> str | None:
+    """Why ``value`` cannot be given to numpy or torch as config key ``key`` (``None``: it
+    can): a NaN or infinite number, an integer beyond 64 bits, a seed outside
+    ``[0, 2**32 - 1]``; list and mapping elements are checked one by one."""
+    if isinstance(value, (list, tuple, dict)):
+        items = value.items() if isinstance(value, dict) else enumerate(value)
+        for index, element in items:
+            problem = value_problem(key, element)
+            if problem:
+                return f"(element {index!r}) {problem}"
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    if isinstance(value, float) and not math.isfinite(value):
+        return "is not a finite number; give a real value"
+    if key == "seed" or key.endswith("_seed"):
+        if not 0 <= value <= MAX_SEED or not float(value).is_integer():
+            return f"should be an integer in [0, {MAX_SEED}]"
+    elif isinstance(value, int) and abs(value) > MAX_INT:
+        return f"does not fit in 64 bits; give an integer within +-{MAX_INT}"
+    return None
+
+
 def check_params(cls: type, name: str, kind: str, params: dict[str, Any]) -> dict[str, Any]:
     """Validate ``params`` against ``cls.__init__``; return them with ints widened to floats."""
     init = cls.__init__  # type: ignore[misc]
@@ -195,6 +226,9 @@ def check_params(cls: type, name: str, kind: str, params: dict[str, Any]) -> dic
             raise ConfigError(
                 f"{kind} '{name}': parameter '{key}' = {value!r} should be {_type_name(hint_type)}"
             )
+        problem = value_problem(key, value)
+        if problem:
+            raise ConfigError(f"{kind} '{name}': parameter '{key}' = {value!r} {problem}")
         if hint_type is float and isinstance(value, int):
             value = float(value)
         out[key] = value

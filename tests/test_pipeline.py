@@ -64,7 +64,7 @@ def test_held_out_split_and_multi_class(cfg) -> None:
     assert result.metrics["reproduction"]["dtw"] < 60
     with pytest.raises(ConfigError, match="lower split.n_test"):
         Pipeline.from_config(cfg("dataset=lasa", "split.n_test=7")).run()
-    with pytest.raises(ConfigError, match="was not learnt"):
+    with pytest.raises(ConfigError, match="label=9 is not in the data"):
         Pipeline.from_config(cfg("label=9")).run()
 
 
@@ -117,10 +117,10 @@ def test_bad_input_stops_with_a_clear_error(cfg, tmp_path, case, overrides, erro
 @pytest.mark.parametrize(
     "override,match",
     [
-        ("seed=-1", "seed = -1 should be an integer >= 0"),
+        ("seed=-1", "seed = -1 should be an integer in .0, 4294967295."),
         ("split=5", "split = 5 should be a mapping"),
         ("split.n_test=-1", "split.n_test = -1"),
-        ("timing_repeats=0", "timing_repeats = 0 should be an integer >= 1"),
+        ("timing_repeats=0", "timing_repeats = 0 should be an integer in .1, 10000."),
         ("preprocess.filters.resample=5", "must be a mapping of parameters"),
     ],
 )

@@ -329,20 +329,27 @@ class DrawingRobot(Robot):
         self.timing: Timing = timing
         self.control_freq = int(control_freq)
 
-    def plan(self, trajectory: Demonstration) -> tuple[np.ndarray, np.ndarray]:
-        """Map, check and time ``trajectory``: ``(times (m,) s, waypoints (m, 3) m, world)``."""
-        world = self.plane.to_world(trajectory.positions)
-        where = f" ({trajectory.source})" if trajectory.source else ""
-        if arc_length(world)[-1] <= 0.0:
-            raise DataError(f"robot '{self.registry_name}': the trajectory{where} has no length")
+    def check_reach(self, positions: np.ndarray, units: str) -> np.ndarray:
+        """``positions`` ``(n, 2 or 3)`` in dataset units mapped to the world ``(n, 3)`` m;
+        :class:`DataError` naming the first one the pen cannot reach and the keys to change."""
+        world = self.plane.to_world(positions)
         origin = ", ".join(f"{c:g}" for c in self.plane.origin)
         self.workspace.check(
             world,
             self.plane.normal,
             self.registry_name,
             f"Move robot.origin (now [{origin}]) towards the arm or lower robot.scale "
-            f"(now {self.plane.scale:g} m per {trajectory.units}).",
+            f"(now {self.plane.scale:g} m per {units}).",
         )
+        return world
+
+    def plan(self, trajectory: Demonstration) -> tuple[np.ndarray, np.ndarray]:
+        """Map, check and time ``trajectory``: ``(times (m,) s, waypoints (m, 3) m, world)``."""
+        world = self.plane.to_world(trajectory.positions)
+        where = f" ({trajectory.source})" if trajectory.source else ""
+        if arc_length(world)[-1] <= 0.0:
+            raise DataError(f"robot '{self.registry_name}': the trajectory{where} has no length")
+        self.check_reach(trajectory.positions, trajectory.units)
         return time_path(
             world,
             trajectory.times,
