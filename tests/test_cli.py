@@ -42,7 +42,7 @@ def test_two_job_multirun(tmp_path: Path) -> None:
         (["dataset=files", "dataset.path=/nonexistent"], "does not exist"),
         (["learner=meen"], "Could not find 'learner/meen'. Did you mean 'mean'?"),
         (["dataset.foo=1"], "Could not override 'dataset.foo'"),
-        (["timing_repeats=abc"], "timing_repeats = 'abc' should be an integer in .1, 10000."),
+        (["timing_repeats=abc"], "timing_repeats = 'abc' should be an integer in [1, 10000]"),
         (["dataset=files"], "Missing mandatory value: path"),
     ],
 )
