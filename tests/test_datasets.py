@@ -92,7 +92,7 @@ def test_files_dataset_errors_name_the_file(tmp_path) -> None:
     nan = np.ones((5, 2))
     nan[2, 0] = np.nan
     np.save(tmp_path / "nan.npy", nan)
-    with pytest.raises(DataError, match=r"nan.npy has NaN or inf at point 2"):
+    with pytest.raises(DataError, match=r"nan.npy has NaN or inf in sample 3 of 5"):
         FilesDataset(path=str(tmp_path)).load()
     with pytest.raises(DataError, match="does not exist"):
         FilesDataset(path=str(tmp_path / "missing")).load()

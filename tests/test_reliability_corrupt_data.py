@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 from conftest import run_cli
 
+from lfdkit.datasets import files as files_module
 from lfdkit.datasets import lasa
 from lfdkit.datasets.files import FilesDataset
 from lfdkit.datasets.handwriting import HandwritingDataset
@@ -85,7 +86,7 @@ FILE_FAULTS: dict[str, tuple[str, object, str]] = {
                 r" has positions of shape \(20,\); expected \(n_points, n_dims\)"),
     "inf in npy": ("A_9.npy", lambda p, t: p.write_bytes(npy_bytes(np.where(
         np.arange(N_POINTS)[:, None] == 2, [0.0, np.inf], LINE), t)),
-        r" has NaN or inf at point 2 \(row 2, column 1\)"),
+        r" has NaN or inf in sample 3 of 20 \(row 2, column 1\)"),
     "unreadable (dangling link)": ("A_9.csv", broken_link, r" cannot be opened"),
     "empty file": ("A_9.csv", "", r" is empty"),
     "header only": ("A_9.csv", "t,x,y\n", r" has a header but no samples"),
@@ -105,7 +106,7 @@ FILE_FAULTS: dict[str, tuple[str, object, str]] = {
                          r", line 3, column 'x' \(2\) is 'abc', not a number"),
     "empty cell": ("A_9.csv", ragged(GOOD, 7, "0.6,1,"), r", line 7, column 'y' \(3\) is empty"),
     "NaN cell": ("A_9.csv", ragged(GOOD, 5, "0.4,nan,1"),
-                 r" has NaN or inf at point 3 \(line 5, column 'x'\)"),
+                 r" has NaN or inf in sample 4 of 20 \(line 5, column 'x'\)"),
     "too few samples": ("A_9.csv", "".join(GOOD_LINES[:2]), r" has 1 sample\(s\); .*at least 2"),
     "time going back": ("A_9.csv", ragged(GOOD, 4, "0.1,1,1"),
                         r" has time 0.1 at line 4, not after 0.1 at line 3; time stamps must "
@@ -114,6 +115,16 @@ FILE_FAULTS: dict[str, tuple[str, object, str]] = {
                             r", line 1 \('t;x;y'\) uses ';' as separator"),
     "column named twice": ("A_9.csv", GOOD.replace("t,x,y", "x,x,y"),
                            r", line 1 names the column\(s\) \['x'\] twice"),
+    "a FIFO": ("A_9.csv", lambda p, t: os.mkfifo(p), r" is a FIFO \(named pipe\), not a regular file"),
+    "a link to a device": ("A_9.npy", lambda p, t: p.symlink_to("/dev/zero"),
+                           r" is a device, not a regular file"),
+    "huge values": ("A_9.csv", csv_text(positions=LINE * 1e200),
+                    r" has positions of magnitude 4e\+200 .*convert them to another unit"),
+    "tiny values": ("A_9.npy", lambda p, t: p.write_bytes(npy_bytes(LINE * 1e-300, t)),
+                    r" has positions of magnitude 4e-300"),
+    "NaN in the last of 60 samples": (
+        "A_9.csv", csv_text(positions=np.vstack([np.ones((59, 2)), [[np.nan, 1.0]]])),
+        r" has NaN or inf in sample 60 of 60 \(line 61, column 'x'\)"),
     "other dimensionality": ("A_9.csv", "x,y,z\n" + "".join(f"{x},{y},1\n" for x, y in LINE),
                              r" has 3 coordinates but .*A_0.csv has 2"),
 }  # fmt: skip
@@ -200,6 +211,49 @@ def test_skip_reports_every_bad_file_and_raises_when_none_is_left(tmp_path: Path
         (root / name).write_text("x,y\n")
     with pytest.raises(DataError, match=r"none of the 4 files .* could be used \(on_error=skip\)"):
         dataset.load()
+
+
+def test_linked_and_unreadable_sub_folders_are_never_dropped_silently(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    root = good_folder(tmp_path / "demos")
+    elsewhere = good_folder(tmp_path / "elsewhere" / "B")
+    (root / "B").symlink_to(elsewhere, target_is_directory=True)
+    (root / "loop").symlink_to(root, target_is_directory=True)
+    with pytest.raises(DataError, match=r"sub-folder .*loop links back to .*demos, a folder"):
+        FilesDataset(path=str(root)).load()
+    dataset = FilesDataset(path=str(root), on_error="skip")
+    demos = dataset.load()
+    assert sorted(str(d.label) for d in demos) == ["A", "A", "B", "B"]  # the linked folder's too
+    assert [e["file"] for e in dataset.report()["skipped_files"]] == ["loop"]
+    (root / "loop").unlink()
+    locked = good_folder(root / "C")
+    listing = os.scandir
+
+    def scandir(path):  # what mode 000 does to a folder (chmod has no effect as root)
+        if Path(path) == locked:
+            raise PermissionError(13, "Permission denied", str(path))
+        return listing(path)
+
+    monkeypatch.setattr(files_module.os, "scandir", scandir)
+    with pytest.raises(DataError, match=r"sub-folder .*C cannot be read \(Permission denied"):
+        FilesDataset(path=str(root)).load()
+    dataset.load()
+    assert dataset.report()["skipped"] == 1 and dataset.report()["files"] == 4
+
+
+@pytest.mark.parametrize(
+    ("stored", "label"), [(np.array(b"A"), "A"), (np.array("Z"), "Z"), (np.array(3), "3")]
+)
+def test_an_npz_label_of_bytes_str_or_int_is_its_text(
+    tmp_path: Path, stored: np.ndarray, label: str
+) -> None:
+    np.savez(tmp_path / "demo.npz", positions=LINE, label=stored)
+    (demo,) = FilesDataset(path=str(tmp_path)).load()
+    assert demo.label == label
+    np.savez(tmp_path / "demo.npz", positions=LINE, label=np.array([1.5, 2.5]))
+    with pytest.raises(DataError, match=r"demo.npz has a 'label' array of shape \(2,\)"):
+        FilesDataset(path=str(tmp_path)).load()
 
 
 def test_a_clean_folder_reports_no_skip(tmp_path: Path) -> None:

@@ -28,6 +28,8 @@ from __future__ import annotations
 import csv
 import io
 import logging
+import os
+import stat
 from collections import Counter
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -47,6 +49,10 @@ SUFFIXES = (".csv", ".npy", ".npz")
 TIME_COLUMNS = ("t", "time", "times")
 POSITION_COLUMNS = ("x", "y", "z")
 HEADER_HINT = "a header row such as 'x,y' or 't,x,y,z'"
+#: Bounds of the magnitude of the numbers in a file: their squares must stay normal float64s.
+MIN_MAGNITUDE, MAX_MAGNITUDE = 1e-100, 1e100
+#: Larger files are refused before they are read (a demonstration is a few MB at most).
+MAX_FILE_BYTES = 1 << 30
 
 
 def _fail(path: Path, reason: str) -> DataError:
@@ -225,14 +231,16 @@ def _check_samples(
         )
     if positions.shape[0] < 2:
         raise _fail(path, f"has {positions.shape[0]} sample(s); a demonstration needs at least 2")
+    _check_magnitude(path, positions, "positions")
+    _check_magnitude(path, times, "times")
     bad = ~np.isfinite(positions)
     if bad.any():
         point, column = (int(k) for k in np.argwhere(bad)[0])
         name = repr(columns[column]) if columns else str(column)
         raise _fail(
             path,
-            f"has NaN or inf at point {point} ({where(point)}, column {name}); "
-            "remove or interpolate missing samples",
+            f"has NaN or inf in sample {point + 1} of {len(positions)} ({where(point)}, "
+            f"column {name}); remove or interpolate missing samples",
         )
     if times.shape != (positions.shape[0],):
         raise _fail(
@@ -242,7 +250,10 @@ def _check_samples(
         )
     if not np.all(np.isfinite(times)):
         point = int(np.argmax(~np.isfinite(times)))
-        raise _fail(path, f"has a NaN or inf time stamp at point {point} ({where(point)})")
+        raise _fail(
+            path,
+            f"has a NaN or inf time stamp in sample {point + 1} of {len(times)} ({where(point)})",
+        )
     steps = np.diff(times)
     if np.any(steps <= 0):
         point = int(np.argmax(steps <= 0)) + 1
@@ -251,6 +262,24 @@ def _check_samples(
             f"has time {times[point]:g} at {where(point)}, not after {times[point - 1]:g} at "
             f"{where(point - 1)}; time stamps must increase strictly (sort the samples or drop "
             "duplicates)",
+        )
+
+
+def _check_magnitude(path: Path, values: np.ndarray, name: str) -> None:
+    """Raise unless every finite value's magnitude, and the spread of ``values``, lie within
+    ``[1e-100, 1e100]`` (0 allowed): beyond them squared distances overflow to inf or
+    underflow to 0, and every metric would be ``null`` or a perfect-looking 0."""
+    finite = values[np.isfinite(values)]
+    if finite.size == 0:
+        return
+    largest = float(np.max(np.abs(finite)))
+    spread = float(np.max(finite) - np.min(finite))
+    if largest > MAX_MAGNITUDE or 0 < largest < MIN_MAGNITUDE or 0 < spread < MIN_MAGNITUDE:
+        raise _fail(
+            path,
+            f"has {name} of magnitude {largest:.3g} spread over {spread:.3g}; lfdkit computes "
+            f"with values between {MIN_MAGNITUDE:g} and {MAX_MAGNITUDE:g}: convert them to "
+            "another unit (and set dataset.units)",
         )
 
 
@@ -294,9 +323,20 @@ def _read_npz(path: Path, rate_hz: float) -> tuple[np.ndarray, np.ndarray, str |
     times = arrays.get("times", default_times)
     _check_samples(path, positions, times, where=lambda i: f"row {i}")
     label = arrays.get("label")
-    if label is not None and label.size != 1:
-        raise _fail(path, f"has a 'label' array of shape {label.shape}; store one string")
-    return positions, times, None if label is None else str(label.reshape(()))
+    if label is None:
+        return positions, times, None
+    if label.size != 1 or label.dtype.kind not in "USiu":
+        raise _fail(
+            path,
+            f"has a 'label' array of shape {label.shape} and type {label.dtype}; store one string",
+        )
+    value = label.reshape(()).item()
+    if isinstance(value, bytes):
+        try:
+            value = value.decode("utf-8")
+        except UnicodeDecodeError as err:
+            raise _fail(path, "has a 'label' of bytes that are not UTF-8; store a str") from err
+    return positions, times, str(value)
 
 
 def _label_from_name(path: Path, root: Path) -> str | None:
@@ -306,8 +346,63 @@ def _label_from_name(path: Path, root: Path) -> str | None:
     return stem if sep else None
 
 
-def _hidden(path: Path, root: Path) -> bool:
-    return any(part.startswith(".") for part in path.relative_to(root).parts)
+def _walk(
+    folder: Path,
+    files: list[Path],
+    hidden: list[Path],
+    problems: list[tuple[Path, str]],
+    seen: set[Path],
+) -> None:
+    """Collect every file under ``folder`` into ``files`` (demonstration files whose names
+    start with ``.`` into ``hidden``; hidden folders are not searched), following links to
+    folders; a sub-folder that cannot be listed, or that
+    links back to one already searched, goes to ``problems`` with the reason."""
+    try:
+        entries = sorted(os.scandir(folder), key=lambda entry: entry.name)
+    except OSError as err:
+        problems.append((folder, f"cannot be read ({err.strerror or err}); check its permissions"))
+        return
+    for entry in entries:
+        path = Path(entry.path)
+        try:
+            is_folder = entry.is_dir()  # follows links
+        except OSError:
+            is_folder = False
+        if entry.name.startswith("."):
+            if path.suffix.lower() in SUFFIXES:
+                hidden.append(path)
+        elif not is_folder:
+            files.append(path)
+        elif (real := path.resolve()) in seen:
+            problems.append((path, f"links back to {real}, a folder already searched"))
+        else:
+            _walk(path, files, hidden, problems, seen | {real})
+
+
+def _check_regular(path: Path) -> None:
+    """Raise unless ``path`` is (or links to) a regular file of at most 1 GiB: reading a
+    FIFO waits forever, a device never ends."""
+    try:
+        info = path.stat()
+    except OSError as err:
+        raise _fail(
+            path, f"cannot be opened ({err.strerror or err}); check that it exists and is readable"
+        ) from err
+    if not stat.S_ISREG(info.st_mode):
+        kind = (
+            "a FIFO (named pipe)"
+            if stat.S_ISFIFO(info.st_mode)
+            else "a socket"
+            if stat.S_ISSOCK(info.st_mode)
+            else "a device"
+        )
+        raise _fail(path, f"is {kind}, not a regular file; put the recording itself there")
+    if info.st_size > MAX_FILE_BYTES:
+        raise _fail(
+            path,
+            f"is {info.st_size / 2**30:.1f} GiB, more than the {MAX_FILE_BYTES / 2**30:g} GiB "
+            "a demonstration file may be; downsample it",
+        )
 
 
 @DATASETS.register("files")
@@ -350,8 +445,9 @@ class FilesDataset(Dataset):
         self.on_error = on_error
         self._report: dict[str, Any] = {}
 
-    def _files(self) -> list[Path]:
-        """The demonstration files under :attr:`path`, sorted; raises if there are none."""
+    def _files(self) -> tuple[list[Path], list[tuple[Path, str]]]:
+        """The demonstration files under :attr:`path`, sorted, and the sub-folders that could
+        not be searched (``(folder, reason)``); raises if there are no files."""
         root = self.path
         if not root.exists():
             raise DataError(f"dataset 'files': folder {root} does not exist; check dataset.path")
@@ -360,27 +456,36 @@ class FilesDataset(Dataset):
                 f"dataset 'files': {root} is a file; dataset.path must be the folder holding "
                 "the demonstration files"
             )
-        everything = sorted(p for p in root.rglob("*") if not p.is_dir())
-        candidates = [p for p in everything if p.suffix.lower() in SUFFIXES]
-        files = [p for p in candidates if not _hidden(p, root)]
-        if not files:
-            others = [str(p.relative_to(root)) for p in everything if p not in candidates][:5]
+        everything: list[Path] = []
+        hidden: list[Path] = []
+        folders: list[tuple[Path, str]] = []
+        _walk(root, everything, hidden, folders, {root.resolve()})
+        everything.sort()
+        files = [p for p in everything if p.suffix.lower() in SUFFIXES]
+        if not files and not folders:
+            others = [str(p.relative_to(root)) for p in everything][:5]
             found = f"; it holds {len(everything)} other file(s), e.g. {others}" if others else ""
-            hidden = len(candidates) - len(files)
             ignored = (
-                f"; {hidden} file(s) under names starting with '.' are ignored" if hidden else ""
+                f"; {len(hidden)} file(s) under names starting with '.' are ignored"
+                if hidden
+                else ""
             )
             raise DataError(
                 f"dataset 'files': no .csv, .npy or .npz files in {root} (searched "
                 f"recursively){found}{ignored}; see the README, 'Your own demonstrations'"
             )
-        return files
+        return files, sorted(folders)
 
     def load(self) -> DemoSet:
         root = self.path
-        files = self._files()
+        files, folders = self._files()
         demos: list[Demonstration] = []
         skipped: list[dict[str, str]] = []
+        for folder, reason in folders:
+            error = f"dataset 'files': sub-folder {folder} {reason}"
+            if self.on_error == "raise":
+                raise DataError(f"{error}; fix it, or set dataset.on_error=skip to leave it out")
+            skipped.append(self._skip(folder, error))
         for path in files:
             try:
                 demos.append(self._read(path, root))
@@ -394,6 +499,8 @@ class FilesDataset(Dataset):
             raise DataError(
                 f"dataset 'files': none of the {len(files)} files in {root} could be used "
                 f"(on_error=skip); first error: {skipped[0]['reason']}"
+                if skipped
+                else f"dataset 'files': no demonstration in {root}"
             )
         self._report = {
             "files": len(demos),
@@ -439,6 +546,7 @@ class FilesDataset(Dataset):
         return [d for d in demos if d.n_dims == kept]
 
     def _read(self, path: Path, root: Path) -> Demonstration:
+        _check_regular(path)
         label = _label_from_name(path, root) or self.label
         suffix = path.suffix.lower()
         if suffix == ".csv":
