@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from lfdkit.config import register_resolvers
-from lfdkit.errors import ConfigError, LfdError
+from lfdkit.errors import LfdError
 
 log = logging.getLogger("lfdkit")
 
@@ -67,25 +67,6 @@ def list_plugins(argv: list[str]) -> int:
     for kind, registry in ALL.items():
         print(f"{kind + 's':<17}{', '.join(registry.names())}")
     return 0
-
-
-def _objective(cfg: Any, metrics: dict[str, Any]) -> float | None:
-    """The value a sweeper minimises: ``objective: reproduction.dtw`` in the config.
-
-    ``objective`` names a number of the run's ``metrics.json`` by its dotted path.
-    """
-    from lfdkit.report import flatten
-
-    name = cfg.get("objective")
-    if not name:
-        return None
-    flat = flatten(metrics)
-    numbers = sorted(k for k, v in flat.items() if isinstance(v, (int, float)))
-    if name not in numbers:
-        raise ConfigError(
-            f"objective '{name}' is not a numeric metric of this run; use one of {numbers}"
-        )
-    return float(flat[name])
 
 
 def _resume_hint(out: Path) -> str:
@@ -138,7 +119,7 @@ def run_job(cfg: Any) -> float | None:
 
     from lfdkit.interrupt import RunInterrupted
     from lfdkit.pipeline import Pipeline
-    from lfdkit.report import DirectoryInUse, claim
+    from lfdkit.report import DirectoryInUse, claim, objective_value
 
     hydra_cfg = HydraConfig.get()
     out = Path(hydra_cfg.runtime.output_dir)
@@ -150,7 +131,7 @@ def run_job(cfg: Any) -> float | None:
             (out / ERROR_FILE).unlink(missing_ok=True)  # left by an earlier run into this dir
             try:
                 result = Pipeline.from_config(cfg, out).run()
-                value = _objective(cfg, result.metrics)
+                value = objective_value(cfg, result.metrics)
             except RunInterrupted:
                 raise
             except LfdError as err:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -13,10 +13,15 @@ if TYPE_CHECKING:
     from lfdkit.pipeline import Pipeline, RunResult
 
 
-def _pyplot():
+def pyplot() -> Any:
+    """``matplotlib.pyplot`` on the Agg backend (no screen), with text drawn as given: file
+    names, labels and units come from the user, and mathtext would read ``$...$`` in them as
+    formulas (and fail on a broken one). Every lfdkit figure is drawn through this."""
     import matplotlib
 
     matplotlib.use("Agg")
+    matplotlib.rcParams["text.parse_math"] = False
+    matplotlib.rcParams["text.usetex"] = False
     import matplotlib.pyplot as plt
 
     return plt
@@ -36,7 +41,7 @@ def _line(ax, points: np.ndarray, **style) -> None:
 
 def plot_learned(result: RunResult, path: Path) -> None:
     """Demonstrations (grey), the learned trajectory (red), the generalised one (blue)."""
-    plt = _pyplot()
+    plt = pyplot()
     t = result.trajectories
     fig, ax = _axes(plt, t["generated"].shape[1])
     for i, demo in enumerate(t["demos"]):
@@ -61,7 +66,7 @@ def plot_learned(result: RunResult, path: Path) -> None:
 
 def plot_dimensions(result: RunResult, path: Path) -> None:
     """Each coordinate over normalised time (the paper's Fig. 6)."""
-    plt = _pyplot()
+    plt = pyplot()
     t = result.trajectories
     n_dims = t["generated"].shape[1]
     fig, axes = plt.subplots(n_dims, 1, figsize=(7, 2.2 * n_dims), sharex=True, squeeze=False)
@@ -83,7 +88,7 @@ def plot_preprocessing_3d(pipeline: Pipeline, path: Path) -> bool:
     raw = getattr(pipeline, "train_raw", None)
     if raw is None or raw.n_dims != 3:
         return False
-    plt = _pyplot()
+    plt = pyplot()
     fig = plt.figure(figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")
     points = np.concatenate([d.positions for d in raw])

@@ -17,6 +17,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import shutil
 import socket
@@ -41,6 +42,7 @@ TRAJECTORIES_FILE = "trajectories.npz"
 #: Held by the run writing into a directory (pid, host, start time), removed when it ends.
 LOCK_FILE = ".lfdkit.lock"
 COMPLETE, INCOMPLETE = "complete", "incomplete"
+UNFINISHED, DAMAGED = "unfinished", "damaged"
 #: Directories this process holds (:func:`claim` is re-entrant).
 _HELD: set[Path] = set()
 
@@ -147,8 +149,47 @@ def flatten(metrics: dict[str, Any], prefix: str = "") -> dict[str, Any]:
     return flat
 
 
+#: The scores a finished report must hold as finite numbers (dotted prefixes of flatten()).
+SCORES = ("reproduction.", "generalisation.", "robot.", "generation_ms")
+
+
+def unscored(metrics: dict[str, Any]) -> list[str]:
+    """The keys of :data:`SCORES` in ``metrics`` whose values are not finite numbers (NaN and
+    inf, or ``null`` in a ``metrics.json``); a report with any is not complete. ``*.name``
+    entries name plugins and are left out."""
+    return [
+        key
+        for key, value in flatten(metrics).items()
+        if key.startswith(SCORES)
+        and not key.endswith(".name")
+        and not (
+            isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+        )
+    ]
+
+
+def objective_value(cfg: dict[str, Any], metrics: dict[str, Any]) -> float | None:
+    """The value a sweeper minimises: ``objective: reproduction.dtw`` in the config names a
+    number of ``metrics`` by its dotted path (``None`` without one)."""
+    name = cfg.get("objective")
+    if not name:
+        return None
+    flat = flatten(metrics)
+    numbers = sorted(
+        k for k, v in flat.items() if isinstance(v, (int, float)) and not isinstance(v, bool)
+    )
+    if name not in numbers:
+        raise ConfigError(
+            f"objective '{name}' is not a numeric metric of this run; use one of {numbers}"
+        )
+    return float(flat[name])
+
+
 def write(pipeline: Pipeline, result: RunResult) -> None:
-    """Write every report file of ``result`` into ``result.output_dir``."""
+    """Write every report file of ``result`` into ``result.output_dir``, ``metrics.json``
+    last. A result whose scores are not all finite numbers (:func:`unscored`), or whose
+    config's ``objective`` names no number of it, raises before ``metrics.json`` is written:
+    such a report would claim what it does not hold."""
     import yaml
 
     if result.output_dir is None:
@@ -156,6 +197,14 @@ def write(pipeline: Pipeline, result: RunResult) -> None:
     out = Path(result.output_dir)
     out.mkdir(parents=True, exist_ok=True)
     (out / METRICS_FILE).unlink(missing_ok=True)  # a rerun into the same dir is unfinished
+    bad = unscored(result.metrics)
+    if bad:
+        shown = ", ".join(f"{key} = {flatten(result.metrics)[key]}" for key in bad[:4])
+        raise DataError(
+            f"the run's scores are not finite numbers ({shown}); the data's values are too "
+            "large or too small to compute with: convert them to another unit"
+        )
+    objective_value(pipeline.cfg, result.metrics)
     result.metrics = {"status": COMPLETE, **result.metrics}
     learner_dir = out / "learner"
     staging = out / ".learner.tmp"
@@ -188,28 +237,46 @@ def write_incomplete(out: Path, interrupted: RunInterrupted, metrics: dict[str, 
     write_json_atomic(out / METRICS_FILE, {"status": INCOMPLETE, "interrupted": info, **metrics})
 
 
-def status(run_dir: Path | str) -> str:
-    """``complete``, ``incomplete`` (interrupted) or ``unfinished`` (no metrics.json: running,
-    killed, or failed)."""
+def read_metrics(run_dir: Path | str) -> tuple[dict[str, Any] | None, str]:
+    """``(metrics, status)`` of ``run_dir``'s ``metrics.json``: status ``complete`` (metrics
+    returned), ``incomplete`` (interrupted; metrics returned), ``unfinished`` (no
+    metrics.json: running, killed, or failed) or ``damaged`` (not JSON, not a mapping, or
+    complete with scores that are not finite numbers)."""
     path = Path(run_dir) / METRICS_FILE
     if not path.is_file():
-        return "unfinished"
+        return None, UNFINISHED
     try:
         metrics = json.loads(path.read_text())
-    except ValueError:
-        return "unfinished"
-    return str(metrics.get("status", COMPLETE))
+    except (OSError, ValueError):
+        return None, DAMAGED
+    if not isinstance(metrics, dict):
+        return None, DAMAGED
+    state = str(metrics.get("status", COMPLETE))
+    if state == COMPLETE and unscored(metrics):
+        return None, DAMAGED
+    return metrics, state
+
+
+def status(run_dir: Path | str) -> str:
+    """The status of ``run_dir``'s report (see :func:`read_metrics`)."""
+    return read_metrics(run_dir)[1]
+
+
+#: Why a run dir of each status is not a finished report.
+NOT_FINISHED = {
+    INCOMPLETE: "was interrupted",
+    UNFINISHED: "has no metrics.json",
+    DAMAGED: "has a metrics.json that is truncated, or scores that are not finite numbers",
+}
 
 
 def read(run_dir: Path | str) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """``(metrics, trajectories)`` of a finished run directory; :class:`DataError` for a run
-    that did not finish (interrupted, killed or failed)."""
+    that did not finish (interrupted, killed or failed) or whose report is damaged."""
     run_dir = Path(run_dir)
-    state = status(run_dir)
-    if state != COMPLETE:
-        why = "was interrupted" if state == INCOMPLETE else "has no metrics.json"
-        raise DataError(f"{run_dir} {why}: not a finished report")
-    metrics = json.loads((run_dir / METRICS_FILE).read_text())
+    metrics, state = read_metrics(run_dir)
+    if metrics is None or state != COMPLETE:
+        raise DataError(f"{run_dir} {NOT_FINISHED.get(state, state)}: not a finished report")
     with np.load(run_dir / TRAJECTORIES_FILE, allow_pickle=False) as archive:
         trajectories = dict(archive)
     return metrics, trajectories

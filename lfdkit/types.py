@@ -16,6 +16,28 @@ import numpy as np
 
 from lfdkit.errors import DataError
 
+#: Bounds of the magnitude of positions: their squared distances must stay normal float64s,
+#: else every metric would overflow to inf or underflow to a perfect-looking 0.
+MIN_MAGNITUDE, MAX_MAGNITUDE = 1e-100, 1e100
+
+
+def magnitude_problem(values: np.ndarray, name: str = "positions") -> str | None:
+    """Why the finite ``values`` cannot be computed with (``None``: they can): a magnitude
+    above 1e100, or a non-zero magnitude or spread below 1e-100."""
+    finite = np.asarray(values, dtype=float)
+    finite = finite[np.isfinite(finite)]
+    if finite.size == 0:
+        return None
+    largest = float(np.max(np.abs(finite)))
+    spread = float(np.max(finite) - np.min(finite))
+    if largest > MAX_MAGNITUDE or 0 < largest < MIN_MAGNITUDE or 0 < spread < MIN_MAGNITUDE:
+        return (
+            f"has {name} of magnitude {largest:.3g} spread over {spread:.3g}; lfdkit computes "
+            f"with values between {MIN_MAGNITUDE:g} and {MAX_MAGNITUDE:g}: convert them to "
+            "another unit (and set dataset.units)"
+        )
+    return None
+
 
 @dataclass(frozen=True)
 class Demonstration:
@@ -49,6 +71,9 @@ class Demonstration:
                 f"demonstration{where} has NaN or inf at point {bad}; "
                 "remove or interpolate missing samples before loading"
             )
+        problem = magnitude_problem(positions)
+        if problem:
+            raise DataError(f"demonstration{where} {problem}")
         times = np.asarray(self.times, dtype=float).reshape(-1)
         if times.shape[0] != positions.shape[0]:
             raise DataError(

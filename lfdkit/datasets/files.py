@@ -41,7 +41,7 @@ from lfdkit.archive import NUMPY_READ_ERRORS
 from lfdkit.datasets.base import Dataset
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.registry import DATASETS
-from lfdkit.types import Demonstration, DemoSet
+from lfdkit.types import Demonstration, DemoSet, magnitude_problem
 
 log = logging.getLogger(__name__)
 
@@ -49,8 +49,6 @@ SUFFIXES = (".csv", ".npy", ".npz")
 TIME_COLUMNS = ("t", "time", "times")
 POSITION_COLUMNS = ("x", "y", "z")
 HEADER_HINT = "a header row such as 'x,y' or 't,x,y,z'"
-#: Bounds of the magnitude of the numbers in a file: their squares must stay normal float64s.
-MIN_MAGNITUDE, MAX_MAGNITUDE = 1e-100, 1e100
 #: Larger files are refused before they are read (a demonstration is a few MB at most).
 MAX_FILE_BYTES = 1 << 30
 
@@ -266,21 +264,9 @@ def _check_samples(
 
 
 def _check_magnitude(path: Path, values: np.ndarray, name: str) -> None:
-    """Raise unless every finite value's magnitude, and the spread of ``values``, lie within
-    ``[1e-100, 1e100]`` (0 allowed): beyond them squared distances overflow to inf or
-    underflow to 0, and every metric would be ``null`` or a perfect-looking 0."""
-    finite = values[np.isfinite(values)]
-    if finite.size == 0:
-        return
-    largest = float(np.max(np.abs(finite)))
-    spread = float(np.max(finite) - np.min(finite))
-    if largest > MAX_MAGNITUDE or 0 < largest < MIN_MAGNITUDE or 0 < spread < MIN_MAGNITUDE:
-        raise _fail(
-            path,
-            f"has {name} of magnitude {largest:.3g} spread over {spread:.3g}; lfdkit computes "
-            f"with values between {MIN_MAGNITUDE:g} and {MAX_MAGNITUDE:g}: convert them to "
-            "another unit (and set dataset.units)",
-        )
+    problem = magnitude_problem(values, name)
+    if problem:
+        raise _fail(path, problem)
 
 
 def _numpy_error(path: Path, err: Exception) -> DataError:

@@ -262,10 +262,11 @@ class HandwritingDataset(Dataset):
                 "dataset 'handwriting': spike_rate must be in [0, 0.5), variation and "
                 "sensor_noise_mm must be >= 0"
             )
-        if not size_mm > 0 or not duration_s > 0 or spike_mm < 0:
+        if not 1e-6 <= size_mm <= 1e9 or not duration_s > 0 or spike_mm < 0:
             raise ConfigError(
-                f"dataset 'handwriting': size_mm and duration_s must be > 0 and spike_mm >= 0; "
-                f"got size_mm={size_mm}, duration_s={duration_s}, spike_mm={spike_mm}"
+                f"dataset 'handwriting': size_mm must be in [1e-6, 1e9], duration_s > 0 and "
+                f"spike_mm >= 0; got size_mm={size_mm}, duration_s={duration_s}, "
+                f"spike_mm={spike_mm}"
             )
         if len(plane_tilt_deg) != 2 or len(plane_origin_mm) != 3:
             raise ConfigError(

@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import logging
 import math
 from collections.abc import Sequence
@@ -42,6 +41,7 @@ import numpy as np
 import yaml
 from hydra.experimental.callback import Callback
 
+from lfdkit import report
 from lfdkit.atomic import atomic_path, write_text
 from lfdkit.errors import DataError
 from lfdkit.experiments.launchers import job_overrides
@@ -94,16 +94,19 @@ def load_jobs(sweep_dir: Path) -> list[Job]:
             config_file = folder / "config.yaml"
         if not folder.is_dir() or not config_file.is_file():
             continue
-        config = yaml.safe_load(config_file.read_text()) or {}
-        metrics_file, error_file = folder / "metrics.json", folder / "error.txt"
-        metrics = json.loads(metrics_file.read_text()) if metrics_file.is_file() else None
+        try:
+            config = yaml.safe_load(config_file.read_text()) or {}
+        except (OSError, yaml.YAMLError) as err:
+            raise DataError(f"{config_file} cannot be read ({err}); is the sweep damaged?") from err
+        error_file = folder / "error.txt"
+        metrics, state = report.read_metrics(folder)
         error = error_file.read_text().strip() if error_file.is_file() else None
-        if metrics is not None and metrics.get("status") == "incomplete":
+        if metrics is not None and state == report.INCOMPLETE:
             interrupted = metrics.get("interrupted") or {}
             error = f"interrupted by {interrupted.get('signal')}: {interrupted.get('message')}"
             metrics = None  # a partial report is not a result
         if metrics is None and error is None:
-            error = "no metrics.json (the job did not finish)"
+            error = f"metrics.json: {report.NOT_FINISHED[state]} (the job did not finish)"
         jobs.append(Job(folder, config, metrics, error))
     if not jobs:
         raise DataError(
@@ -232,11 +235,9 @@ def write_tables(table: Table, jobs: Sequence[Job], spec: dict[str, Any], out: P
 
 def plot_grid(jobs: Sequence[Job], spec: dict[str, Any], path: Path) -> bool:
     """Panels of trajectories: one row per ``panels`` combination, one column per method."""
-    import matplotlib
+    from lfdkit.plotting import pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     done = [j for j in jobs if j.metrics is not None and (j.folder / "trajectories.npz").is_file()]
     if not done:
         return False

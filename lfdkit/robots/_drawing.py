@@ -414,11 +414,9 @@ class DrawingRobot(Robot):
         time. With camera frames, also writes ``<stem>_frames.png`` (a strip of up to 8) and
         ``<stem>.gif`` (all of them) beside it. Returns the files written.
         """
-        import matplotlib
+        from lfdkit.plotting import pyplot
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
+        plt = pyplot()
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         commanded = self.plane.to_plane(execution.commanded)
