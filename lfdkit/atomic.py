@@ -8,9 +8,32 @@ hidden, same folder and so same file system) and is renamed over the target when
 from __future__ import annotations
 
 import os
+import re
+import shutil
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+
+#: The names :func:`atomic_path` gives its temporary files, and the staging folders of
+#: whole directories (``.learner.tmp``).
+TEMPORARY_NAME = re.compile(r"^\..+\.(\d+)\.tmp(\.[^.]*)?$|^\.[^.]+\.tmp$")
+
+
+def remove_stale(folder: Path | str) -> list[Path]:
+    """Delete the temporary files and staging folders under ``folder`` that processes other
+    than this one left (killed while writing); return them. Call it only on a folder this
+    process holds (:func:`lfdkit.report.claim`), where no one else is writing."""
+    removed = []
+    for path in sorted(Path(folder).rglob(".*")):
+        match = TEMPORARY_NAME.match(path.name)
+        if match is None or match.group(1) == str(os.getpid()) or not path.exists():
+            continue
+        if path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path, ignore_errors=True)
+        else:
+            path.unlink(missing_ok=True)
+        removed.append(path)
+    return removed
 
 
 @contextmanager

@@ -13,6 +13,7 @@ from __future__ import annotations
 import importlib
 import logging
 import math
+import shlex
 import sys
 from pathlib import Path
 from typing import Any
@@ -83,7 +84,7 @@ def _resume_hint(out: Path) -> str:
     words = ["lfdkit", *overrides, f"learner.resume={out}"]
     if _IN_PLACE:
         words.append(f"hydra.run.dir={out}")
-    return "resume with: " + " ".join(words)
+    return "resume with: " + shlex.join(words)
 
 
 def _farewell(signal_name: str) -> str:

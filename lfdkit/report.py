@@ -16,9 +16,12 @@
 
 from __future__ import annotations
 
+import fcntl
 import json
+import logging
 import math
 import os
+import shlex
 import shutil
 import socket
 import time
@@ -29,7 +32,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from lfdkit.atomic import atomic_path
+from lfdkit.atomic import atomic_path, remove_stale
 from lfdkit.atomic import write_text as write_text_atomic
 from lfdkit.errors import ConfigError, DataError
 
@@ -37,14 +40,16 @@ if TYPE_CHECKING:
     from lfdkit.interrupt import RunInterrupted
     from lfdkit.pipeline import Pipeline, RunResult
 
+log = logging.getLogger(__name__)
+
 METRICS_FILE = "metrics.json"
 TRAJECTORIES_FILE = "trajectories.npz"
 #: Held by the run writing into a directory (pid, host, start time), removed when it ends.
 LOCK_FILE = ".lfdkit.lock"
 COMPLETE, INCOMPLETE = "complete", "incomplete"
 UNFINISHED, DAMAGED = "unfinished", "damaged"
-#: Directories this process holds (:func:`claim` is re-entrant).
-_HELD: set[Path] = set()
+#: Directories this process holds (:func:`claim` is re-entrant), with their lock's descriptor.
+_HELD: dict[Path, int] = {}
 
 
 class DirectoryInUse(ConfigError):
@@ -76,14 +81,36 @@ def save_npz_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
         np.savez(tmp, **arrays)
 
 
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # someone else's process
-        return True
-    return True
+def _lock(lock: Path, out: Path) -> int:
+    """An open descriptor of ``lock`` holding an exclusive ``flock``, with this process's
+    pid, host and start time written in it; :class:`DirectoryInUse` naming the holder when
+    another process has it. The kernel drops the lock when its holder dies, so a lock file
+    left by a killed run is free, and two processes can never both take it over."""
+    me = {"pid": os.getpid(), "host": socket.gethostname(), "started": time.time()}
+    while True:
+        fd = os.open(lock, os.O_CREAT | os.O_RDWR, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            try:
+                holder = json.loads(lock.read_text() or "{}")
+            except (OSError, ValueError):
+                holder = {}
+            os.close(fd)
+            raise DirectoryInUse(
+                f"{out} is being written by another lfdkit run (pid {holder.get('pid')} on "
+                f"{holder.get('host')}); give this run its own directory (hydra.run.dir=...)"
+            ) from None
+        try:  # the holder may have removed the file between our open and our flock
+            current = os.stat(lock).st_ino
+        except FileNotFoundError:
+            current = None
+        if current == os.fstat(fd).st_ino:
+            break
+        os.close(fd)
+    os.ftruncate(fd, 0)
+    os.write(fd, json.dumps(me).encode())
+    return fd
 
 
 @contextmanager
@@ -91,9 +118,9 @@ def claim(out: Path) -> Iterator[None]:
     """Hold ``out`` for one run: a second run writing into the same directory at the same
     time stops with a :class:`ConfigError` before it writes anything of its own.
 
-    The lock file is created exclusively (``O_EXCL``); one left by a process that no longer
-    runs on this host (a killed run) is taken over. Claiming a directory this process already
-    holds is a no-op.
+    The lock is an ``flock`` on ``out/.lfdkit.lock`` (see :func:`_lock`). Taking it removes the
+    temporary files that killed runs left in ``out`` (:func:`lfdkit.atomic.remove_stale`).
+    Claiming a directory this process already holds is a no-op.
     """
     out = Path(out).resolve()
     if out in _HELD:
@@ -101,40 +128,21 @@ def claim(out: Path) -> Iterator[None]:
         return
     out.mkdir(parents=True, exist_ok=True)
     lock = out / LOCK_FILE
-    me = {"pid": os.getpid(), "host": socket.gethostname(), "started": time.time()}
-    for _ in range(2):
-        try:
-            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
-        except FileExistsError:
-            try:
-                holder = json.loads(lock.read_text() or "{}")
-            except (OSError, ValueError):
-                holder = {}
-            same_host = holder.get("host") == me["host"]
-            if same_host and isinstance(holder.get("pid"), int) and not _alive(holder["pid"]):
-                lock.unlink(missing_ok=True)  # left by a killed run
-                continue
-            raise DirectoryInUse(
-                f"{out} is being written by another lfdkit run (pid {holder.get('pid')} on "
-                f"{holder.get('host')}); give this run its own directory (hydra.run.dir=...), "
-                f"or delete {lock} if that run is gone"
-            ) from None
-        with os.fdopen(fd, "w") as handle:
-            json.dump(me, handle)
-        break
-    _HELD.add(out)
+    _HELD[out] = _lock(lock, out)
     try:
+        for stale in remove_stale(out):
+            log.warning("removed %s, left half-written by a run that was killed", stale)
         yield
     finally:
-        _HELD.discard(out)
         lock.unlink(missing_ok=True)
+        os.close(_HELD.pop(out))
 
 
 def release_all() -> None:
     """Remove the locks of every directory this process holds (before it exits abruptly)."""
     for out in list(_HELD):
         (out / LOCK_FILE).unlink(missing_ok=True)
-        _HELD.discard(out)
+        os.close(_HELD.pop(out))
 
 
 def flatten(metrics: dict[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -231,7 +239,7 @@ def write_incomplete(out: Path, interrupted: RunInterrupted, metrics: dict[str, 
         "signal": interrupted.signal_name,
         "message": str(interrupted),
         "checkpoint": None if checkpoint is None else str(checkpoint),
-        "resume": None if checkpoint is None else f"learner.resume={out}",
+        "resume": None if checkpoint is None else shlex.quote(f"learner.resume={out}"),
         "at": time.strftime("%Y-%m-%dT%H:%M:%S"),
     }
     write_json_atomic(out / METRICS_FILE, {"status": INCOMPLETE, "interrupted": info, **metrics})

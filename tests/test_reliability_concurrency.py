@@ -100,3 +100,51 @@ def test_run_ids_differ_between_configs_and_agree_within_one() -> None:
     second = OmegaConf.create({"a": "${lfdkit.run_id:}"})
     assert first.a == first.b and len(first.a) == 6
     assert first.a != second.a
+
+
+CLAIMER = """
+import json, sys, time
+from pathlib import Path
+from lfdkit import report
+root, go, trials = Path(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3])
+held = {}
+for trial in range(trials):
+    while time.time() < go + 0.5 * trial:  # every process claims at the same instant
+        pass
+    try:
+        with report.claim(root / str(trial)):
+            started = time.time()
+            time.sleep(0.2)
+            held[trial] = [started, time.time()]
+    except report.DirectoryInUse:
+        pass
+print(json.dumps(held))
+"""
+
+
+def test_a_stale_lock_is_taken_over_by_one_process_only(tmp_path: Path) -> None:
+    dead = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True
+    )
+    trials = 20
+    for trial in range(trials):
+        out = tmp_path / str(trial)
+        out.mkdir()
+        stale = {"pid": int(dead.stdout), "host": socket.gethostname(), "started": 0.0}
+        (out / report.LOCK_FILE).write_text(json.dumps(stale))
+    go = time.time() + 3.0
+    claimers = [
+        subprocess.Popen(
+            [sys.executable, "-c", CLAIMER, str(tmp_path), str(go), str(trials)],
+            stdout=subprocess.PIPE,
+            text=True,
+        )
+        for _ in range(8)
+    ]
+    held = [json.loads(c.communicate(timeout=120)[0]) for c in claimers]
+    for trial in range(trials):
+        spans = sorted(h[str(trial)] for h in held if str(trial) in h)
+        assert spans, f"no process took over the stale lock of trial {trial}"
+        for (_, end), (start, _) in zip(spans, spans[1:], strict=False):
+            assert start >= end, f"two processes held run dir {trial} at once: {spans}"
+        assert not (tmp_path / str(trial) / report.LOCK_FILE).exists()

@@ -296,3 +296,48 @@ def test_atomic_writes_leave_the_old_file_or_the_new_one(tmp_path: Path) -> None
     with atomic_path(target) as tmp:
         tmp.write_text("new")
     assert target.read_text() == "new"
+
+
+def test_the_next_run_removes_what_killed_runs_left_half_written(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    left = [
+        out / ".metrics.4242.tmp.json",
+        out / "figures" / ".learned.4242.tmp.png",
+        out / "checkpoint" / ".last.77.tmp.pt",
+        out / ".learner.tmp" / "learner.json",
+    ]
+    for path in left:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(b"half")
+    kept = out / ".notes.tmp.txt"  # not a name lfdkit writes
+    kept.write_text("mine")
+    quick = ["learner=mean", "generaliser=none", "robot=none", "timing_repeats=1"]
+    Pipeline.from_config(compose(quick)).run(out)
+    assert not any(path.exists() for path in left) and not (out / ".learner.tmp").exists()
+    assert kept.read_text() == "mine"
+    assert [p.name for p in out.rglob(".*") if "tmp" in p.name] == [kept.name]
+
+
+def test_the_printed_resume_command_survives_the_shell(monkeypatch: pytest.MonkeyPatch) -> None:
+    import shlex
+    from types import SimpleNamespace
+
+    from hydra.core.hydra_config import HydraConfig
+
+    from lfdkit import cli
+
+    task = ["dataset.shape=[7,A]", "dataset.units=my mm", "learner.resume=old"]
+    monkeypatch.setattr(
+        HydraConfig, "get", lambda: SimpleNamespace(overrides=SimpleNamespace(task=task))
+    )
+    monkeypatch.setattr(cli, "_IN_PLACE", True)
+    out = Path("/data/my runs/it's/0")
+    hint = cli._resume_hint(out)
+    assert hint.startswith("resume with: ")
+    assert shlex.split(hint.removeprefix("resume with: ")) == [
+        "lfdkit",
+        "dataset.shape=[7,A]",
+        "dataset.units=my mm",
+        f"learner.resume={out}",
+        f"hydra.run.dir={out}",
+    ]
