@@ -13,6 +13,7 @@ from __future__ import annotations
 import importlib
 import logging
 import math
+import shlex
 import sys
 from pathlib import Path
 from typing import Any
@@ -69,25 +70,6 @@ def list_plugins(argv: list[str]) -> int:
     return 0
 
 
-def _objective(cfg: Any, metrics: dict[str, Any]) -> float | None:
-    """The value a sweeper minimises: ``objective: reproduction.dtw`` in the config.
-
-    ``objective`` names a number of the run's ``metrics.json`` by its dotted path.
-    """
-    from lfdkit.report import flatten
-
-    name = cfg.get("objective")
-    if not name:
-        return None
-    flat = flatten(metrics)
-    numbers = sorted(k for k, v in flat.items() if isinstance(v, (int, float)))
-    if name not in numbers:
-        raise ConfigError(
-            f"objective '{name}' is not a numeric metric of this run; use one of {numbers}"
-        )
-    return float(flat[name])
-
-
 def _resume_hint(out: Path) -> str:
     """``resume with: lfdkit ...`` for the job in ``out``: the job's own overrides plus
     ``learner.resume``; a multirun job is resumed in place, so that its sweep folder ends
@@ -102,7 +84,7 @@ def _resume_hint(out: Path) -> str:
     words = ["lfdkit", *overrides, f"learner.resume={out}"]
     if _IN_PLACE:
         words.append(f"hydra.run.dir={out}")
-    return "resume with: " + " ".join(words)
+    return "resume with: " + shlex.join(words)
 
 
 def _farewell(signal_name: str) -> str:
@@ -138,7 +120,7 @@ def run_job(cfg: Any) -> float | None:
 
     from lfdkit.interrupt import RunInterrupted
     from lfdkit.pipeline import Pipeline
-    from lfdkit.report import DirectoryInUse, claim
+    from lfdkit.report import DirectoryInUse, claim, objective_value
 
     hydra_cfg = HydraConfig.get()
     out = Path(hydra_cfg.runtime.output_dir)
@@ -150,7 +132,7 @@ def run_job(cfg: Any) -> float | None:
             (out / ERROR_FILE).unlink(missing_ok=True)  # left by an earlier run into this dir
             try:
                 result = Pipeline.from_config(cfg, out).run()
-                value = _objective(cfg, result.metrics)
+                value = objective_value(cfg, result.metrics)
             except RunInterrupted:
                 raise
             except LfdError as err:

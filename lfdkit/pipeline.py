@@ -24,7 +24,16 @@ from lfdkit.filters.chain import FilterChain
 from lfdkit.filters.resample import resample_demo
 from lfdkit.interrupt import RunInterrupted
 from lfdkit.learners.base import Learner
-from lfdkit.registry import DATASETS, GENERALISERS, LEARNERS, METRICS, REPRESENTATIONS, ROBOTS
+from lfdkit.registry import (
+    DATASETS,
+    GENERALISERS,
+    LEARNERS,
+    MAX_INT,
+    MAX_SEED,
+    METRICS,
+    REPRESENTATIONS,
+    ROBOTS,
+)
 from lfdkit.task import Task, is_set, resolve_task, task_settings
 from lfdkit.types import Demonstration, DemoSet
 
@@ -37,6 +46,8 @@ CONFIG_FILE = "config.yaml"
 RESUME_MAY_CHANGE = ("resume", "checkpoint", "epochs", "progress", "threads", "checkpoint_every")
 #: The config groups that must match for ``learner.resume=true`` to pick a run.
 RESUME_MUST_MATCH = ("dataset", "preprocess", "representation", "split", "seed", "learner")
+#: More timed calls than this would only make a run slow: the median has long settled.
+MAX_TIMING_REPEATS = 10_000
 
 
 @dataclass
@@ -49,10 +60,10 @@ class RunResult:
     label: str | None = None
 
 
-def _int_setting(value: Any, key: str, minimum: int) -> int:
+def _int_setting(value: Any, key: str, minimum: int, maximum: int = MAX_INT) -> int:
     """A top-level integer setting, checked where it enters."""
-    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-        raise ConfigError(f"{key} = {value!r} should be an integer >= {minimum}")
+    if isinstance(value, bool) or not isinstance(value, int) or not minimum <= value <= maximum:
+        raise ConfigError(f"{key} = {value!r} should be an integer in [{minimum}, {maximum}]")
     return value
 
 
@@ -81,12 +92,14 @@ class Pipeline:
         self.output_dir = output_dir
         load_plugins(plugin_entries(self.cfg), search_dirs=[project_root()])
         c = self.cfg
-        self.seed = _int_setting(c.get("seed", 0), "seed", 0)
+        self.seed = _int_setting(c.get("seed", 0), "seed", 0, MAX_SEED)
         split = c.get("split") or {}
         if not isinstance(split, dict):
             raise ConfigError(f"split = {split!r} should be a mapping such as {{n_test: 2}}")
         self.n_test = _int_setting(split.get("n_test", 0), "split.n_test", 0)
-        self.timing_repeats = _int_setting(c.get("timing_repeats", 20), "timing_repeats", 1)
+        self.timing_repeats = _int_setting(
+            c.get("timing_repeats", 20), "timing_repeats", 1, MAX_TIMING_REPEATS
+        )
         self.dataset = DATASETS.build(*plugin_params("dataset", c["dataset"]))
         self.chain = FilterChain.from_config((c.get("preprocess") or {}).get("filters"))
         self.representation = REPRESENTATIONS.build(
@@ -118,7 +131,12 @@ class Pipeline:
             )
         self.robot = ROBOTS.build(*plugin_params("robot", c["robot"]))
         metric_names = c.get("metrics") or []
-        self.metric_names = [metric_names] if isinstance(metric_names, str) else list(metric_names)
+        metric_names = [metric_names] if isinstance(metric_names, str) else metric_names
+        if not isinstance(metric_names, list) or not all(isinstance(m, str) for m in metric_names):
+            raise ConfigError(f"metrics = {metric_names!r} should be a list of metric names")
+        if not isinstance(c.get("objective") or "", str):
+            raise ConfigError(f"objective = {c['objective']!r} should be a dotted metric name")
+        self.metric_names = metric_names
         self.metrics = {name: METRICS.build(name) for name in self.metric_names}
         self.raw: DemoSet | None = None
         self.train: DemoSet | None = None  # preprocessed, as the learner sees them
@@ -173,9 +191,38 @@ class Pipeline:
             if setter is not None:
                 setter(self.output_dir)
 
+    def validate(self) -> Pipeline:
+        """Load the data and check everything its shape decides before any training: the
+        label, the split, the generaliser's task points (dims, NaN) and the robot's reach of
+        them. Called by :meth:`fit`; an error here costs no training time."""
+        if self.raw is None:
+            self.raw = self.dataset.load()
+        wanted = self.cfg.get("label")
+        labels = [str(label) for label in self.raw.labels]
+        if wanted is not None and str(wanted) not in labels:
+            raise ConfigError(f"label={wanted!r} is not in the data; its classes: {labels}")
+        split_demos(self.raw, self.n_test)
+        if self.generaliser.active:
+            # Points derived from the demonstrations are derived from the raw ones here (the
+            # preprocessed ones differ by the outliers clipped: far less than the arm's reach).
+            label = None if wanted is None else str(wanted)
+            chosen = self.raw.with_label(label if label is not None else self.raw.labels[0])
+            task = resolve_task(self.task_node, self.raw.n_dims, chosen)
+            check_reach = getattr(self.robot, "check_reach", None)
+            if self.robot.active and check_reach is not None:
+                named = {"start": task.start, "goal": task.goal}
+                named.update({f"via_points[{i}]": via for i, via in enumerate(task.via_points)})
+                for key, point in named.items():
+                    try:
+                        check_reach(point[None], self.raw.units)
+                    except DataError as err:
+                        raise DataError(f"task.{key} = {point.round(6).tolist()}: {err}") from err
+        return self
+
     def fit(self) -> Pipeline:
         """Load, split, preprocess, represent and learn (or load the learner checkpoint)."""
-        self.raw = self.dataset.load()
+        self.validate()
+        assert self.raw is not None
         labels = ", ".join(repr(label) for label in self.raw.labels)
         log.info(
             "dataset %s: %d %dD demonstrations of %s",

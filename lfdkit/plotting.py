@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -13,10 +13,15 @@ if TYPE_CHECKING:
     from lfdkit.pipeline import Pipeline, RunResult
 
 
-def _pyplot():
+def pyplot() -> Any:
+    """``matplotlib.pyplot`` on the Agg backend (no screen), with text drawn as given: file
+    names, labels and units come from the user, and mathtext would read ``$...$`` in them as
+    formulas (and fail on a broken one). Every lfdkit figure is drawn through this."""
     import matplotlib
 
     matplotlib.use("Agg")
+    matplotlib.rcParams["text.parse_math"] = False
+    matplotlib.rcParams["text.usetex"] = False
     import matplotlib.pyplot as plt
 
     return plt
@@ -72,7 +77,7 @@ def plot_learned(result: RunResult, path: Path) -> None:
     """Demonstrations (grey), held-out references (black dotted), the learned trajectory (red)
     with its start and goal, the generalised one (blue) with the task's start, goal and
     via-points. A multi-class run shows the class that was generated, named in the title."""
-    plt = _pyplot()
+    plt = pyplot()
     t = result.trajectories
     fig, ax = _axes(plt, t["generated"].shape[1])
     demos = t["demos"]
@@ -106,7 +111,7 @@ def plot_learned(result: RunResult, path: Path) -> None:
 
 def plot_dimensions(result: RunResult, path: Path) -> None:
     """Each coordinate over normalised time (the paper's Fig. 6), with a legend and units."""
-    plt = _pyplot()
+    plt = pyplot()
     t = result.trajectories
     n_dims = t["generated"].shape[1]
     fig, axes = plt.subplots(n_dims, 1, figsize=(7, 2.2 * n_dims + 0.6), sharex=True, squeeze=False)
@@ -165,7 +170,7 @@ def _draw_preprocessing_3d(ax, pipeline: Pipeline) -> bool:
 
 def plot_preprocessing_3d(pipeline: Pipeline, path: Path) -> bool:
     """Raw 3D points, the clipped outliers and the fitted plane. False when not 3D."""
-    plt = _pyplot()
+    plt = pyplot()
     fig = plt.figure(figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")
     if not _draw_preprocessing_3d(ax, pipeline):
@@ -195,7 +200,7 @@ def plot_overview(pipeline: Pipeline, result: RunResult, path: Path) -> None:
     """
     from lfdkit.task import plane_basis
 
-    plt = _pyplot()
+    plt = pyplot()
     t = result.trajectories
     fig = plt.figure(figsize=(13, 10))
     units = _units(result)

@@ -63,7 +63,7 @@ def test_two_job_multirun(tmp_path: Path) -> None:
         (["-m", "dataset.shap=A,G"], "Did you mean 'dataset.shape'?"),
         (["-m", "learner=mean,meen"], "Could not find 'learner/meen'. Did you mean 'mean'?"),
         (["generaliser=none", "task.start=[0,0]", "task.goal=[1,1]"], "generaliser=none ignores"),
-        (["timing_repeats=abc"], "timing_repeats = 'abc' should be an integer >= 1"),
+        (["timing_repeats=abc"], "timing_repeats = 'abc' should be an integer in [1, 10000]"),
         (["dataset=files"], "Missing mandatory value: path"),
     ],
 )
