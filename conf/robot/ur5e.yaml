@@ -24,3 +24,15 @@ settle_s: 0.5
 camera_frames: 16
 frame_size: [320, 240]
 camera_view: [180.0, -45.0, 0.4]
+# the path is re-mapped by a similarity from the current command to the current goal, and
+# re-timed) or dmp (the peer: a DMP stepped with the current goal).
+replan: none
+# The goal's motion in dataset units from the trajectory's end: none, drift (goal_velocity
+# units/s), jump (by goal_offset at goal_jump_s s), circle (goal_radius units, one turn per
+# goal_period_s s).
+goal_motion: none
+goal_velocity: [0.0, 0.0]
+goal_jump_s: 1.0
+goal_offset: [0.0, 0.0]
+goal_radius: 0.0
+goal_period_s: 2.0

@@ -20,7 +20,7 @@ from __future__ import annotations
 import logging
 import os
 import time
-from collections.abc import Sequence
+from collections.abc import Container, Iterable, Sequence
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -119,11 +119,15 @@ class Camera:
         self.option.geomgroup[0] = 0  # robosuite's collision geoms
         self.render_s = 0.0
 
-    def frame(self, data: mujoco.MjData, pen: np.ndarray, ink: np.ndarray) -> np.ndarray:
-        """``(height, width, 3)`` uint8 image with the pen ``(2, 3)`` m (flange, tip) and the
-        ink ``(k, 3)`` m drawn in."""
+    def frame(
+        self, data: mujoco.MjData, pen: np.ndarray, ink: np.ndarray, goal: np.ndarray | None = None
+    ) -> np.ndarray:
+        """``(height, width, 3)`` uint8 image with the pen ``(2, 3)`` m (flange, tip), the
+        ink ``(k, 3)`` m and, if given, the goal ``(3,)`` m (a red dot) drawn in."""
         started = time.perf_counter()
         self.renderer.update_scene(data, camera=self.camera, scene_option=self.option)
+        if goal is not None:
+            self._add_capsule(goal, goal + [0.0, 0.0, 0.002], 0.004, (0.8, 0.1, 0.1, 1.0))
         step = max(1, len(ink) // 400)
         self._add_capsule(pen[0], pen[1], 0.005, (0.15, 0.15, 0.15, 1.0))
         for start, end in zip(ink[:-step:step], ink[step::step], strict=True):
@@ -244,30 +248,31 @@ class Ur5eSim:
 
     def follow(
         self,
-        setpoints: np.ndarray,
+        setpoints: Iterable[tuple[np.ndarray, np.ndarray | None]],
         rotvec: np.ndarray,
         camera: Camera | None,
-        frame_steps: np.ndarray,
+        frame_steps: Container[int],
     ) -> tuple[np.ndarray, np.ndarray | None, float]:
-        """Send ``setpoints`` ``(m, 3)`` m, one per control step, reading the pen tip before each.
+        """Send each set-point ``(3,)`` m as it comes, one per control step, reading the pen
+        tip before each; a set-point comes with the goal ``(3,)`` m to mark in the frames, or
+        None.
 
-        Returns ``(executed (m, 3) m, frames (len(frame_steps), h, w, 3) or None, the largest
-        angle between the pen axis and its commanded axis in degrees)``.
+        Returns ``(executed (m, 3) m, frames at the steps in frame_steps (k, h, w, 3) or None,
+        the largest angle between the pen axis and its commanded axis in degrees)``.
         """
         axis = Rotation.from_rotvec(rotvec).as_matrix()[:, 2]
-        executed = np.empty_like(setpoints)
+        executed = []
         frames = []
         tilt = 0.0
-        wanted = {int(k) for k in frame_steps}
-        for k in range(len(setpoints)):
-            executed[k], rotation = self.pen_pose()
+        for k, (setpoint, goal) in enumerate(setpoints):
+            position, rotation = self.pen_pose()
+            executed.append(position)
             tilt = max(tilt, _angle_deg(rotation[:, 2], axis))
-            if camera is not None and k in wanted:
-                pen = np.stack([self.flange_position(), executed[k]])
-                frames.append(camera.frame(self.data, pen, executed[: k + 1]))
-            if k + 1 < len(setpoints):
-                self.command(setpoints[k], rotvec)
-        return executed, (np.stack(frames) if frames else None), tilt
+            if camera is not None and k in frame_steps:
+                pen = np.stack([self.flange_position(), position])
+                frames.append(camera.frame(self.data, pen, np.array(executed), goal))
+            self.command(setpoint, rotvec)
+        return np.array(executed), (np.stack(frames) if frames else None), tilt
 
 
 def _angle_deg(a: np.ndarray, b: np.ndarray) -> float:

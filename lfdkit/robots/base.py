@@ -4,11 +4,15 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from lfdkit.errors import ConfigError
 from lfdkit.types import Demonstration
+
+if TYPE_CHECKING:
+    from lfdkit.robots.replan import GoalSource, OnlineRecord
 
 
 @dataclass
@@ -21,6 +25,8 @@ class Execution:
         times: ``(n_points,)`` seconds.
         frames: optional ``(n_frames, height, width, 3)`` uint8 camera frames.
         info: scalars for ``metrics.json`` under ``robot``.
+        online: for an online run (``robot.replan``), the goals, plans and re-plan times of
+            every tick.
     """
 
     commanded: np.ndarray
@@ -28,6 +34,7 @@ class Execution:
     times: np.ndarray
     frames: np.ndarray | None = None
     info: dict[str, Any] = field(default_factory=dict)
+    online: OnlineRecord | None = None
 
 
 class Robot(ABC):
@@ -38,3 +45,11 @@ class Robot(ABC):
     @abstractmethod
     def execute(self, trajectory: Demonstration) -> Execution:
         """Run ``trajectory`` (dataset units) and record the executed path."""
+
+    def set_goal_source(self, source: GoalSource | None) -> None:
+        """Follow a goal that moves during execution (``time_s -> (3,)`` world metres); only
+        robots with an online mode can (:class:`lfdkit.robots.replan.ReplanningRobot`)."""
+        raise ConfigError(
+            f"robot '{self.registry_name}' cannot follow a moving goal; use robot=kinematic "
+            "or robot=ur5e with robot.replan=affine"
+        )

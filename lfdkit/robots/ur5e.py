@@ -14,19 +14,21 @@ commanded path that is reported and scored stays the planned one.
 
 from __future__ import annotations
 
+import itertools
 import time
-from collections.abc import Sequence
+from collections.abc import Container, Iterable, Iterator, Sequence
 from typing import Any
 
 import numpy as np
 
 from lfdkit.errors import ConfigError
 from lfdkit.registry import ROBOTS
-from lfdkit.robots._drawing import DrawingRobot, Timing
+from lfdkit.robots._drawing import Timing
+from lfdkit.robots.replan import PREVIEW_TICKS, ReplanningRobot, Tick
 
 
 @ROBOTS.register("ur5e")
-class Ur5eRobot(DrawingRobot):
+class Ur5eRobot(ReplanningRobot):
     """A UR5e in robosuite drawing on a plane above its table.
 
     Args (and those of :class:`lfdkit.robots._drawing.DrawingRobot`):
@@ -38,6 +40,9 @@ class Ur5eRobot(DrawingRobot):
         frame_size: ``[width, height]`` of a frame, pixels.
         camera_view: ``[azimuth, elevation, distance]`` (degrees, degrees, m) of the camera,
             which looks at the middle of the drawn path from at least 3 times its size.
+        replan, goal_*: the online mode, see :class:`lfdkit.robots.replan.ReplanningRobot`;
+            online, the pen holds the last command for ``settle_s`` before its final position
+            is read.
     """
 
     def __init__(
@@ -56,9 +61,19 @@ class Ur5eRobot(DrawingRobot):
         camera_frames: int = 16,
         frame_size: Sequence[int] = (320, 240),
         camera_view: Sequence[float] = (180.0, -45.0, 0.4),
+        replan: str = "none",
+        goal_motion: str = "none",
+        goal_velocity: Sequence[float] = (0.0, 0.0),
+        goal_jump_s: float = 1.0,
+        goal_offset: Sequence[float] = (0.0, 0.0),
+        goal_radius: float = 0.0,
+        goal_period_s: float = 2.0,
     ) -> None:
         super().__init__(
             origin, orientation_deg, scale, max_speed, max_acceleration, timing, control_freq
+        )
+        self._configure_online(
+            replan, goal_motion, goal_velocity, goal_jump_s, goal_offset, goal_radius, goal_period_s
         )
         if not 0 < kp <= 5000 or not 0 < damping_ratio <= 5:
             raise ConfigError(
@@ -108,44 +123,84 @@ class Ur5eRobot(DrawingRobot):
         ahead = np.minimum(times + 0.5 * step, times[-1])
         return np.stack([np.interp(ahead, times, ideal[:, d]) for d in range(3)], axis=1)
 
-    def _track(
-        self, times: np.ndarray, commanded: np.ndarray
+    def _camera(self, path: np.ndarray) -> Any:
+        """A :class:`~lfdkit.robots._ur5e_sim.Camera` looking at ``path`` ``(m, 3)`` m, or None
+        without frames."""
+        if not self.camera_frames:
+            return None
+        from lfdkit.robots._ur5e_sim import Camera
+
+        low, high = path.min(axis=0), path.max(axis=0)
+        azimuth, elevation, distance = self.camera_view
+        view = (azimuth, elevation, max(distance, 3.0 * float(np.max(high - low))))
+        return Camera(self.sim.model, self.frame_size, 0.5 * (low + high), view)
+
+    def _draw(
+        self,
+        setpoints: Iterable[tuple[np.ndarray, np.ndarray | None]],
+        start: np.ndarray,
+        path: np.ndarray,
+        frame_steps: Container[int],
     ) -> tuple[np.ndarray, np.ndarray | None, dict[str, Any]]:
-        from lfdkit.robots._ur5e_sim import Camera, pen_rotvec
+        """Move to ``start`` ``(3,)`` m, settle, and send ``setpoints`` (see
+        :meth:`Ur5eSim.follow`) with a camera over ``path`` ``(m, 3)`` m.
+
+        Returns ``(executed (k, 3) m, frames or None, timing info)``.
+        """
+        from lfdkit.robots._ur5e_sim import pen_rotvec
 
         started = time.perf_counter()
         sim = self.sim
-        rotvec = pen_rotvec(sim.home_rotation, self.plane.normal)
-        sim.move_to(commanded[0], rotvec, self.max_speed, self.max_acceleration, self.settle_s)
-        camera = None
-        frame_steps = np.zeros(0, dtype=int)
-        if self.camera_frames:
-            low, high = commanded.min(axis=0), commanded.max(axis=0)
-            azimuth, elevation, distance = self.camera_view
-            view = (azimuth, elevation, max(distance, 3.0 * float(np.max(high - low))))
-            camera = Camera(sim.model, self.frame_size, 0.5 * (low + high), view)
-            frame_steps = np.linspace(0, len(times) - 1, self.camera_frames).round().astype(int)
+        self._rotvec = pen_rotvec(sim.home_rotation, self.plane.normal)
+        sim.move_to(start, self._rotvec, self.max_speed, self.max_acceleration, self.settle_s)
+        camera = self._camera(path)
         substeps_before = sim.n_substeps
         drawing_started = time.perf_counter()
         try:
-            executed, frames, tilt = sim.follow(
-                self.setpoints(times, commanded), rotvec, camera, frame_steps
-            )
+            executed, frames, tilt = sim.follow(setpoints, self._rotvec, camera, frame_steps)
         finally:
             if camera is not None:
                 camera.close()
         drawing_s = time.perf_counter() - drawing_started
-        if camera is not None:
-            drawing_s -= camera.render_s
-        substeps = sim.n_substeps - substeps_before
+        render_s = camera.render_s if camera is not None else 0.0
+        duration_s = (len(executed) - 1) / self.control_freq
         info = {
-            "duration_s": float(times[-1]),
+            "duration_s": duration_s,
             "pen_tilt_max_deg": tilt,
             "wall_s": time.perf_counter() - started,
-            "sim_wall_s": drawing_s,
-            "render_s": camera.render_s if camera is not None else 0.0,
-            "sim_steps_per_s": substeps / drawing_s,
-            "realtime_factor": float(times[-1]) / drawing_s,
+            "sim_wall_s": drawing_s - render_s,
+            "render_s": render_s,
+            "sim_steps_per_s": (sim.n_substeps - substeps_before) / (drawing_s - render_s),
+            "realtime_factor": duration_s / (drawing_s - render_s),
             "env_create_s": sim.create_s,
         }
         return executed, frames, info
+
+    def _track(
+        self, times: np.ndarray, commanded: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray | None, dict[str, Any]]:
+        frame_steps = np.linspace(0, len(times) - 1, self.camera_frames).round().astype(int)
+        setpoints = zip(self.setpoints(times, commanded), itertools.repeat(None))
+        return self._draw(setpoints, commanded[0], commanded, set(frame_steps.tolist()))
+
+    def _track_online(
+        self, ticks: Iterator[Tick], static_path: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray | None, dict[str, Any], np.ndarray]:
+        ticks = iter(ticks)
+        first = next(ticks)
+        every = max(1, len(static_path) // self.camera_frames) if self.camera_frames else 1
+        history = [first.command, first.command]  # the pen rests at the start before tick 0
+        window_times = np.arange(3 + PREVIEW_TICKS) / self.control_freq
+
+        def setpoints() -> Iterator[tuple[np.ndarray, np.ndarray | None]]:
+            for tick in itertools.chain([first], ticks):
+                window = np.vstack([history[-2], history[-1], tick.command, tick.preview])
+                history.append(tick.command)
+                yield self.setpoints(window_times, window)[2], tick.goal
+
+        executed, frames, info = self._draw(
+            setpoints(), first.command, static_path, range(0, 2**62, every)
+        )
+        for _ in range(int(round(self.settle_s * self.control_freq))):
+            self.sim.command(history[-1], self._rotvec)
+        return executed, frames, info, self.sim.pen_pose()[0]

@@ -1,0 +1,60 @@
+# @package _global_
+# A goal that moves while the arm draws (issue 15). The learned '7' (mean learner; 80 mm tall on
+# the table) is drawn while its goal stays (static), drifts, jumps or circles, in dataset units
+# (mm) from the trajectory's end. affine: at every control tick the rest of the path is re-mapped
+# by a similarity from the current command to the current goal and re-timed; dmp: the peer, a
+# DMP stepped with the current goal. The kinematic robot by default (seconds); on the arm:
+#   lfdkit -m experiment=moving_goal
+#   lfdkit -m experiment=moving_goal robot=ur5e robot.camera_frames=0
+defaults:
+  - override /dataset: handwriting
+  - override /preprocess: planar
+  - override /learner: mean
+  - override /generaliser: none
+  - override /robot: kinematic
+
+dataset:
+  shape: "7"
+split:
+  n_test: 0
+metrics: [mse]
+timing_repeats: 1
+
+task: drift
+tasks:
+  static: {motion: none, velocity: [0.0, 0.0], jump_s: 1.0, offset: [0.0, 0.0], radius: 0.0}
+  drift: {motion: drift, velocity: [4.0, -2.0], jump_s: 1.0, offset: [0.0, 0.0], radius: 0.0}
+  jump: {motion: jump, velocity: [0.0, 0.0], jump_s: 1.0, offset: [6.0, 4.0], radius: 0.0}
+  circle: {motion: circle, velocity: [0.0, 0.0], jump_s: 1.0, offset: [0.0, 0.0], radius: 4.0}
+robot:
+  replan: affine
+  goal_motion: ${tasks.${task}.motion}
+  goal_velocity: ${tasks.${task}.velocity}
+  goal_jump_s: ${tasks.${task}.jump_s}
+  goal_offset: ${tasks.${task}.offset}
+  goal_radius: ${tasks.${task}.radius}
+  goal_period_s: 2.0
+
+summary:
+  title: "Moving goal: re-planned at every control tick"
+  rows: [robot.replan]
+  order: [affine, dmp]
+  columns: task
+  metrics:
+    Goal error (mm): robot.online.final_goal_error_mm
+    Shape (Procrustes): robot.online.shape_procrustes
+    Max step (mm): robot.online.max_step_mm
+    Re-plan p99 (ms): robot.online.replan_ms_p99
+    Tracking RMS (mm): robot.tracking_rms_mm
+  panels: [task]
+
+hydra:
+  sweep:
+    dir: ${hydra.runtime.cwd}/outputs/multirun/moving_goal/${now:%Y-%m-%d_%H-%M-%S}-${lfdkit.run_id:}
+  sweeper:
+    params:
+      robot.replan: affine,dmp
+      task: static,drift,jump,circle
+  callbacks:
+    summary:
+      _target_: lfdkit.experiments.summary.SummaryCallback

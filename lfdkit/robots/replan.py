@@ -1,0 +1,703 @@
+"""Online re-planning: the goal moves while a drawing robot executes (issue 15).
+
+At every control tick a re-planner turns the current goal into the next commanded point:
+
+* ``affine``: the part of the path not yet executed is re-mapped by the similarity that keeps
+  the current commanded point and sends the path's end to the current goal
+  (:func:`similarity_about`, the affine generaliser's ``off_chord=scaled`` mode), so the command
+  never jumps and the rest of the path keeps its shape. Where the remaining path's chord (or the
+  new one) is too short to fix a similarity, the rest of the path is pulled to the goal by a
+  displacement growing linearly with arc length instead (:func:`pull_to`). The timing is then
+  re-done for the re-mapped rest within the speed and acceleration limits
+  (:class:`SimilarityReplanner`), in O(n) numpy per tick and no new objects.
+* ``dmp``: the peer, ``movement_primitives``' DMP imitating the statically timed path and
+  stepped once per tick with its goal set to the current goal (``configure(goal_y=...)``).
+
+The goal comes from a :data:`GoalSource`: scripted motions from the robot's config
+(:class:`GoalMotion`: a steady drift, a jump at a given time, a circle) or any Python callable,
+e.g. one fed by a ROS node (:meth:`lfdkit.robots.base.Robot.set_goal_source`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from abc import abstractmethod
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal, Protocol
+
+import numpy as np
+
+from lfdkit.atomic import atomic_path
+from lfdkit.errors import ConfigError, DataError
+from lfdkit.robots._drawing import DrawingRobot, arc_length, compare_paths, speed_profile
+from lfdkit.robots.base import Execution
+from lfdkit.types import Demonstration
+
+#: ``time_s -> goal`` ``(3,)`` world metres at that time since the drawing started; ``None``
+#: keeps the previous goal.
+GoalSource = Callable[[float], "np.ndarray | None"]
+Motion = Literal["none", "drift", "jump", "circle"]
+Method = Literal["none", "affine", "dmp"]
+#: Preview ticks a re-planner gives beyond the next command (the UR5e's feedforward needs them).
+PREVIEW_TICKS = 3
+#: Remaining chords shorter than this fraction of the remaining path's extent are not re-mapped
+#: by a similarity (its scale would blow up) but pulled to the goal (:func:`pull_to`).
+MIN_CHORD_FRACTION = 0.2
+
+
+@dataclass(frozen=True)
+class GoalMotion:
+    """A scripted goal motion, in dataset units, starting from the trajectory's own end.
+
+    Attributes:
+        motion: ``none``, ``drift`` (``velocity`` units/s from t = 0), ``jump`` (by ``offset``
+            at ``jump_s`` s) or ``circle`` (radius ``radius`` units, one turn per ``period_s``
+            s, through the end at t = 0, counter-clockwise in the plane).
+        velocity, offset: ``(2,)`` or ``(3,)`` dataset units (per second) in the plane frame.
+    """
+
+    motion: Motion = "none"
+    velocity: tuple[float, ...] = (0.0, 0.0)
+    jump_s: float = 1.0
+    offset: tuple[float, ...] = (0.0, 0.0)
+    radius: float = 0.0
+    period_s: float = 2.0
+
+    def __post_init__(self) -> None:
+        if self.motion not in ("none", "drift", "jump", "circle"):
+            raise ConfigError(
+                f"robot.goal_motion = {self.motion!r} should be none, drift, jump or circle"
+            )
+        for key, value in (("goal_velocity", self.velocity), ("goal_offset", self.offset)):
+            if len(value) not in (2, 3) or not np.all(np.isfinite(value)):
+                raise ConfigError(
+                    f"robot.{key} = {list(value)} needs 2 or 3 finite coordinates in dataset "
+                    "units (per second for the velocity)"
+                )
+        if self.jump_s < 0 or self.radius < 0 or not self.period_s > 0:
+            raise ConfigError(
+                f"robot.goal_jump_s and robot.goal_radius must be >= 0 and robot.goal_period_s "
+                f"> 0; got {self.jump_s}, {self.radius}, {self.period_s}"
+            )
+
+    def displacement(self, time_s: float) -> np.ndarray:
+        """``(3,)`` dataset units the goal has moved by at ``time_s``."""
+        if self.motion == "drift":
+            moved = np.asarray(self.velocity, float) * time_s
+        elif self.motion == "jump":
+            moved = np.asarray(self.offset, float) * float(time_s >= self.jump_s)
+        elif self.motion == "circle":
+            angle = 2.0 * np.pi * time_s / self.period_s
+            moved = self.radius * np.array([np.sin(angle), 1.0 - np.cos(angle)])
+        else:
+            moved = np.zeros(3)
+        return np.pad(moved, (0, 3 - len(moved)))
+
+    def source(self, end: np.ndarray, plane_axes: np.ndarray) -> GoalSource:
+        """The world goal source for a path ending at ``end`` ``(3,)`` m; ``plane_axes``
+        ``(3, 3)`` maps dataset units to world metres (``scale * rotation``)."""
+        end = np.asarray(end, float)
+
+        def goal(time_s: float) -> np.ndarray:
+            return end + plane_axes @ self.displacement(time_s)
+
+        return goal
+
+
+def similarity_about(pivot: np.ndarray, end: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """The ``(3, 3)`` linear part ``k R`` of the similarity fixing ``pivot`` that sends ``end``
+    to ``goal`` (all ``(3,)`` m): ``R`` the least rotation turning ``end - pivot`` towards
+    ``goal - pivot`` (about their cross product), ``k`` the ratio of their lengths.
+
+    For a goal in the path's plane this is the affine generaliser's ``off_chord=scaled`` map
+    fitted with start ``pivot`` (a test checks the two agree).
+    """
+    # Plain floats: numpy's overhead on 3-vectors would cost more than the whole O(n) re-map.
+    cx, cy, cz = (end - pivot).tolist()
+    nx, ny, nz = (goal - pivot).tolist()
+    length, new_length = (
+        math.sqrt(cx * cx + cy * cy + cz * cz),
+        math.sqrt(nx * nx + ny * ny + nz * nz),
+    )
+    ux, uy, uz = cx / length, cy / length, cz / length
+    vx, vy, vz = nx / new_length, ny / new_length, nz / new_length
+    ax, ay, az = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+    cosine = ux * vx + uy * vy + uz * vz
+    if cosine > -1.0 + 1e-12:
+        cross = np.array([[0.0, -az, ay], [az, 0.0, -ax], [-ay, ax, 0.0]])
+        rotation = np.eye(3) + cross + cross @ cross / (1.0 + cosine)
+    else:  # turned half way round: about any axis normal to the chord
+        axis = np.cross([ux, uy, uz], [1.0, 0.0, 0.0] if abs(ux) < 0.9 else [0.0, 1.0, 0.0])
+        axis /= np.linalg.norm(axis)
+        rotation = 2.0 * np.outer(axis, axis) - np.eye(3)
+    return (new_length / length) * rotation
+
+
+def _lengths(vectors: np.ndarray) -> np.ndarray:
+    """``(m,)`` Euclidean lengths of ``vectors`` ``(m, 3)``."""
+    return np.sqrt(np.einsum("ij,ij->i", vectors, vectors))
+
+
+def pull_to(points: np.ndarray, goal: np.ndarray) -> None:
+    """Move ``points`` ``(m, 3)`` m in place so the last reaches ``goal``, each by the end's
+    displacement times its share of the arc length from the first (which stays)."""
+    steps = _lengths(np.diff(points, axis=0))
+    total = steps.sum()
+    share = np.concatenate([[0.0], np.cumsum(steps) / total]) if total > 0 else np.ones(len(points))
+    share[0] = 0.0
+    points += share[:, None] * (goal - points[-1])
+
+
+class Replanner(Protocol):
+    """One control tick at a time: the next commanded point for the current goal."""
+
+    done: bool
+
+    def step(self, goal: np.ndarray) -> np.ndarray:
+        """Advance one tick towards ``goal`` ``(3,)`` m; return the command ``(3,)`` m."""
+
+    def preview(self) -> np.ndarray:
+        """``(PREVIEW_TICKS, 3)`` m: the commands of the next ticks if the goal stays put."""
+
+    def plan(self) -> np.ndarray:
+        """``(m, 3)`` m: the rest of the path as now planned, from the last command."""
+
+
+class SimilarityReplanner:
+    """The rest of ``path`` re-mapped by a similarity and re-timed at every tick.
+
+    Args:
+        path: ``(n, 3)`` m, the path to draw (the robot's mapped trajectory).
+        rate_hz: control ticks per second.
+        max_speed: m/s; no command step is longer than ``max_speed / rate_hz``.
+        max_acceleration: m/s^2, tangential and centripetal, as in
+            :func:`lfdkit.robots._drawing.speed_profile`.
+
+    The speed allowed at each point of the remaining path comes from the path's own
+    rest-to-rest profile without the speed cap (computed once): a similarity of scale ``k``
+    multiplies it by ``sqrt(k)`` (curvature and braking distance both scale), then the cap
+    ``max_speed`` applies. The speed changes by at most ``max_acceleration / rate_hz`` a tick.
+    """
+
+    def __init__(
+        self, path: np.ndarray, rate_hz: float, max_speed: float, max_acceleration: float
+    ) -> None:
+        self.path = np.array(path, dtype=float)
+        self.dt = 1.0 / rate_hz
+        self.max_speed, self.max_acceleration = max_speed, max_acceleration
+        self.base_arc = arc_length(self.path)
+        self.profile_along, speed, _ = speed_profile(self.path, np.inf, max_acceleration)
+        # Squared speeds interpolate exactly on the constant-acceleration ramps of the profile.
+        self.profile_speed2 = speed**2
+        self.points = self.path.copy()  # the plan: rows from self.index on are not executed
+        self._arc = self.base_arc.copy()  # cumulative arc length of self.points, m
+        self._base = self.base_arc.copy()  # where each row of self.points was on ``path``, m
+        self.index, self.fraction, self.speed = 0, 0.0, 0.0
+        self.goal_speed = 0.0  # m/s, from the last two goals
+        self.done = False
+
+    # -- geometry of the plan ----------------------------------------------------------------
+
+    def _locate(self, index: int, fraction: float, distance: float) -> tuple[int, float]:
+        """The plan position ``distance`` m along the plan from ``(index, fraction)``, at most
+        the end."""
+        arc = self._arc
+        target = arc[index] + fraction * (arc[index + 1] - arc[index]) + distance
+        if target >= arc[-1]:
+            return len(arc) - 2, 1.0
+        new_index = index + int(np.searchsorted(arc[index:], target, side="right")) - 1
+        segment = arc[new_index + 1] - arc[new_index]
+        return new_index, (target - arc[new_index]) / segment if segment > 0 else 0.0
+
+    def _point(self, index: int, fraction: float) -> np.ndarray:
+        return self.points[index] + fraction * (self.points[index + 1] - self.points[index])
+
+    def _on_path(self, index: int, fraction: float) -> float:
+        """Arc length (m) along the original ``path`` of a plan position."""
+        return self._base[index] + fraction * (self._base[index + 1] - self._base[index])
+
+    def _allowed_speed(self, index: int, fraction: float, scale: float) -> float:
+        on_path = self._on_path(index, fraction)
+        cap2 = float(np.interp(on_path, self.profile_along, self.profile_speed2))
+        return min(self.max_speed, np.sqrt(scale * cap2))
+
+    def _scale(self) -> float:
+        """Length of the plan's rest over the original path's rest (1 for a static goal)."""
+        plan_rest = self._arc[-1] - self._arc[self.index]
+        path_rest = self._base[-1] - self._base[self.index]
+        return plan_rest / path_rest if path_rest > 0 else 1.0
+
+    def _advance(
+        self, index: int, fraction: float, speed: float, scale: float
+    ) -> tuple[int, float, float, bool]:
+        """One tick of the timing from ``(index, fraction)`` at ``speed`` m/s: returns
+        ``(index, fraction, speed, finished)``. The speed allowed where the tick would end at
+        full acceleration bounds the new speed, but never below twice the goal's speed (else
+        the pen could not catch a goal that keeps moving); the path is finished once the rest
+        is shorter than a tick's travel from rest plus the goal's travel in two ticks."""
+        dt, accel = self.dt, self.max_acceleration
+        ahead = self._locate(index, fraction, (speed + 0.5 * accel * dt) * dt)
+        allowed = max(self._allowed_speed(*ahead, scale), 2.0 * self.goal_speed)
+        new_speed = min(speed + accel * dt, allowed, self.max_speed)
+        travel = 0.5 * (speed + new_speed) * dt
+        arc = self._arc
+        rest = arc[-1] - arc[index] - fraction * (arc[index + 1] - arc[index])
+        slack = (0.5 * accel * dt + 2.0 * self.goal_speed) * dt
+        if rest <= min(travel + slack, self.max_speed * dt):
+            return len(arc) - 2, 1.0, new_speed, True
+        return *self._locate(index, fraction, travel), new_speed, False
+
+    # -- the tick ----------------------------------------------------------------------------
+
+    def remap(self, goal: np.ndarray) -> None:
+        """Re-map the plan's rest from the current command to ``goal`` ``(3,)`` m (O(n))."""
+        index, fraction = self.index, self.fraction
+        here = self._point(index, fraction)
+        # The command becomes the first row of the rest (the row behind it is executed).
+        self.points[index] = here
+        self._arc[index] += fraction * (self._arc[index + 1] - self._arc[index])
+        self._base[index] += fraction * (self._base[index + 1] - self._base[index])
+        self.fraction = 0.0
+        rest = self.points[index:]
+        end = rest[-1]
+        if np.array_equal(end, goal):
+            return
+        offsets = rest - here
+        lengths = _lengths(offsets)
+        extent, chord = lengths.max(), lengths[-1]
+        if min(chord, math.dist(goal, here)) > MIN_CHORD_FRACTION * extent:
+            linear = similarity_about(here, end, goal)
+            rest[1:] = here + offsets[1:] @ linear.T
+            rest[-1] = goal
+        else:
+            pull_to(rest, goal)
+        self._arc[index + 1 :] = self._arc[index] + np.cumsum(_lengths(rest[1:] - rest[:-1]))
+
+    def step(self, goal: np.ndarray) -> np.ndarray:
+        self.goal_speed = float(np.linalg.norm(goal - self.points[-1])) / self.dt
+        self.remap(goal)
+        index, fraction, speed, finished = self._advance(
+            self.index, self.fraction, self.speed, self._scale()
+        )
+        self.index, self.fraction, self.speed, self.done = index, fraction, speed, finished
+        if finished:
+            self.speed = 0.0
+            return self.points[-1].copy()
+        return self._point(index, fraction)
+
+    def preview(self) -> np.ndarray:
+        state = (self.index, self.fraction, self.speed, self.done)
+        scale = self._scale()
+        ahead = []
+        for _ in range(PREVIEW_TICKS):
+            if state[3]:
+                ahead.append(self.points[-1])
+                continue
+            state = self._advance(state[0], state[1], state[2], scale)
+            ahead.append(self.points[-1] if state[3] else self._point(state[0], state[1]))
+        return np.array(ahead)
+
+    def plan(self) -> np.ndarray:
+        return np.vstack([self._point(self.index, self.fraction), self.points[self.index + 1 :]])
+
+
+class DmpReplanner:
+    """The peer: a DMP imitating the statically timed path, stepped with the current goal.
+
+    Args:
+        times: ``(m,)`` s and ``waypoints`` ``(m, 3)`` m: the static plan at the control rate.
+        rate_hz: control ticks per second (the DMP's ``dt``).
+        n_weights_per_dim, alpha_y, beta_y: as for the ``dmp`` generaliser.
+    """
+
+    def __init__(
+        self,
+        times: np.ndarray,
+        waypoints: np.ndarray,
+        rate_hz: float,
+        n_weights_per_dim: int = 30,
+        alpha_y: float = 25.0,
+        beta_y: float = 6.25,
+    ) -> None:
+        from lfdkit.learners._mp import _import, dmp_weights
+
+        weights = dmp_weights(times, waypoints, n_weights_per_dim, alpha_y, beta_y, 0.0)
+        self.dmp = _import("dmp").DMP(
+            3,
+            execution_time=float(times[-1] - times[0]),
+            dt=1.0 / rate_hz,
+            n_weights_per_dim=n_weights_per_dim,
+            alpha_y=alpha_y,
+            beta_y=beta_y,
+        )
+        self.dmp.forcing_term.weights_[:, :] = weights
+        self.dmp.configure(start_y=waypoints[0].copy(), goal_y=waypoints[-1].copy())
+        self.n_ticks = len(times) - 1
+        self.ticks = 0
+        self.y, self.yd = waypoints[0].copy(), np.zeros(3)
+        self.done = False
+
+    def step(self, goal: np.ndarray) -> np.ndarray:
+        self.dmp.configure(goal_y=np.asarray(goal, float))
+        self.y, self.yd = self.dmp.step(self.y, self.yd)
+        self.ticks += 1
+        self.done = self.ticks >= self.n_ticks
+        return self.y.copy()
+
+    def preview(self) -> np.ndarray:
+        return self._rollout(PREVIEW_TICKS)[1:]
+
+    def _rollout(self, n_ticks: int) -> np.ndarray:
+        """``(n_ticks + 1, 3)`` m: the state and the next ``n_ticks`` steps, the DMP restored."""
+        dmp = self.dmp
+        saved = (dmp.t, dmp.last_t, dmp.initialized, dmp.current_y.copy(), dmp.current_yd.copy())
+        y, yd, ahead = self.y, self.yd, [self.y]
+        for _ in range(n_ticks):
+            y, yd = dmp.step(y, yd)
+            ahead.append(y)
+        dmp.t, dmp.last_t, dmp.initialized, dmp.current_y, dmp.current_yd = saved
+        return np.array(ahead)
+
+    def plan(self) -> np.ndarray:
+        """The DMP's rollout from its state to the current goal, ``(k, 3)`` m."""
+        return self._rollout(max(self.n_ticks - self.ticks, 1))
+
+
+@dataclass
+class OnlineRecord:
+    """What happened tick by tick in an online run (tick 0 is the start, before any re-plan).
+
+    Attributes:
+        times: ``(m,)`` s. ``commanded``, ``goals``: ``(m, 3)`` m, world frame.
+        replan_s: ``(m - 1,)`` seconds each tick's re-plan took.
+        plans: ``(tick, (k, 3) m)`` snapshots of the planned rest of the path.
+        method: the re-planner (``affine`` or ``dmp``).
+    """
+
+    times: np.ndarray
+    commanded: np.ndarray
+    goals: np.ndarray
+    replan_s: np.ndarray
+    plans: list[tuple[int, np.ndarray]] = field(default_factory=list)
+    method: str = ""
+
+
+@dataclass(frozen=True)
+class Tick:
+    """One control tick: its number, the command ``(3,)`` m, the commands planned for the next
+    :data:`PREVIEW_TICKS` ticks ``(PREVIEW_TICKS, 3)`` m and the goal ``(3,)`` m."""
+
+    index: int
+    command: np.ndarray
+    preview: np.ndarray
+    goal: np.ndarray
+
+
+class OnlineRun:
+    """Ticks a re-planner with a goal source until it is done; iterate :meth:`ticks`.
+
+    Args:
+        replanner: a :class:`Replanner` starting at ``start`` ``(3,)`` m.
+        source: the goal source; ``first_goal`` ``(3,)`` m is the goal before it is asked.
+        rate_hz: control ticks per second.
+        max_ticks: ticks after which a goal that is never reached raises :class:`DataError`.
+        expected_ticks: the static plan's length; plans are kept at ``n_snapshots`` ticks
+            spread over it.
+    """
+
+    def __init__(
+        self,
+        replanner: Replanner,
+        source: GoalSource,
+        start: np.ndarray,
+        first_goal: np.ndarray,
+        rate_hz: float,
+        max_ticks: int,
+        expected_ticks: int,
+        n_snapshots: int = 6,
+    ) -> None:
+        self.replanner, self.source = replanner, source
+        self.start, self.first_goal = np.asarray(start, float), np.asarray(first_goal, float)
+        self.rate_hz, self.max_ticks = rate_hz, max_ticks
+        self.every = max(1, expected_ticks // (n_snapshots + 1))
+        self.n_snapshots = n_snapshots
+        self.record: OnlineRecord | None = None
+
+    def _goal(self, time_s: float, goal: np.ndarray) -> np.ndarray:
+        wanted = self.source(time_s)
+        if wanted is None:
+            return goal
+        checked = np.asarray(wanted, dtype=float)
+        if checked.shape != (3,) or not np.all(np.isfinite(checked)):
+            raise DataError(
+                f"the goal source gave {wanted!r} at {time_s:.3f} s; it must return 3 finite "
+                "world coordinates in metres (or None to keep the goal)"
+            )
+        return checked
+
+    def ticks(self) -> Iterator[Tick]:
+        """Yields a :class:`Tick` per control tick, the start first, so a robot can send each
+        command as it comes; :attr:`record` is set at the end."""
+        replanner, dt = self.replanner, 1.0 / self.rate_hz
+        goal = self.first_goal
+        commanded, goals, replan_s = [self.start], [goal], []
+        plans: list[tuple[int, np.ndarray]] = []
+        yield Tick(0, self.start, replanner.preview(), goal)
+        tick = 0
+        while not replanner.done:
+            tick += 1
+            if tick > self.max_ticks:
+                raise DataError(
+                    f"online re-planning did not reach the goal in {self.max_ticks} ticks "
+                    f"({self.max_ticks * dt:.1f} s); the goal moved away faster than the pen "
+                    "can follow (robot.max_speed)"
+                )
+            goal = self._goal(tick * dt, goal)
+            started = time.perf_counter()
+            command = replanner.step(goal)
+            replan_s.append(time.perf_counter() - started)
+            if tick % self.every == 0 and len(plans) < self.n_snapshots:
+                plans.append((tick, replanner.plan()))
+            commanded.append(command)
+            goals.append(goal)
+            yield Tick(tick, command, replanner.preview(), goal)
+        self.record = OnlineRecord(
+            np.arange(len(commanded)) * dt,
+            np.array(commanded),
+            np.array(goals),
+            np.array(replan_s),
+            plans,
+        )
+
+
+def continuity(commanded: np.ndarray, rate_hz: float) -> dict[str, float]:
+    """Largest command step (mm), acceleration (m/s^2) and jerk (m/s^3) of ``commanded``
+    ``(m, 3)`` m sampled at ``rate_hz`` (finite differences)."""
+    velocity = np.diff(commanded, axis=0) * rate_hz
+    acceleration = np.diff(velocity, axis=0) * rate_hz
+    jerk = np.diff(acceleration, axis=0) * rate_hz
+
+    def largest(values: np.ndarray) -> float:
+        return float(np.linalg.norm(values, axis=1).max()) if len(values) else 0.0
+
+    return {
+        "max_step_mm": 1000.0 * largest(velocity) / rate_hz,
+        "max_acceleration": largest(acceleration),
+        "max_jerk": largest(jerk),
+    }
+
+
+def summarise(record: OnlineRecord, rate_hz: float, max_speed: float) -> dict[str, float]:
+    """The ``robot.replan.*`` metrics of an online run (without the tracking ones)."""
+    replan_ms = 1000.0 * record.replan_s
+    return {
+        "replan_ms_median": float(np.median(replan_ms)),
+        "replan_ms_p99": float(np.percentile(replan_ms, 99)),
+        "n_ticks": len(record.replan_s),
+        "step_limit_mm": 1000.0 * max_speed / rate_hz,
+        **continuity(record.commanded, rate_hz),
+        "goal_moved_mm": 1000.0 * float(np.linalg.norm(record.goals[-1] - record.goals[0])),
+    }
+
+
+class ReplanningRobot(DrawingRobot):
+    """A drawing robot with an online mode: ``replan`` ``affine`` or ``dmp`` re-plans every
+    control tick for a goal that moves (scripted by the ``goal_*`` keys, or any Python
+    :data:`GoalSource` given to :meth:`set_goal_source`).
+
+    Subclasses call :meth:`_configure_online` and implement :meth:`_track_online`.
+    """
+
+    replan: Method = "none"
+    motion: GoalMotion = GoalMotion()
+    _goal_source: GoalSource | None = None
+
+    def _configure_online(
+        self,
+        replan: str,
+        goal_motion: str,
+        goal_velocity: Sequence[float],
+        goal_jump_s: float,
+        goal_offset: Sequence[float],
+        goal_radius: float,
+        goal_period_s: float,
+    ) -> None:
+        """Check and keep the online settings (the robot's ``replan`` and ``goal_*`` keys)."""
+        self.replan = check_method(self.registry_name, replan)
+        self.motion = motion_from_config(
+            goal_motion, goal_velocity, goal_jump_s, goal_offset, goal_radius, goal_period_s
+        )
+        if self.replan == "none" and self.motion.motion != "none":
+            raise ConfigError(
+                f"robot '{self.registry_name}': goal_motion={self.motion.motion} needs "
+                "robot.replan=affine (or dmp, the peer) to follow the moving goal"
+            )
+
+    def set_goal_source(self, source: GoalSource | None) -> None:
+        """Follow ``source`` (``time_s -> (3,)`` world metres, or None to keep the goal) in
+        the next executions instead of the scripted ``goal_*`` motion; None goes back to it.
+        ``robot.plane.to_world([[x, y]])[0]`` turns dataset units into world metres."""
+        if source is not None and not callable(source):
+            raise ConfigError(
+                f"robot '{self.registry_name}': a goal source must be callable "
+                f"(time_s -> world goal), got {type(source).__name__}"
+            )
+        self._goal_source = source
+
+    def execute(self, trajectory: Demonstration) -> Execution:
+        """Draw ``trajectory``; online (re-planned every tick) unless ``replan`` is none."""
+        if self.replan == "none":
+            if self._goal_source is not None:
+                raise ConfigError(
+                    f"robot '{self.registry_name}': a goal source is set but robot.replan is "
+                    "none; set robot.replan=affine (or dmp) to follow it"
+                )
+            return super().execute(trajectory)
+        return self._execute_online(trajectory)
+
+    def _execute_online(self, trajectory: Demonstration) -> Execution:
+        times, waypoints = self.plan(trajectory)  # reach check and the static timing
+        world = self.plane.to_world(trajectory.positions)
+        rate = self.control_freq
+        replanner: Replanner
+        if self.replan == "dmp":
+            replanner = DmpReplanner(times, waypoints, rate)
+        else:
+            replanner = SimilarityReplanner(world, rate, self.max_speed, self.max_acceleration)
+        source = self._goal_source or self.motion.source(
+            world[-1], self.plane.scale * self.plane.rotation
+        )
+        run = OnlineRun(
+            replanner, source, waypoints[0], world[-1], rate, 20 * len(times), len(times)
+        )
+        executed, frames, info, final = self._track_online(self._reachable(run.ticks()), waypoints)
+        record = run.record
+        assert record is not None  # the ticks ran to the end
+        record.method = self.replan
+        execution = Execution(record.commanded, executed, record.times, frames, {}, record)
+        from lfdkit.metrics.trajectory import procrustes
+
+        online = {
+            "method": self.replan,
+            **summarise(record, rate, self.max_speed),
+            "final_goal_error_mm": 1000.0 * float(np.linalg.norm(final - record.goals[-1])),
+            "shape_procrustes": procrustes(
+                self.on_trajectory(trajectory, execution), trajectory.positions
+            ),
+            "static_duration_s": float(times[-1]),
+        }
+        execution.info = {
+            **compare_paths(record.commanded, executed),
+            **info,
+            "online": online,
+        }
+        return execution
+
+    def _reachable(self, ticks: Iterator[Tick]) -> Iterator[Tick]:
+        """``ticks``, each command checked against the arm's reach before it is sent."""
+        for tick in ticks:
+            self.workspace.check(
+                tick.command[None],
+                self.plane.normal,
+                self.registry_name,
+                f"The re-planned path left the arm's reach at {tick.index / self.control_freq:.2f}"
+                " s: move the goal less, or robot.origin towards the arm.",
+            )
+            yield tick
+
+    @abstractmethod
+    def _track_online(
+        self, ticks: Iterator[Tick], static_path: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray | None, dict[str, Any], np.ndarray]:
+        """Send each tick's command as it comes.
+
+        Args:
+            ticks: the control ticks, the start first.
+            static_path: ``(m, 3)`` m, the plan for a goal that stays (to aim a camera).
+
+        Returns:
+            ``(executed (k, 3) m at the ticks, frames or None, info scalars, the pen's final
+            position (3,) m once it has come to rest)``.
+        """
+
+    def plot(self, execution: Execution, path: Path) -> list[Path]:
+        """The figures of :meth:`DrawingRobot.plot`, and ``replan.png`` beside them for an
+        online run."""
+        written = super().plot(execution, path)
+        if execution.online is not None:
+            written.append(plot_online(self, execution, Path(path).with_name("replan.png")))
+        return written
+
+
+def plot_online(robot: DrawingRobot, execution: Execution, path: Path) -> Path:
+    """Left: the moving goal, a few successive plans and the executed path (plane
+    coordinates, dataset units); right: the re-plan time of every tick. Returns ``path``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    record = execution.online
+    assert record is not None
+    to_plane = robot.plane.to_plane
+    figure, (left, right) = plt.subplots(1, 2, figsize=(10, 4.2))
+    goals, executed = to_plane(record.goals), to_plane(execution.executed)
+    for number, (_tick, plan) in enumerate(record.plans):
+        points = to_plane(plan)
+        label = "plans (every few ticks)" if number == 0 else None
+        left.plot(points[:, 0], points[:, 1], color="0.6", lw=0.8, ls="--", label=label)
+        left.plot(*points[0, :2], ".", color="0.4", ms=4)
+    left.plot(executed[:, 0], executed[:, 1], "C3", lw=1.5, label="executed")
+    left.plot(goals[:, 0], goals[:, 1], "C0", lw=1.2, label="goal")
+    left.plot(*goals[-1, :2], "C0o", ms=5)
+    left.plot(*executed[0, :2], "go", label="start")
+    left.set_aspect("equal", adjustable="datalim")
+    left.set_xlabel("plane x (dataset units)")
+    left.set_ylabel("plane y (dataset units)")
+    left.legend(loc="best", fontsize=8)
+    online = execution.info.get("online", {})
+    left.set_title(
+        f"{record.method}: goal error {online.get('final_goal_error_mm', float('nan')):.2f} mm, "
+        f"shape {online.get('shape_procrustes', float('nan')):.3f}"
+    )
+    right.plot(record.times[1:], 1000.0 * record.replan_s, "C2", lw=1.0)
+    right.set_xlabel("time (s)")
+    right.set_ylabel("re-plan time (ms)")
+    right.set_title(f"re-plan per tick: p99 {online.get('replan_ms_p99', float('nan')):.3f} ms")
+    figure.tight_layout()
+    with atomic_path(path) as tmp:
+        figure.savefig(tmp, dpi=120)
+    plt.close(figure)
+    return path
+
+
+def check_method(name: str, method: object) -> Method:
+    """``robot.replan`` checked where it enters."""
+    if method not in ("none", "affine", "dmp"):
+        raise ConfigError(
+            f"robot '{name}': replan = {method!r} should be none (execute the plan as it is), "
+            "affine (re-map the rest of the path by a similarity every tick) or dmp (the peer)"
+        )
+    return method  # type: ignore[return-value]
+
+
+def motion_from_config(
+    motion: str,
+    velocity: Sequence[float],
+    jump_s: float,
+    offset: Sequence[float],
+    radius: float,
+    period_s: float,
+) -> GoalMotion:
+    """A :class:`GoalMotion` from the robot's ``goal_*`` keys (checked there)."""
+    return GoalMotion(
+        motion,  # type: ignore[arg-type]
+        tuple(float(v) for v in velocity),
+        float(jump_s),
+        tuple(float(v) for v in offset),
+        float(radius),
+        float(period_s),
+    )
