@@ -107,6 +107,19 @@ def test_a_drifting_goal_keeps_the_shape_of_every_plan() -> None:
     assert info["shape_procrustes"] < 0.1
 
 
+def test_a_predicted_drift_is_met_with_the_shape_kept() -> None:
+    _, plain = online(DRIFT)
+    robot, predicted = online({**DRIFT, "predict_goal": True})
+    info = predicted.info["online"]
+    assert info["predict_goal"] and info["max_step_mm"] <= info["step_limit_mm"] * (1 + 1e-9)
+    assert info["final_goal_error_mm"] < 0.2  # the goal moves 0.2 mm per tick
+    assert info["shape_procrustes"] < 0.25 * plain.info["online"]["shape_procrustes"]
+    # a jump is not extrapolated: the median velocity ignores it
+    _, jump = online(JUMP)
+    _, jump_predicted = online({**JUMP, "predict_goal": True})
+    np.testing.assert_allclose(jump_predicted.commanded, jump.commanded, atol=1e-12)
+
+
 def test_the_dmp_peer_follows_the_goal_tick_by_tick() -> None:
     _, static = online({"replan": "dmp"})
     assert static.info["online"]["final_goal_error_mm"] < 1.0
@@ -148,6 +161,7 @@ def test_a_goal_out_of_reach_stops_before_the_command_is_sent() -> None:
         ({"goal_motion": "spiral"}, "goal_motion = 'spiral'"),
         ({"goal_motion": "drift", "goal_velocity": [1.0]}, "goal_velocity"),
         ({"goal_motion": "circle", "goal_period_s": 0.0}, "goal_period_s"),
+        ({"predict_goal": "yes"}, "'predict_goal' = 'yes' should be bool"),
     ],
 )
 def test_online_settings_are_checked(params: dict, message: str) -> None:
@@ -201,8 +215,9 @@ def test_moving_goal_multirun_writes_its_summary(tmp_path: Path) -> None:
     )
     assert done.returncode == 0, done.stderr[-2000:]
     text = (sweep_dir / "summary.md").read_text()
-    assert "| affine |" in text and "| dmp |" in text and "2 of 2 jobs finished." in text
+    assert "| affine False |" in text and "| dmp True |" in text
+    assert "4 of 4 jobs finished." in text
     with (sweep_dir / "summary.csv").open() as stream:
         rows = {row["method"]: row for row in csv.DictReader(stream)}
-    assert float(rows["affine"]["Goal error (mm) mean"]) < 1e-6
-    assert float(rows["dmp"]["Goal error (mm) mean"]) > 0.01
+    assert float(rows["affine False"]["Goal error (mm) (task=jump) mean"]) < 1e-6
+    assert float(rows["dmp False"]["Goal error (mm) (task=jump) mean"]) > 0.01

@@ -3,7 +3,9 @@
 # the table) is drawn while its goal stays (static), drifts, jumps or circles, in dataset units
 # (mm) from the trajectory's end. affine: at every control tick the rest of the path is re-mapped
 # by a similarity from the current command to the current goal and re-timed; dmp: the peer, a
-# DMP stepped with the current goal. The kinematic robot by default (seconds); on the arm:
+# DMP stepped with the current goal; each with and without predict_goal (the goal extrapolated
+# at its recent velocity to when the path ends). The kinematic robot by default (seconds); on
+# the arm:
 #   lfdkit -m experiment=moving_goal
 #   lfdkit -m experiment=moving_goal robot=ur5e robot.camera_frames=0
 defaults:
@@ -37,8 +39,9 @@ robot:
 
 summary:
   title: "Moving goal: re-planned at every control tick"
-  rows: [robot.replan]
-  order: [affine, dmp]
+  # predict_goal labels the rows (False: the current goal; True: the goal extrapolated).
+  rows: [robot.replan, robot.predict_goal]
+  order: [affine False, affine True, dmp False, dmp True]
   columns: task
   metrics:
     Goal error (mm): robot.online.final_goal_error_mm
@@ -54,6 +57,7 @@ hydra:
   sweeper:
     params:
       robot.replan: affine,dmp
+      robot.predict_goal: false,true
       task: static,drift,jump,circle
   callbacks:
     summary:

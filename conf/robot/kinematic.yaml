@@ -21,3 +21,7 @@ goal_jump_s: 1.0
 goal_offset: [0.0, 0.0]
 goal_radius: 0.0
 goal_period_s: 2.0
+# Map the rest of the path to the goal extrapolated at its recent velocity to when the path
+# ends (meets a steadily moving goal with the shape nearly kept; a turning goal is better left
+# unpredicted).
+predict_goal: false

@@ -40,12 +40,20 @@ class KinematicRobot(ReplanningRobot):
         goal_offset: Sequence[float] = (0.0, 0.0),
         goal_radius: float = 0.0,
         goal_period_s: float = 2.0,
+        predict_goal: bool = False,
     ) -> None:
         super().__init__(
             origin, orientation_deg, scale, max_speed, max_acceleration, timing, control_freq
         )
         self._configure_online(
-            replan, goal_motion, goal_velocity, goal_jump_s, goal_offset, goal_radius, goal_period_s
+            replan,
+            goal_motion,
+            goal_velocity,
+            goal_jump_s,
+            goal_offset,
+            goal_radius,
+            goal_period_s,
+            predict_goal,
         )
 
     def _track(

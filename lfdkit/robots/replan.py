@@ -32,7 +32,13 @@ import numpy as np
 
 from lfdkit.atomic import atomic_path
 from lfdkit.errors import ConfigError, DataError
-from lfdkit.robots._drawing import DrawingRobot, arc_length, compare_paths, speed_profile
+from lfdkit.robots._drawing import (
+    DrawingRobot,
+    arc_length,
+    compare_paths,
+    sample_progress,
+    speed_profile,
+)
 from lfdkit.robots.base import Execution
 from lfdkit.types import Demonstration
 
@@ -43,6 +49,9 @@ Motion = Literal["none", "drift", "jump", "circle"]
 Method = Literal["none", "affine", "dmp"]
 #: Preview ticks a re-planner gives beyond the next command (the UR5e's feedforward needs them).
 PREVIEW_TICKS = 3
+#: Ticks over which the goal's velocity is estimated for its prediction (the median, so a jump
+#: in one tick is ignored).
+PREDICTION_TICKS = 5
 #: Remaining chords shorter than this fraction of the remaining path's extent are not re-mapped
 #: by a similarity (its scale would blow up) but pulled to the goal (:func:`pull_to`).
 MIN_CHORD_FRACTION = 0.2
@@ -165,6 +174,10 @@ class Replanner(Protocol):
     def plan(self) -> np.ndarray:
         """``(m, 3)`` m: the rest of the path as now planned, from the last command."""
 
+    def remaining_s(self) -> float:
+        """Seconds the rest of the path takes on its static timing (the goal's prediction
+        horizon)."""
+
 
 class SimilarityReplanner:
     """The rest of ``path`` re-mapped by a similarity and re-timed at every tick.
@@ -192,6 +205,10 @@ class SimilarityReplanner:
         self.profile_along, speed, _ = speed_profile(self.path, np.inf, max_acceleration)
         # Squared speeds interpolate exactly on the constant-acceleration ramps of the profile.
         self.profile_speed2 = speed**2
+        seconds, distance = sample_progress(
+            self.profile_along, np.minimum(speed, max_speed), 1000.0
+        )
+        self._static_time = (distance, seconds)  # static timing: seconds to reach a distance
         self.points = self.path.copy()  # the plan: rows from self.index on are not executed
         self._arc = self.base_arc.copy()  # cumulative arc length of self.points, m
         self._base = self.base_arc.copy()  # where each row of self.points was on ``path``, m
@@ -303,6 +320,11 @@ class SimilarityReplanner:
     def plan(self) -> np.ndarray:
         return np.vstack([self._point(self.index, self.fraction), self.points[self.index + 1 :]])
 
+    def remaining_s(self) -> float:
+        distance, seconds = self._static_time
+        on_path = self._on_path(self.index, self.fraction)
+        return float(seconds[-1] - np.interp(on_path, distance, seconds))
+
 
 class DmpReplanner:
     """The peer: a DMP imitating the statically timed path, stepped with the current goal.
@@ -365,6 +387,9 @@ class DmpReplanner:
         """The DMP's rollout from its state to the current goal, ``(k, 3)`` m."""
         return self._rollout(max(self.n_ticks - self.ticks, 1))
 
+    def remaining_s(self) -> float:
+        return max(self.n_ticks - self.ticks, 0) * self.dmp.dt_
+
 
 @dataclass
 class OnlineRecord:
@@ -406,6 +431,8 @@ class OnlineRun:
         max_ticks: ticks after which a goal that is never reached raises :class:`DataError`.
         expected_ticks: the static plan's length; plans are kept at ``n_snapshots`` ticks
             spread over it.
+        predict: give the re-planner the goal extrapolated to the end of the path
+            (:meth:`predicted`) instead of the goal itself.
     """
 
     def __init__(
@@ -417,6 +444,7 @@ class OnlineRun:
         rate_hz: float,
         max_ticks: int,
         expected_ticks: int,
+        predict: bool = False,
         n_snapshots: int = 6,
     ) -> None:
         self.replanner, self.source = replanner, source
@@ -424,6 +452,7 @@ class OnlineRun:
         self.rate_hz, self.max_ticks = rate_hz, max_ticks
         self.every = max(1, expected_ticks // (n_snapshots + 1))
         self.n_snapshots = n_snapshots
+        self.predict = predict
         self.record: OnlineRecord | None = None
 
     def _goal(self, time_s: float, goal: np.ndarray) -> np.ndarray:
@@ -437,6 +466,18 @@ class OnlineRun:
                 "world coordinates in metres (or None to keep the goal)"
             )
         return checked
+
+    def predicted(self, goals: list[np.ndarray]) -> np.ndarray:
+        """The last of ``goals`` moved on at their velocity (median over the last
+        :data:`PREDICTION_TICKS` ticks, so one jump does not count) for the time the
+        re-planner will have left after this tick: a goal moving steadily is met where it
+        will be."""
+        recent = np.array(goals[-PREDICTION_TICKS - 1 :])
+        if len(recent) < 2:
+            return recent[-1]
+        velocity = np.median(np.diff(recent, axis=0), axis=0) * self.rate_hz
+        horizon = max(self.replanner.remaining_s() - 1.0 / self.rate_hz, 0.0)
+        return recent[-1] + velocity * horizon
 
     def ticks(self) -> Iterator[Tick]:
         """Yields a :class:`Tick` per control tick, the start first, so a robot can send each
@@ -457,7 +498,7 @@ class OnlineRun:
                 )
             goal = self._goal(tick * dt, goal)
             started = time.perf_counter()
-            command = replanner.step(goal)
+            command = replanner.step(self.predicted([*goals, goal]) if self.predict else goal)
             replan_s.append(time.perf_counter() - started)
             if tick % self.every == 0 and len(plans) < self.n_snapshots:
                 plans.append((tick, replanner.plan()))
@@ -512,6 +553,7 @@ class ReplanningRobot(DrawingRobot):
     """
 
     replan: Method = "none"
+    predict_goal: bool = False
     motion: GoalMotion = GoalMotion()
     _goal_source: GoalSource | None = None
 
@@ -524,9 +566,12 @@ class ReplanningRobot(DrawingRobot):
         goal_offset: Sequence[float],
         goal_radius: float,
         goal_period_s: float,
+        predict_goal: bool,
     ) -> None:
-        """Check and keep the online settings (the robot's ``replan`` and ``goal_*`` keys)."""
+        """Check and keep the online settings (the robot's ``replan``, ``goal_*`` and
+        ``predict_goal`` keys)."""
         self.replan = check_method(self.registry_name, replan)
+        self.predict_goal = bool(predict_goal)
         self.motion = motion_from_config(
             goal_motion, goal_velocity, goal_jump_s, goal_offset, goal_radius, goal_period_s
         )
@@ -571,7 +616,14 @@ class ReplanningRobot(DrawingRobot):
             world[-1], self.plane.scale * self.plane.rotation
         )
         run = OnlineRun(
-            replanner, source, waypoints[0], world[-1], rate, 20 * len(times), len(times)
+            replanner,
+            source,
+            waypoints[0],
+            world[-1],
+            rate,
+            20 * len(times),
+            len(times),
+            self.predict_goal,
         )
         executed, frames, info, final = self._track_online(self._reachable(run.ticks()), waypoints)
         record = run.record
@@ -582,6 +634,7 @@ class ReplanningRobot(DrawingRobot):
 
         online = {
             "method": self.replan,
+            "predict_goal": self.predict_goal,
             **summarise(record, rate, self.max_speed),
             "final_goal_error_mm": 1000.0 * float(np.linalg.norm(final - record.goals[-1])),
             "shape_procrustes": procrustes(
