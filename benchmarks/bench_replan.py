@@ -1,13 +1,15 @@
 """Online re-planning against its peer: a goal that moves while the pen draws (issue 15).
 
 For each letter and moving-goal task of ``conf/experiment/moving_goal.yaml`` (static, drift,
-jump, circle; a 1000-point path) the robot draws online twice: ``affine`` (the rest of the path
-re-mapped by a similarity and re-timed at every tick) and its peer ``dmp``
-(movement_primitives' DMP stepped with ``configure(goal_y=...)`` at every tick). Printed side
-by side: re-plan time per tick (median, p99 over every tick of every repeat), final goal error,
-shape error of the executed path (Procrustes against the trajectory, and its ratio to the same
-method's static-goal run), largest command step against the speed limit's, largest
-acceleration and jerk of the command, tracking RMS, and the dmp/affine ratio of each.
+jump, circle; a 1000-point path) the robot draws online with ``affine`` (the rest of the path
+re-mapped by a similarity and re-timed at every tick) and its peer ``dmp`` (movement_primitives'
+DMP stepped with ``configure(goal_y=...)`` at every tick), each also with ``predict_goal`` (the
+goal extrapolated to the path's end). Printed side by side: re-plan time per tick (median and
+p99 over every tick of every repeat, wall clock; and the p99 in process CPU time, which leaves
+out preemption by other processes), final goal error, shape error of the executed path
+(Procrustes against the trajectory, and its ratio to the same method's static-goal run),
+largest command step over the speed limit's, largest acceleration and jerk of the command,
+tracking RMS, and the dmp/affine ratio of each.
 
     python benchmarks/bench_replan.py [--robot kinematic|ur5e] [--letters 7 G] [--rate 50]
                                       [--repeats 3] [--threads 1]
@@ -28,6 +30,7 @@ METHODS = (("affine", False), ("dmp", False), ("affine", True), ("dmp", True))
 COLUMNS = (
     ("p50 ms", "replan_ms_median", "{:.3f}"),
     ("p99 ms", "replan_ms_p99", "{:.3f}"),
+    ("p99 cpu ms", "replan_cpu_ms_p99", "{:.3f}"),
     ("goal mm", "final_goal_error_mm", "{:.3f}"),
     ("shape", "shape_procrustes", "{:.4f}"),
     ("shape/static", "shape_vs_static", "{:.2f}"),
@@ -88,10 +91,11 @@ def run(robot_name: str, letter: str, rate: int, repeats: int) -> dict[tuple[str
             )
             if shared_sim is not None:
                 robot._sim = shared_sim  # one simulated cell for every run
-            replan_ms = []
+            replan_ms, replan_cpu_ms = [], []
             for _ in range(repeats):
                 execution = robot.execute(demo)
                 replan_ms.append(1000.0 * execution.online.replan_s)
+                replan_cpu_ms.append(1000.0 * execution.online.replan_cpu_s)
             shared_sim = getattr(robot, "_sim", None)
             pooled = np.concatenate(replan_ms)
             online = execution.info["online"]
@@ -99,6 +103,7 @@ def run(robot_name: str, letter: str, rate: int, repeats: int) -> dict[tuple[str
                 **online,
                 "replan_ms_median": float(np.median(pooled)),
                 "replan_ms_p99": float(np.percentile(pooled, 99)),
+                "replan_cpu_ms_p99": float(np.percentile(np.concatenate(replan_cpu_ms), 99)),
                 "step_vs_limit": online["max_step_mm"] / online["step_limit_mm"],
                 "tracking_rms_mm": execution.info["tracking_rms_mm"],
             }

@@ -397,7 +397,9 @@ class OnlineRecord:
 
     Attributes:
         times: ``(m,)`` s. ``commanded``, ``goals``: ``(m, 3)`` m, world frame.
-        replan_s: ``(m - 1,)`` seconds each tick's re-plan took.
+        replan_s: ``(m - 1,)`` wall-clock seconds each tick's re-plan took.
+        replan_cpu_s: ``(m - 1,)`` the same in this process's CPU time, which leaves out the
+            time the OS gave other processes (what the re-plan itself costs on a busy machine).
         plans: ``(tick, (k, 3) m)`` snapshots of the planned rest of the path.
         method: the re-planner (``affine`` or ``dmp``).
     """
@@ -406,6 +408,7 @@ class OnlineRecord:
     commanded: np.ndarray
     goals: np.ndarray
     replan_s: np.ndarray
+    replan_cpu_s: np.ndarray
     plans: list[tuple[int, np.ndarray]] = field(default_factory=list)
     method: str = ""
 
@@ -484,7 +487,7 @@ class OnlineRun:
         command as it comes; :attr:`record` is set at the end."""
         replanner, dt = self.replanner, 1.0 / self.rate_hz
         goal = self.first_goal
-        commanded, goals, replan_s = [self.start], [goal], []
+        commanded, goals, replan_s, replan_cpu_s = [self.start], [goal], [], []
         plans: list[tuple[int, np.ndarray]] = []
         yield Tick(0, self.start, replanner.preview(), goal)
         tick = 0
@@ -497,9 +500,10 @@ class OnlineRun:
                     "can follow (robot.max_speed)"
                 )
             goal = self._goal(tick * dt, goal)
-            started = time.perf_counter()
+            started, started_cpu = time.perf_counter(), time.process_time()
             command = replanner.step(self.predicted([*goals, goal]) if self.predict else goal)
             replan_s.append(time.perf_counter() - started)
+            replan_cpu_s.append(time.process_time() - started_cpu)
             if tick % self.every == 0 and len(plans) < self.n_snapshots:
                 plans.append((tick, replanner.plan()))
             commanded.append(command)
@@ -510,6 +514,7 @@ class OnlineRun:
             np.array(commanded),
             np.array(goals),
             np.array(replan_s),
+            np.array(replan_cpu_s),
             plans,
         )
 
@@ -537,6 +542,7 @@ def summarise(record: OnlineRecord, rate_hz: float, max_speed: float) -> dict[st
     return {
         "replan_ms_median": float(np.median(replan_ms)),
         "replan_ms_p99": float(np.percentile(replan_ms, 99)),
+        "replan_cpu_ms_p99": 1000.0 * float(np.percentile(record.replan_cpu_s, 99)),
         "n_ticks": len(record.replan_s),
         "step_limit_mm": 1000.0 * max_speed / rate_hz,
         **continuity(record.commanded, rate_hz),
@@ -687,7 +693,8 @@ class ReplanningRobot(DrawingRobot):
 
 def plot_online(robot: DrawingRobot, execution: Execution, path: Path) -> Path:
     """Left: the moving goal, a few successive plans and the executed path (plane
-    coordinates, dataset units); right: the re-plan time of every tick. Returns ``path``."""
+    coordinates, dataset units); right: the re-plan time of every tick (wall clock and CPU
+    time). Returns ``path``."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -716,10 +723,15 @@ def plot_online(robot: DrawingRobot, execution: Execution, path: Path) -> Path:
         f"{record.method}: goal error {online.get('final_goal_error_mm', float('nan')):.2f} mm, "
         f"shape {online.get('shape_procrustes', float('nan')):.3f}"
     )
-    right.plot(record.times[1:], 1000.0 * record.replan_s, "C2", lw=1.0)
+    right.plot(record.times[1:], 1000.0 * record.replan_s, "C2", lw=1.0, label="wall clock")
+    right.plot(record.times[1:], 1000.0 * record.replan_cpu_s, "C1", lw=1.0, label="CPU time")
     right.set_xlabel("time (s)")
     right.set_ylabel("re-plan time (ms)")
-    right.set_title(f"re-plan per tick: p99 {online.get('replan_ms_p99', float('nan')):.3f} ms")
+    right.legend(loc="best", fontsize=8)
+    right.set_title(
+        f"re-plan per tick: p99 {online.get('replan_ms_p99', float('nan')):.3f} ms "
+        f"(CPU {online.get('replan_cpu_ms_p99', float('nan')):.3f} ms)"
+    )
     figure.tight_layout()
     with atomic_path(path) as tmp:
         figure.savefig(tmp, dpi=120)
