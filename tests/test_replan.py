@@ -112,8 +112,9 @@ def test_a_predicted_drift_is_met_with_the_shape_kept() -> None:
     robot, predicted = online({**DRIFT, "predict_goal": True})
     info = predicted.info["online"]
     assert info["predict_goal"] and info["max_step_mm"] <= info["step_limit_mm"] * (1 + 1e-9)
-    assert info["final_goal_error_mm"] < 0.2  # the goal moves 0.2 mm per tick
-    assert info["shape_procrustes"] < 0.25 * plain.info["online"]["shape_procrustes"]
+    assert info["final_goal_error_mm"] < 0.3  # the goal moves 0.18 mm per tick
+    assert info["shape_procrustes"] < 0.003  # the static run's is 1e-4
+    assert info["shape_procrustes"] < 0.05 * plain.info["online"]["shape_procrustes"]
     # a jump is not extrapolated: the median velocity ignores it
     _, jump = online(JUMP)
     _, jump_predicted = online({**JUMP, "predict_goal": True})

@@ -48,7 +48,7 @@ class Robot(ABC):
 
     def set_goal_source(self, source: GoalSource | None) -> None:
         """Follow a goal that moves during execution (``time_s -> (3,)`` world metres); only
-        robots with an online mode can (:class:`lfdkit.robots.replan.ReplanningRobot`)."""
+        robots with an online mode can (:class:`lfdkit.robots.online.ReplanningRobot`)."""
         raise ConfigError(
             f"robot '{self.registry_name}' cannot follow a moving goal; use robot=kinematic "
             "or robot=ur5e with robot.replan=affine"

@@ -13,7 +13,8 @@ import numpy as np
 
 from lfdkit.registry import ROBOTS
 from lfdkit.robots._drawing import Timing
-from lfdkit.robots.replan import ReplanningRobot, Tick
+from lfdkit.robots.online import ReplanningRobot
+from lfdkit.robots.replan import Tick
 
 
 @ROBOTS.register("kinematic")
@@ -21,7 +22,7 @@ class KinematicRobot(ReplanningRobot):
     """An ideal arm in the UR5e's cell: the pen goes exactly where it is commanded.
 
     Args: see :class:`lfdkit.robots._drawing.DrawingRobot`; ``replan`` and ``goal_*``: the
-    online mode, see :class:`lfdkit.robots.replan.ReplanningRobot`.
+    online mode, see :class:`lfdkit.robots.online.ReplanningRobot`.
     """
 
     def __init__(

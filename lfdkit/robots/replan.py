@@ -15,38 +15,27 @@ At every control tick a re-planner turns the current goal into the next commande
 
 The goal comes from a :data:`GoalSource`: scripted motions from the robot's config
 (:class:`GoalMotion`: a steady drift, a jump at a given time, a circle) or any Python callable,
-e.g. one fed by a ROS node (:meth:`lfdkit.robots.base.Robot.set_goal_source`).
+e.g. one fed by a ROS node (:meth:`lfdkit.robots.base.Robot.set_goal_source`). The robots use
+all this through :class:`lfdkit.robots.online.ReplanningRobot`.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from abc import abstractmethod
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any, Literal, Protocol
+from typing import Literal, Protocol
 
 import numpy as np
 
-from lfdkit.atomic import atomic_path
 from lfdkit.errors import ConfigError, DataError
-from lfdkit.robots._drawing import (
-    DrawingRobot,
-    arc_length,
-    compare_paths,
-    sample_progress,
-    speed_profile,
-)
-from lfdkit.robots.base import Execution
-from lfdkit.types import Demonstration
+from lfdkit.robots._drawing import arc_length, sample_progress, speed_profile
 
 #: ``time_s -> goal`` ``(3,)`` world metres at that time since the drawing started; ``None``
 #: keeps the previous goal.
 GoalSource = Callable[[float], "np.ndarray | None"]
 Motion = Literal["none", "drift", "jump", "circle"]
-Method = Literal["none", "affine", "dmp"]
 #: Preview ticks a re-planner gives beyond the next command (the UR5e's feedforward needs them).
 PREVIEW_TICKS = 3
 #: Ticks over which the goal's velocity is estimated for its prediction (the median, so a jump
@@ -321,9 +310,13 @@ class SimilarityReplanner:
         return np.vstack([self._point(self.index, self.fraction), self.points[self.index + 1 :]])
 
     def remaining_s(self) -> float:
+        """The original path's static time from here to its end, times the plan's scale ``k``
+        (a rest ``k`` times as long takes about ``k`` times as long at the speed limit), at
+        most 2: the scale follows the predicted goal, which follows the scale."""
         distance, seconds = self._static_time
         on_path = self._on_path(self.index, self.fraction)
-        return float(seconds[-1] - np.interp(on_path, distance, seconds))
+        static = float(seconds[-1] - np.interp(on_path, distance, seconds))
+        return static * min(self._scale(), 2.0)
 
 
 class DmpReplanner:
@@ -517,252 +510,3 @@ class OnlineRun:
             np.array(replan_cpu_s),
             plans,
         )
-
-
-def continuity(commanded: np.ndarray, rate_hz: float) -> dict[str, float]:
-    """Largest command step (mm), acceleration (m/s^2) and jerk (m/s^3) of ``commanded``
-    ``(m, 3)`` m sampled at ``rate_hz`` (finite differences)."""
-    velocity = np.diff(commanded, axis=0) * rate_hz
-    acceleration = np.diff(velocity, axis=0) * rate_hz
-    jerk = np.diff(acceleration, axis=0) * rate_hz
-
-    def largest(values: np.ndarray) -> float:
-        return float(np.linalg.norm(values, axis=1).max()) if len(values) else 0.0
-
-    return {
-        "max_step_mm": 1000.0 * largest(velocity) / rate_hz,
-        "max_acceleration": largest(acceleration),
-        "max_jerk": largest(jerk),
-    }
-
-
-def summarise(record: OnlineRecord, rate_hz: float, max_speed: float) -> dict[str, float]:
-    """The ``robot.replan.*`` metrics of an online run (without the tracking ones)."""
-    replan_ms = 1000.0 * record.replan_s
-    return {
-        "replan_ms_median": float(np.median(replan_ms)),
-        "replan_ms_p99": float(np.percentile(replan_ms, 99)),
-        "replan_cpu_ms_p99": 1000.0 * float(np.percentile(record.replan_cpu_s, 99)),
-        "n_ticks": len(record.replan_s),
-        "step_limit_mm": 1000.0 * max_speed / rate_hz,
-        **continuity(record.commanded, rate_hz),
-        "goal_moved_mm": 1000.0 * float(np.linalg.norm(record.goals[-1] - record.goals[0])),
-    }
-
-
-class ReplanningRobot(DrawingRobot):
-    """A drawing robot with an online mode: ``replan`` ``affine`` or ``dmp`` re-plans every
-    control tick for a goal that moves (scripted by the ``goal_*`` keys, or any Python
-    :data:`GoalSource` given to :meth:`set_goal_source`).
-
-    Subclasses call :meth:`_configure_online` and implement :meth:`_track_online`.
-    """
-
-    replan: Method = "none"
-    predict_goal: bool = False
-    motion: GoalMotion = GoalMotion()
-    _goal_source: GoalSource | None = None
-
-    def _configure_online(
-        self,
-        replan: str,
-        goal_motion: str,
-        goal_velocity: Sequence[float],
-        goal_jump_s: float,
-        goal_offset: Sequence[float],
-        goal_radius: float,
-        goal_period_s: float,
-        predict_goal: bool,
-    ) -> None:
-        """Check and keep the online settings (the robot's ``replan``, ``goal_*`` and
-        ``predict_goal`` keys)."""
-        self.replan = check_method(self.registry_name, replan)
-        self.predict_goal = bool(predict_goal)
-        self.motion = motion_from_config(
-            goal_motion, goal_velocity, goal_jump_s, goal_offset, goal_radius, goal_period_s
-        )
-        if self.replan == "none" and self.motion.motion != "none":
-            raise ConfigError(
-                f"robot '{self.registry_name}': goal_motion={self.motion.motion} needs "
-                "robot.replan=affine (or dmp, the peer) to follow the moving goal"
-            )
-
-    def set_goal_source(self, source: GoalSource | None) -> None:
-        """Follow ``source`` (``time_s -> (3,)`` world metres, or None to keep the goal) in
-        the next executions instead of the scripted ``goal_*`` motion; None goes back to it.
-        ``robot.plane.to_world([[x, y]])[0]`` turns dataset units into world metres."""
-        if source is not None and not callable(source):
-            raise ConfigError(
-                f"robot '{self.registry_name}': a goal source must be callable "
-                f"(time_s -> world goal), got {type(source).__name__}"
-            )
-        self._goal_source = source
-
-    def execute(self, trajectory: Demonstration) -> Execution:
-        """Draw ``trajectory``; online (re-planned every tick) unless ``replan`` is none."""
-        if self.replan == "none":
-            if self._goal_source is not None:
-                raise ConfigError(
-                    f"robot '{self.registry_name}': a goal source is set but robot.replan is "
-                    "none; set robot.replan=affine (or dmp) to follow it"
-                )
-            return super().execute(trajectory)
-        return self._execute_online(trajectory)
-
-    def _execute_online(self, trajectory: Demonstration) -> Execution:
-        times, waypoints = self.plan(trajectory)  # reach check and the static timing
-        world = self.plane.to_world(trajectory.positions)
-        rate = self.control_freq
-        replanner: Replanner
-        if self.replan == "dmp":
-            replanner = DmpReplanner(times, waypoints, rate)
-        else:
-            replanner = SimilarityReplanner(world, rate, self.max_speed, self.max_acceleration)
-        source = self._goal_source or self.motion.source(
-            world[-1], self.plane.scale * self.plane.rotation
-        )
-        run = OnlineRun(
-            replanner,
-            source,
-            waypoints[0],
-            world[-1],
-            rate,
-            20 * len(times),
-            len(times),
-            self.predict_goal,
-        )
-        executed, frames, info, final = self._track_online(self._reachable(run.ticks()), waypoints)
-        record = run.record
-        assert record is not None  # the ticks ran to the end
-        record.method = self.replan
-        execution = Execution(record.commanded, executed, record.times, frames, {}, record)
-        from lfdkit.metrics.trajectory import procrustes
-
-        online = {
-            "method": self.replan,
-            "predict_goal": self.predict_goal,
-            **summarise(record, rate, self.max_speed),
-            "final_goal_error_mm": 1000.0 * float(np.linalg.norm(final - record.goals[-1])),
-            "shape_procrustes": procrustes(
-                self.on_trajectory(trajectory, execution), trajectory.positions
-            ),
-            "static_duration_s": float(times[-1]),
-        }
-        execution.info = {
-            **compare_paths(record.commanded, executed),
-            **info,
-            "online": online,
-        }
-        return execution
-
-    def _reachable(self, ticks: Iterator[Tick]) -> Iterator[Tick]:
-        """``ticks``, each command checked against the arm's reach before it is sent."""
-        for tick in ticks:
-            self.workspace.check(
-                tick.command[None],
-                self.plane.normal,
-                self.registry_name,
-                f"The re-planned path left the arm's reach at {tick.index / self.control_freq:.2f}"
-                " s: move the goal less, or robot.origin towards the arm.",
-            )
-            yield tick
-
-    @abstractmethod
-    def _track_online(
-        self, ticks: Iterator[Tick], static_path: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray | None, dict[str, Any], np.ndarray]:
-        """Send each tick's command as it comes.
-
-        Args:
-            ticks: the control ticks, the start first.
-            static_path: ``(m, 3)`` m, the plan for a goal that stays (to aim a camera).
-
-        Returns:
-            ``(executed (k, 3) m at the ticks, frames or None, info scalars, the pen's final
-            position (3,) m once it has come to rest)``.
-        """
-
-    def plot(self, execution: Execution, path: Path) -> list[Path]:
-        """The figures of :meth:`DrawingRobot.plot`, and ``replan.png`` beside them for an
-        online run."""
-        written = super().plot(execution, path)
-        if execution.online is not None:
-            written.append(plot_online(self, execution, Path(path).with_name("replan.png")))
-        return written
-
-
-def plot_online(robot: DrawingRobot, execution: Execution, path: Path) -> Path:
-    """Left: the moving goal, a few successive plans and the executed path (plane
-    coordinates, dataset units); right: the re-plan time of every tick (wall clock and CPU
-    time). Returns ``path``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    record = execution.online
-    assert record is not None
-    to_plane = robot.plane.to_plane
-    figure, (left, right) = plt.subplots(1, 2, figsize=(10, 4.2))
-    goals, executed = to_plane(record.goals), to_plane(execution.executed)
-    for number, (_tick, plan) in enumerate(record.plans):
-        points = to_plane(plan)
-        label = "plans (every few ticks)" if number == 0 else None
-        left.plot(points[:, 0], points[:, 1], color="0.6", lw=0.8, ls="--", label=label)
-        left.plot(*points[0, :2], ".", color="0.4", ms=4)
-    left.plot(executed[:, 0], executed[:, 1], "C3", lw=1.5, label="executed")
-    left.plot(goals[:, 0], goals[:, 1], "C0", lw=1.2, label="goal")
-    left.plot(*goals[-1, :2], "C0o", ms=5)
-    left.plot(*executed[0, :2], "go", label="start")
-    left.set_aspect("equal", adjustable="datalim")
-    left.set_xlabel("plane x (dataset units)")
-    left.set_ylabel("plane y (dataset units)")
-    left.legend(loc="best", fontsize=8)
-    online = execution.info.get("online", {})
-    left.set_title(
-        f"{record.method}: goal error {online.get('final_goal_error_mm', float('nan')):.2f} mm, "
-        f"shape {online.get('shape_procrustes', float('nan')):.3f}"
-    )
-    right.plot(record.times[1:], 1000.0 * record.replan_s, "C2", lw=1.0, label="wall clock")
-    right.plot(record.times[1:], 1000.0 * record.replan_cpu_s, "C1", lw=1.0, label="CPU time")
-    right.set_xlabel("time (s)")
-    right.set_ylabel("re-plan time (ms)")
-    right.legend(loc="best", fontsize=8)
-    right.set_title(
-        f"re-plan per tick: p99 {online.get('replan_ms_p99', float('nan')):.3f} ms "
-        f"(CPU {online.get('replan_cpu_ms_p99', float('nan')):.3f} ms)"
-    )
-    figure.tight_layout()
-    with atomic_path(path) as tmp:
-        figure.savefig(tmp, dpi=120)
-    plt.close(figure)
-    return path
-
-
-def check_method(name: str, method: object) -> Method:
-    """``robot.replan`` checked where it enters."""
-    if method not in ("none", "affine", "dmp"):
-        raise ConfigError(
-            f"robot '{name}': replan = {method!r} should be none (execute the plan as it is), "
-            "affine (re-map the rest of the path by a similarity every tick) or dmp (the peer)"
-        )
-    return method  # type: ignore[return-value]
-
-
-def motion_from_config(
-    motion: str,
-    velocity: Sequence[float],
-    jump_s: float,
-    offset: Sequence[float],
-    radius: float,
-    period_s: float,
-) -> GoalMotion:
-    """A :class:`GoalMotion` from the robot's ``goal_*`` keys (checked there)."""
-    return GoalMotion(
-        motion,  # type: ignore[arg-type]
-        tuple(float(v) for v in velocity),
-        float(jump_s),
-        tuple(float(v) for v in offset),
-        float(radius),
-        float(period_s),
-    )

@@ -24,7 +24,8 @@ import numpy as np
 from lfdkit.errors import ConfigError
 from lfdkit.registry import ROBOTS
 from lfdkit.robots._drawing import Timing
-from lfdkit.robots.replan import PREVIEW_TICKS, ReplanningRobot, Tick
+from lfdkit.robots.online import ReplanningRobot
+from lfdkit.robots.replan import PREVIEW_TICKS, Tick
 
 
 @ROBOTS.register("ur5e")
@@ -40,7 +41,7 @@ class Ur5eRobot(ReplanningRobot):
         frame_size: ``[width, height]`` of a frame, pixels.
         camera_view: ``[azimuth, elevation, distance]`` (degrees, degrees, m) of the camera,
             which looks at the middle of the drawn path from at least 3 times its size.
-        replan, goal_*: the online mode, see :class:`lfdkit.robots.replan.ReplanningRobot`;
+        replan, goal_*: the online mode, see :class:`lfdkit.robots.online.ReplanningRobot`;
             online, the pen holds the last command for ``settle_s`` before its final position
             is read.
     """
