@@ -161,18 +161,26 @@ def flatten(metrics: dict[str, Any], prefix: str = "") -> dict[str, Any]:
 SCORES = ("reproduction.", "generalisation.", "robot.", "generation_ms")
 
 
+def _finite(value: Any) -> bool:
+    """Whether ``value`` holds no NaN, inf or null: numbers finite, lists of them too; labels
+    (strings, booleans) count as finite."""
+    if value is None:
+        return False
+    if isinstance(value, (list, tuple)):
+        return all(_finite(v) for v in value)
+    if isinstance(value, float):
+        return math.isfinite(value)
+    return True
+
+
 def unscored(metrics: dict[str, Any]) -> list[str]:
-    """The keys of :data:`SCORES` in ``metrics`` whose values are not finite numbers (NaN and
-    inf, or ``null`` in a ``metrics.json``); a report with any is not complete. ``*.name``
-    entries name plugins and are left out."""
+    """The keys of :data:`SCORES` in ``metrics`` whose values are not finite (NaN or inf, or
+    ``null`` in a ``metrics.json``, also inside lists); a report with any is not complete.
+    Labels (``*.name``, ``generalisation.off_chord``, booleans) are not scores."""
     return [
         key
         for key, value in flatten(metrics).items()
-        if key.startswith(SCORES)
-        and not key.endswith(".name")
-        and not (
-            isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-        )
+        if key.startswith(SCORES) and not _finite(value)
     ]
 
 
