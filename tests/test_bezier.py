@@ -55,3 +55,60 @@ def test_too_few_points_for_the_curve() -> None:
     demo = Demonstration.from_positions(np.random.default_rng(0).normal(size=(20, 2)))
     with pytest.raises(DataError, match="fewer than the 49 control points"):
         BezierRepresentation().fit(DemoSet((demo,)))
+
+
+def noisy_curves(sigma: float, n_demos: int = 3) -> tuple[np.ndarray, DemoSet]:
+    """A known smooth curve (500 samples, about 20 units wide) and noisy copies of it."""
+    t = np.linspace(0.0, 1.0, 500)
+    curve = np.stack([10 * np.sin(2 * np.pi * t) + 5 * t, 8 * np.cos(3 * np.pi * t)], axis=1)
+    rng = np.random.default_rng(1)
+    demos = [
+        Demonstration(curve + rng.normal(0.0, sigma, curve.shape), t, "curve")
+        for _ in range(n_demos)
+    ]
+    return curve, DemoSet(tuple(demos))
+
+
+def reconstruction_error(curve: np.ndarray, demos: DemoSet, **params: object) -> float:
+    fitted = BezierRepresentation(**params).fit(demos).reconstruct().stack()
+    return float(np.sqrt(np.mean((fitted - curve) ** 2)))
+
+
+@pytest.mark.parametrize("sigma", [0.3, 1.0])
+def test_gcv_recovers_a_known_curve_better_than_fixed_smoothing(sigma: float) -> None:
+    curve, demos = noisy_curves(sigma)
+    chosen = reconstruction_error(curve, demos, smoothing="gcv")
+    for fixed in (0.0, 1e-6, 30.0):  # none, light, heavy
+        assert chosen < reconstruction_error(curve, demos, smoothing=fixed), fixed
+    assert chosen < 0.25 * sigma  # most of the noise is gone
+
+
+def test_gcv_hardly_smooths_clean_demonstrations() -> None:
+    curve, demos = noisy_curves(0.0)
+    clean = BezierRepresentation().fit(demos).report()["penalties"]["curve"]
+    noisy = BezierRepresentation().fit(noisy_curves(1.0)[1]).report()["penalties"]["curve"]
+    assert clean < 0.01 * noisy
+    assert reconstruction_error(curve, demos) < 1e-3 * np.ptp(curve)
+
+
+def test_augmented_copies_keep_the_mean_shape_and_timing() -> None:
+    demos = LasaDataset(shape="Sshape", demos=[0, 1, 2, 3, 4]).load()
+    for n_augment in (4, 5):
+        bezier = BezierRepresentation(n_augment=n_augment).fit(demos)
+        training = bezier.training_set(np.random.default_rng(0)).stack()
+        reconstructions, copies = training[: len(demos)], training[len(demos) :]
+        assert np.std(copies, axis=0).mean() > 0.5  # the copies differ ...
+        # ... but only to second order in the warp: their mean is the demonstrations' mean.
+        size = np.ptp(reconstructions, axis=1).max()
+        offset = np.abs(copies.mean(0) - reconstructions.mean(0)).max()
+        assert offset < 0.02 * size
+    no_warp = BezierRepresentation(n_augment=4, time_warp=0.0).fit(demos)
+    training = no_warp.training_set(np.random.default_rng(0)).stack()
+    np.testing.assert_allclose(training[5:].mean(0), training[:5].mean(0), atol=1e-9 * size)
+
+
+def test_smoothing_must_be_gcv_or_a_number() -> None:
+    from lfdkit.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="smoothing must be 'gcv' or a number"):
+        BezierRepresentation(smoothing=-1.0)

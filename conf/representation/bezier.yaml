@@ -6,6 +6,9 @@ continuity: 1
 degree: 15
 n_points: null
 n_augment: 9
-time_warp: 0.15
+time_warp: 0.05
 mix: true
 jitter: 0.0
+# Penalty on the control points' second differences: gcv (chosen per class by generalised
+# cross-validation) or a fixed relative value (0: plain least squares).
+smoothing: gcv

@@ -7,9 +7,22 @@ as either
   joined with C1 continuity (or only C0), parameterised by normalised time; or
 * ``bernstein``: one Bézier curve of degree ``degree``.
 
+The fit is penalised: ``lambda * |D c|^2`` is added to the squared residuals, with ``D`` the
+second differences of the control points ``c`` (a P-spline penalty: it leaves straight lines at
+uniform speed untouched and damps wiggles that the data do not support). With
+``smoothing: gcv`` the penalty is chosen per class from the data, by generalised
+cross-validation (Craven & Wahba 1979) pooled over the class's demonstrations: the ``lambda`` of
+:data:`GCV_GRID` minimising ``RSS / N / (1 - trace(H) / n)^2``. Noisy demonstrations are then
+smoothed as much as their noise needs, clean ones hardly at all; a number fixes ``lambda``
+(relative to ``trace(B'B) / trace(D'D)``, so it does not depend on units or sample counts).
+
 The fitted curves can be sampled at any rate, and :meth:`training_set` adds augmented copies:
 the curve sampled along a random smooth monotone time warp ("different sampling rates"), with
-optional mixing of two demonstrations' control points and control-point jitter.
+optional mixing of two demonstrations' control points and control-point jitter. The copies
+come in antithetic pairs (warp amplitudes ``+a``/``-a``, mixing weights ``w``/``1 - w``, jitter
+``+e``/``-e``) and mixing partners go round the class, so the augmented copies' mean control
+points are the demonstrations' and their mean warp is the identity: augmentation adds variety
+without moving the class's mean shape or timing.
 """
 
 from __future__ import annotations
@@ -23,6 +36,9 @@ from lfdkit.errors import ConfigError, DataError
 from lfdkit.registry import REPRESENTATIONS
 from lfdkit.representations.base import Representation
 from lfdkit.types import Demonstration, DemoSet
+
+#: Penalties tried by ``smoothing: gcv``, relative to ``trace(B'B) / trace(D'D)``.
+GCV_GRID = np.concatenate([[0.0], np.logspace(-9, 1, 41)])
 
 
 def bernstein_basis(t: np.ndarray, degree: int) -> np.ndarray:
@@ -48,6 +64,14 @@ def quadratic_basis(t: np.ndarray, n_segments: int) -> np.ndarray:
     return basis
 
 
+def second_differences(n_controls: int) -> np.ndarray:
+    """``(n_controls - 2, n_controls)`` rows ``c[k] - 2 c[k + 1] + c[k + 2]``."""
+    rows = np.zeros((max(n_controls - 2, 0), n_controls))
+    for k in range(n_controls - 2):
+        rows[k, k : k + 3] = 1.0, -2.0, 1.0
+    return rows
+
+
 def _c1_constraints(n_segments: int) -> np.ndarray:
     """Rows ``M_{k-1} - 2 J_k + M_k = 0`` for every interior join (equal parameter spans)."""
     rows = np.zeros((n_segments - 1, 2 * n_segments + 1))
@@ -70,6 +94,8 @@ class BezierRepresentation(Representation):
         time_warp: strength of the random time warp of augmented copies (0..0.5).
         mix: mix control points of two random demonstrations of the same class.
         jitter: standard deviation of control-point noise, in input units.
+        smoothing: ``gcv`` (the penalty chosen per class by generalised cross-validation) or
+            a fixed relative penalty ``lambda >= 0`` (0: plain least squares).
     """
 
     def __init__(
@@ -80,9 +106,10 @@ class BezierRepresentation(Representation):
         degree: int = 15,
         n_points: int | None = None,
         n_augment: int = 9,
-        time_warp: float = 0.15,
+        time_warp: float = 0.05,
         mix: bool = True,
         jitter: float = 0.0,
+        smoothing: Literal["gcv"] | float = "gcv",
     ) -> None:
         if n_segments < 1 or degree < 1:
             raise ConfigError("representation 'bezier': n_segments and degree must be >= 1")
@@ -92,6 +119,11 @@ class BezierRepresentation(Representation):
             )
         if n_augment < 0 or jitter < 0:
             raise ConfigError("representation 'bezier': n_augment and jitter must be >= 0")
+        if smoothing != "gcv" and not (isinstance(smoothing, float) and 0 <= smoothing < np.inf):
+            raise ConfigError(
+                f"representation 'bezier': smoothing must be 'gcv' or a number >= 0, got "
+                f"{smoothing!r}"
+            )
         self.method, self.n_segments, self.continuity, self.degree = (
             method,
             n_segments,
@@ -99,10 +131,12 @@ class BezierRepresentation(Representation):
             degree,
         )
         self.n_points, self.n_augment, self.time_warp = n_points, n_augment, time_warp
-        self.mix, self.jitter = mix, jitter
+        self.mix, self.jitter, self.smoothing = mix, jitter, smoothing
         self.controls: list[np.ndarray] = []  # per demo: (n_controls, n_dims)
         self.demos: DemoSet | None = None
         self.fit_rmse: list[float] = []
+        #: The relative penalty used for each class (``str(label)``).
+        self.penalties: dict[str, float] = {}
 
     @property
     def n_controls(self) -> int:
@@ -114,26 +148,19 @@ class BezierRepresentation(Representation):
         return bernstein_basis(t, self.degree)
 
     def fit(self, demos: DemoSet) -> BezierRepresentation:
-        self.demos, self.controls, self.fit_rmse = demos, [], []
-        for demo in demos:
-            if demo.n_points < self.n_controls:
-                raise DataError(
-                    f"representation 'bezier': {demo.source or 'a demonstration'} has "
-                    f"{demo.n_points} points, fewer than the {self.n_controls} control points; "
-                    "lower representation.n_segments (or degree) or resample to more points"
-                )
-            t = self._parameter(demo)
-            controls, determined = self._solve(self.basis(t), demo.positions)
-            if not determined:
-                raise DataError(
-                    f"representation 'bezier': the fit of {demo.source or 'a demonstration'} is "
-                    f"under-determined: its samples leave part of the curve free (the largest "
-                    f"gap between samples is {100 * float(np.max(np.diff(t))):.0f}% of its "
-                    f"duration for {self.n_controls} control points); lower "
-                    "representation.n_segments (or degree) or resample the demonstration"
-                )
-            self.controls.append(controls)
-            residual = self.basis(t) @ controls - demo.positions
+        self.demos, self.penalties = demos, {}
+        controls: list[np.ndarray | None] = [None] * len(demos)
+        for label in demos.labels:
+            members = [i for i, d in enumerate(demos) if d.label == label]
+            systems = [self._system(demos[i]) for i in members]
+            penalty = self._choose_penalty(systems)
+            self.penalties[str(label)] = penalty
+            for i, system in zip(members, systems, strict=True):
+                controls[i] = system.solve(penalty)
+        self.controls = [c for c in controls if c is not None]
+        self.fit_rmse = []
+        for demo, fitted in zip(demos, self.controls, strict=True):
+            residual = self.basis(self._parameter(demo)) @ fitted - demo.positions
             self.fit_rmse.append(float(np.sqrt(np.mean(np.sum(residual**2, axis=1)))))
         return self
 
@@ -141,29 +168,56 @@ class BezierRepresentation(Representation):
     def _parameter(demo: Demonstration) -> np.ndarray:
         return (demo.times - demo.times[0]) / (demo.times[-1] - demo.times[0])
 
-    def _solve(self, basis: np.ndarray, positions: np.ndarray) -> tuple[np.ndarray, bool]:
-        """Least-squares control points ``(n_controls, n_dims)`` and whether they are unique.
+    def _free_controls(self) -> np.ndarray:
+        """``(n_controls, n_free)`` map from free parameters to control points: the null space
+        of the C1 joins' constraints (the identity when there are none)."""
+        if self.method == "quadratic" and self.continuity == 1 and self.n_segments > 1:
+            from scipy.linalg import null_space
+
+            return null_space(_c1_constraints(self.n_segments))
+        return np.eye(self.n_controls)
+
+    def _system(self, demo: Demonstration) -> _PenalisedFit:
+        """The penalised least-squares problem of one demonstration.
 
         Samples that leave a segment (or, for a high degree, a direction of the curve) without
-        data make the system rank-deficient; its minimum-norm solution would pull the free
-        control points towards the origin of the coordinates, so it is reported instead. The
-        fit is about the positions' mean: the basis sums to one and the C1 rows to zero, so
-        this is the same curve, but its rounding no longer grows with the distance from the
-        origin.
+        data make the unpenalised system rank-deficient: reported instead of fitted, since the
+        free control points would only be set by the penalty. The fit is about the positions'
+        mean: the basis sums to one and the constraints and penalty rows to zero, so this is
+        the same curve, but its rounding no longer grows with the distance from the origin.
         """
-        centre = positions.mean(axis=0)
-        positions = positions - centre
-        if self.method == "quadratic" and self.continuity == 1 and self.n_segments > 1:
-            constraints = _c1_constraints(self.n_segments)
-            n, m = basis.shape[1], constraints.shape[0]
-            kkt = np.zeros((n + m, n + m))
-            kkt[:n, :n] = basis.T @ basis
-            kkt[:n, n:], kkt[n:, :n] = constraints.T, constraints
-            rhs = np.vstack([basis.T @ positions, np.zeros((m, positions.shape[1]))])
-            solution, _, rank, _ = np.linalg.lstsq(kkt, rhs, rcond=None)
-            return solution[:n] + centre, rank == n + m
-        solution, _, rank, _ = np.linalg.lstsq(basis, positions, rcond=None)
-        return solution + centre, rank == basis.shape[1]
+        if demo.n_points < self.n_controls:
+            raise DataError(
+                f"representation 'bezier': {demo.source or 'a demonstration'} has "
+                f"{demo.n_points} points, fewer than the {self.n_controls} control points; "
+                "lower representation.n_segments (or degree) or resample to more points"
+            )
+        t = self._parameter(demo)
+        free = self._free_controls()
+        basis = self.basis(t) @ free
+        if np.linalg.matrix_rank(basis) < basis.shape[1]:
+            raise DataError(
+                f"representation 'bezier': the fit of {demo.source or 'a demonstration'} is "
+                f"under-determined: its samples leave part of the curve free (the largest "
+                f"gap between samples is {100 * float(np.max(np.diff(t))):.0f}% of its "
+                f"duration for {self.n_controls} control points); lower "
+                "representation.n_segments (or degree) or resample the demonstration"
+            )
+        roughness = second_differences(self.n_controls) @ free
+        return _PenalisedFit(basis, roughness, free, demo.positions)
+
+    def _choose_penalty(self, systems: list[_PenalisedFit]) -> float:
+        """The fixed ``smoothing``, or the GCV choice pooled over one class's ``systems``."""
+        if self.smoothing != "gcv":
+            return float(self.smoothing)
+        n_samples = sum(s.n_observations for s in systems)
+        if n_samples <= sum(s.n_parameters for s in systems) + 2:
+            return 0.0  # no residual degrees of freedom to judge the noise by
+        scores = []
+        for penalty in GCV_GRID:
+            rss, trace = np.sum([s.rss_and_trace(penalty) for s in systems], axis=0)
+            scores.append(rss / n_samples / (1.0 - trace / n_samples) ** 2)
+        return float(GCV_GRID[int(np.nanargmin(scores))]) if np.any(np.isfinite(scores)) else 0.0
 
     def _sample(
         self, index: int, t: np.ndarray, controls: np.ndarray | None = None
@@ -184,31 +238,40 @@ class BezierRepresentation(Representation):
             out.append(self._sample(i, np.linspace(0.0, 1.0, n)))
         return self.demos.replace(out)
 
-    def warp(self, rng: np.random.Generator, n_points: int) -> np.ndarray:
-        """A random smooth monotone map of [0, 1] onto itself with fixed ends."""
+    def warp(self, amplitudes: np.ndarray, n_points: int) -> np.ndarray:
+        """A smooth monotone map of [0, 1] onto itself with fixed ends, ``n_points`` samples:
+        ``t + a0 sin(pi t) / pi + a1 sin(2 pi t) / (2 pi)`` (monotone for ``|a0| + |a1| < 1``;
+        ``-amplitudes`` gives the mirror warp, and the pair's mean is the identity)."""
         t = np.linspace(0.0, 1.0, n_points)
-        amplitude = self.time_warp * rng.uniform(-1.0, 1.0, 2)
-        bumps = amplitude[0] * np.sin(np.pi * t) / np.pi + amplitude[1] * np.sin(2 * np.pi * t) / (
-            2 * np.pi
-        )
+        bumps = amplitudes[0] * np.sin(np.pi * t) / np.pi
+        bumps += amplitudes[1] * np.sin(2 * np.pi * t) / (2 * np.pi)
         return np.clip(t + bumps, 0.0, 1.0)
 
     def training_set(self, rng: np.random.Generator) -> DemoSet:
+        """The reconstructions, then ``n_augment`` copies of each in antithetic pairs (see the
+        module doc): their mean control points and mean warp are the demonstrations'."""
         base = self.reconstruct()
         out = list(base)
         assert self.demos is not None
         labels = [d.label for d in self.demos]
         for i, demo in enumerate(base):
             peers = [j for j, label in enumerate(labels) if label == demo.label]
-            for _ in range(self.n_augment):
-                controls = self.controls[i]
-                if self.mix and len(peers) > 1:
-                    other = self.controls[int(rng.choice(peers))]
-                    weight = rng.uniform(0.0, 1.0)
-                    controls = weight * controls + (1.0 - weight) * other
-                if self.jitter:
-                    controls = controls + self.jitter * rng.standard_normal(controls.shape)
-                out.append(self._sample(i, self.warp(rng, demo.n_points), controls))
+            rank = peers.index(i)
+            for pair in range((self.n_augment + 1) // 2):
+                partner = self.controls[peers[(rank + 1 + pair) % len(peers)]]
+                whole = 2 * pair + 1 < self.n_augment  # the last copy of an odd count is alone
+                weight = rng.uniform(0.0, 1.0) if whole else 0.5
+                amplitudes = self.time_warp * rng.uniform(-1.0, 1.0, 2) * whole
+                noise = self.jitter * rng.standard_normal(partner.shape) * whole
+                for sign in (1.0, -1.0)[: 1 + whole]:
+                    controls = self.controls[i]
+                    if self.mix:
+                        w = weight if sign > 0 else 1.0 - weight
+                        controls = w * controls + (1.0 - w) * partner
+                    controls = controls + sign * noise
+                    out.append(
+                        self._sample(i, self.warp(sign * amplitudes, demo.n_points), controls)
+                    )
         return base.replace(out, augmented=len(out) - len(base))
 
     def report(self) -> dict[str, Any]:
@@ -219,4 +282,52 @@ class BezierRepresentation(Representation):
             "n_controls": self.n_controls,
             "fit_rmse_mean": float(np.mean(self.fit_rmse)),
             "fit_rmse_max": float(np.max(self.fit_rmse)),
+            "smoothing": self.smoothing,
+            "penalties": dict(self.penalties),
         }
+
+
+class _PenalisedFit:
+    """``min_theta |B theta - y|^2 + lam |R theta|^2`` for one demonstration, about its mean.
+
+    Args:
+        basis: ``B`` ``(n_points, n_free)``, the curve's basis on the free parameters.
+        roughness: ``R`` ``(n_rows, n_free)``, the penalised differences of the parameters.
+        free: ``(n_controls, n_free)`` map from parameters to control points.
+        positions: ``y`` ``(n_points, n_dims)``.
+    """
+
+    def __init__(
+        self, basis: np.ndarray, roughness: np.ndarray, free: np.ndarray, positions: np.ndarray
+    ) -> None:
+        penalty = roughness.T @ roughness
+        self.centre = positions.mean(axis=0)
+        self.basis, self.free, self.positions = basis, free, positions - self.centre
+        self.gram = basis.T @ basis
+        # Relative penalties: lam is scaled so that it does not depend on units or sizes.
+        scale = np.trace(self.gram) / max(float(np.trace(penalty)), 1e-300)
+        self.penalty = scale * penalty
+        self.roughness = np.sqrt(scale) * roughness
+        self.rhs = basis.T @ self.positions
+        #: Observed coordinates and fitted parameters, over all dims.
+        self.n_observations = positions.size
+        self.n_parameters = basis.shape[1] * positions.shape[1]
+
+    def solve(self, lam: float) -> np.ndarray:
+        """Control points ``(n_controls, n_dims)`` for the relative penalty ``lam``, from the
+        stacked least-squares problem ``[B; sqrt(lam) R] theta = [y; 0]`` (the normal equations
+        would square the condition number of high-degree bases)."""
+        rows = np.vstack([self.basis, np.sqrt(lam) * self.roughness])
+        target = np.vstack(
+            [self.positions, np.zeros((len(self.roughness), self.positions.shape[1]))]
+        )
+        theta = np.linalg.lstsq(rows, target, rcond=None)[0]
+        return self.free @ theta + self.centre
+
+    def rss_and_trace(self, lam: float) -> tuple[float, float]:
+        """Residual sum of squares and the trace of the hat matrix, over all dims."""
+        system = self.gram + lam * self.penalty
+        theta = np.linalg.solve(system, self.rhs)
+        rss = float(np.sum((self.basis @ theta - self.positions) ** 2))
+        trace = float(np.trace(np.linalg.solve(system, self.gram)))
+        return rss, trace * self.positions.shape[1]

@@ -1,0 +1,218 @@
+"""Issue 12's protocol: every learner on LASA shapes, noisy training demos, clean references.
+
+    OMP_NUM_THREADS=1 python benchmarks/bench_lasa.py [--shapes Sshape GShape] [--sigmas 0 1 2]
+        [--methods gan mean promp dmp gmr pointwise] [--gan KEY=VALUE ...] [--bezier KEY=VALUE ...]
+
+For each shape the 7 demonstrations are resampled by time to 200 points (dataset units). The
+first 5 train, with Gaussian noise of standard deviation sigma (dataset units, one seed per
+shape and sigma) added to them only; the last 2 are held out. Each method is fitted once per
+shape and sigma and generates one 200-point trajectory, scored by
+
+* ``MSE``: mean squared distance to the pointwise mean of the 5 *clean* training demos (how well
+  it denoises without moving the timing);
+* ``DTW``: the mean DTW distance (sqrt of the accumulated squared costs, the ``dtw`` metric) to
+  the 2 held-out clean demos (how well it reproduces a shape nobody gave it);
+* ``fit s``: wall time of the fit, representation included.
+
+Methods: ``gan`` and ``mean`` are lfdkit's learners on its Bezier representation (their
+``conf/learner/*.yaml`` and ``conf/representation/bezier.yaml`` defaults, the training set with
+its augmented copies); ``promp``, ``dmp`` and ``gmr`` get the noisy resampled demos, as their
+libraries expect, with lfdkit's default configs; ``pointwise`` is the pointwise mean of the
+noisy demos. The table at the end averages over shapes per sigma and gives each method's ratio
+to the best of the peers (``promp``, ``dmp``, ``gmr``, ``pointwise``) on that metric. For the
+GAN it also prints how often training stopped by the discriminator-balance rule and its final
+accuracy, and the latency of one 1000-point ``generate()``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from collections.abc import Callable
+from importlib.metadata import PackageNotFoundError, version
+from typing import Any
+
+import numpy as np
+import yaml
+
+from lfdkit.config import config_dir
+from lfdkit.datasets.lasa import SHAPES, LasaDataset
+from lfdkit.discovery import load_plugins
+from lfdkit.filters.resample import resample_demo
+from lfdkit.learners.base import Learner
+from lfdkit.metrics.trajectory import dtw, mse
+from lfdkit.registry import LEARNERS, REPRESENTATIONS
+from lfdkit.types import DemoSet
+
+N_POINTS, N_TRAIN = 200, 5
+PEERS = ("promp", "dmp", "gmr", "pointwise")
+METHODS = ("gan", "mean", *PEERS)
+
+
+def overrides(items: list[str]) -> dict[str, Any]:
+    return {key: yaml.safe_load(value) for key, _, value in (i.partition("=") for i in items)}
+
+
+def config(group: str, name: str, extra: dict[str, Any] | None = None) -> dict[str, Any]:
+    """``conf/<group>/<name>.yaml`` without the keys that are not plugin parameters."""
+    node = yaml.safe_load((config_dir() / group / f"{name}.yaml").read_text()) or {}
+    drop = ("name", "checkpoint", "resume")
+    return {**{k: v for k, v in node.items() if k not in drop}, **(extra or {})}
+
+
+def fit(method: str, train: DemoSet, args: argparse.Namespace, seed: int) -> Learner:
+    """``method`` fitted on the noisy training demos ``train``."""
+    if method == "pointwise":
+        return LEARNERS.build("mean", {}).fit(train)
+    if method not in ("gan", "mean"):
+        return LEARNERS.build(method, config("learner", method)).fit(train)
+    representation = REPRESENTATIONS.build(
+        "bezier", config("representation", "bezier", args.bezier)
+    )
+    representation.fit(train)
+    training = representation.training_set(np.random.default_rng(seed))
+    extra = {"progress": False, **args.gan} if method == "gan" else {}
+    return LEARNERS.build(method, config("learner", method, extra)).fit(training)
+
+
+def run_one(
+    shape: str, sigma: float, methods: list[str], args: argparse.Namespace
+) -> list[dict[str, Any]]:
+    clean = [resample_demo(d, N_POINTS) for d in LasaDataset(shape=shape).load()]
+    rng = np.random.default_rng([SHAPES.index(shape), int(round(10 * sigma))])
+    noisy = [d.with_positions(d.positions + rng.normal(0, sigma, d.positions.shape)) for d in clean]
+    train = DemoSet(tuple(noisy[:N_TRAIN]), "lasa")
+    clean_mean = np.mean([d.positions for d in clean[:N_TRAIN]], axis=0)
+    rows = []
+    for method in methods:
+        started = time.perf_counter()
+        learner = fit(method, train, args, seed=0)
+        fit_s = time.perf_counter() - started
+        made = learner.generate(shape, n_points=N_POINTS).positions
+        row = {
+            "shape": shape,
+            "sigma": sigma,
+            "method": method,
+            "mse": mse(made, clean_mean),
+            "dtw": float(np.mean([dtw(made, d.positions) for d in clean[N_TRAIN:]])),
+            "fit_s": fit_s,
+        }
+        if method == "gan":
+            report = learner.report()
+            row.update(
+                stopped=report["stopped"],
+                epochs=report["epochs"],
+                d_accuracy=report.get("final", {}).get("d_accuracy", float("nan")),
+            )
+        rows.append(row)
+        print(
+            f"{shape:<18}{sigma:>4g}  {method:<10}MSE {row['mse']:9.4f}  DTW {row['dtw']:8.3f}  "
+            f"fit {fit_s:6.2f} s"
+            + (
+                f"  {row['stopped']} after {row['epochs']} epochs, D acc {row['d_accuracy']:.2f}"
+                if method == "gan"
+                else ""
+            ),
+            flush=True,
+        )
+    return rows
+
+
+def ratio(value: float, best: float) -> str:
+    return f"{value / best:6.2f}x" if best > 0 else "   n/a "
+
+
+def summary(rows: list[dict[str, Any]], methods: list[str], sigmas: list[float]) -> None:
+    peers = [m for m in methods if m in PEERS]
+    for metric, title in (
+        ("mse", "MSE vs clean mean"),
+        ("dtw", "held-out DTW"),
+        ("fit_s", "fit s"),
+    ):
+        print(f"\n{title} (mean over shapes; ratio to the best peer)")
+        print(f"{'method':<12}" + "".join(f"{'sigma ' + format(s, 'g'):>22}" for s in sigmas))
+        means = {
+            (m, s): float(
+                np.mean([r[metric] for r in rows if r["method"] == m and r["sigma"] == s])
+            )
+            for m in methods
+            for s in sigmas
+        }
+        best = {s: min((means[(p, s)] for p in peers), default=float("nan")) for s in sigmas}
+        for m in methods:
+            cells = "".join(
+                f"{means[(m, s)]:>13.4g} ({ratio(means[(m, s)], best[s])})" for s in sigmas
+            )
+            print(f"{m:<12}{cells}")
+    gan = [r for r in rows if r["method"] == "gan"]
+    if gan:
+        stopped = np.mean([r["stopped"] == "converged" for r in gan])
+        balanced = np.mean([abs(r["d_accuracy"] - 0.5) <= 0.1 for r in gan])
+        print(
+            f"\ngan: stopped by the balance rule in {100 * stopped:.0f}% of {len(gan)} fits; final "
+            f"D accuracy within 0.1 of 0.5 in {100 * balanced:.0f}%; epochs median "
+            f"{np.median([r['epochs'] for r in gan]):.0f}"
+        )
+
+
+def generation_latency(learner: Learner, label: str, calls: int = 2000) -> tuple[float, float]:
+    """Median and p99 of one 1000-point ``generate()`` in ms."""
+    call: Callable[[], object] = lambda: learner.generate(label, n_points=1000)  # noqa: E731
+    call()
+    durations = []
+    for _ in range(calls):
+        started = time.perf_counter()
+        call()
+        durations.append(time.perf_counter() - started)
+    return 1000 * float(np.median(durations)), 1000 * float(np.percentile(durations, 99))
+
+
+def versions() -> str:
+    found = []
+    for name in ("numpy", "scipy", "torch", "movement_primitives", "gmr"):
+        try:
+            found.append(f"{name} {version(name)}")
+        except PackageNotFoundError:
+            continue
+    return ", ".join(found)
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--shapes", nargs="*", default=list(SHAPES), choices=SHAPES)
+    parser.add_argument("--sigmas", nargs="*", type=float, default=[0.0, 1.0, 2.0])
+    parser.add_argument("--methods", nargs="*", default=list(METHODS), choices=METHODS)
+    parser.add_argument("--gan", nargs="*", default=[], metavar="KEY=VALUE")
+    parser.add_argument("--bezier", nargs="*", default=[], metavar="KEY=VALUE")
+    parser.add_argument("--json", help="also write every row to this JSON file")
+    args = parser.parse_args(argv)
+    args.gan, args.bezier = overrides(args.gan), overrides(args.bezier)
+    load_plugins()
+    print(f"machine: {platform.machine()} {platform.processor()}, {os.cpu_count()} CPUs")
+    print(f"python {platform.python_version()}; {versions()}")
+    print(
+        f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS')}; gan {args.gan}; bezier {args.bezier}"
+    )
+    rows = []
+    for shape in args.shapes:
+        for sigma in args.sigmas:
+            rows += run_one(shape, sigma, args.methods, args)
+    summary(rows, args.methods, args.sigmas)
+    if "gan" in args.methods:
+        shape = args.shapes[0]
+        clean = DemoSet(tuple(resample_demo(d, N_POINTS) for d in LasaDataset(shape=shape).load()))
+        learner = fit("gan", clean, args, seed=0)
+        median, p99 = generation_latency(learner, shape)
+        print(f"gan generate(1000 points): median {median:.4f} ms, p99 {p99:.4f} ms (target 0.05)")
+    if args.json:
+        with open(args.json, "w") as handle:
+            json.dump(rows, handle, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
