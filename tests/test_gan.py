@@ -285,17 +285,20 @@ def test_noisy_demonstrations_give_a_smooth_trajectory(
 def test_the_stopping_rule_needs_settled_accuracy_and_flat_dilate() -> None:
     cfg = training.TrainingConfig(
         max_epochs=300, batch_size=64, steps_per_epoch=None, lr=1e-4, adversarial_weight=0.1,
-        dilate_weight=1.0, jerk_weight=0.0, beta=0.5, gamma=0.01, accuracy_tolerance=0.1,
+        dilate_weight=1.0, jerk_weight=0.0, reconstruction_weight=0.0, instance_noise=0.0,
+        lr_discriminator=1e-4, beta=0.5, gamma=0.01, accuracy_tolerance=0.1,
         patience=5, min_delta=1e-3, min_epochs=10, divergence_factor=1e4, ema_decay=0.0,
         backend="torch",
     )  # fmt: skip
-    improving = [{"d_accuracy": 0.9, "dilate": 10.0 - i} for i in range(10)]
+    improving = [{"d_accuracy": 0.9, "objective": 10.0 - i} for i in range(10)]
     flat_and_settled = improving + [
-        {"d_accuracy": 0.5 + 0.05 * (-1) ** i, "dilate": 1.0} for i in range(5)
+        {"d_accuracy": 0.5 + 0.05 * (-1) ** i, "objective": 1.0} for i in range(5)
     ]
     assert training._settled(flat_and_settled, cfg)
-    still_improving = improving + [{"d_accuracy": 0.5, "dilate": 0.5 - 0.1 * i} for i in range(5)]
+    still_improving = improving + [
+        {"d_accuracy": 0.5, "objective": 0.5 - 0.1 * i} for i in range(5)
+    ]
     assert not training._settled(still_improving, cfg)
-    unsettled = improving + [{"d_accuracy": 0.8, "dilate": 1.0} for _ in range(5)]
+    unsettled = improving + [{"d_accuracy": 0.8, "objective": 1.0} for _ in range(5)]
     assert not training._settled(unsettled, cfg)
     assert not training._settled(flat_and_settled[:8], cfg)  # before min_epochs

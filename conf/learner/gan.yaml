@@ -22,13 +22,21 @@ lr: 1.0e-4
 alpha_adversarial: 0.01
 alpha_dilate: 1.0
 alpha_jerk: 1.0e-7
+# a4 (not in the paper): mean squared pointwise distance to the real trajectory, in squared
+# normalised units; it keeps the demonstrations' timing, which DILATE's shape term ignores.
+alpha_reconstruction: 0.0
+# Std of the Gaussian noise on the discriminator's inputs, in units of the demonstrations'
+# spread about their class mean (0: none); and the discriminator's own lr (null: lr).
+instance_noise: 0.0
+lr_discriminator: null
 # DILATE: beta weighs the shape term (soft-DTW) against the temporal term; gamma is the
 # soft-min smoothing in squared normalised units. Small gamma: sharp shapes, weak timing
 # gradient; gamma 0.003-0.01 with beta 0.5-0.8 follows the demonstrations' timing more closely.
 beta: 0.9
 gamma: 0.001
 # Early stop: discriminator accuracy within accuracy_tolerance of 0.5 for `patience` epochs
-# while DILATE improves by less than min_delta (relative); never before min_epochs.
+# while the generator's objective (a2 DILATE + a3 jerk + a4 MSE) improves by less than
+# min_delta (relative); never before min_epochs.
 accuracy_tolerance: 0.1
 patience: 20
 min_delta: 1.0e-3

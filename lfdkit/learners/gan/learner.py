@@ -39,7 +39,7 @@ from lfdkit.types import Demonstration, DemoSet
 if TYPE_CHECKING:
     import torch
 
-    from lfdkit.learners.gan.networks import Discriminator, Generator
+    from lfdkit.learners.gan.networks import Discriminator, Generator, NumpyGenerator
     from lfdkit.learners.gan.training import TrainingConfig
 
 log = logging.getLogger(__name__)
@@ -110,13 +110,21 @@ class GanLearner(Learner):
         alpha_dilate: weight ``a2`` of DILATE.
         alpha_jerk: weight ``a3`` of the mean squared jerk (third derivative in normalised time,
             positions in the learner's normalised units).
+        alpha_reconstruction: weight ``a4`` of the mean squared pointwise distance between each
+            generated trajectory and the real one it is compared with (not in the paper: it
+            keeps the demonstrations' timing, which DILATE's shape term ignores).
+        instance_noise: standard deviation of the Gaussian noise added to the discriminator's
+            inputs, in units of the demonstrations' RMS spread about their class's mean (per
+            coordinate); 0: none.
+        lr_discriminator: Adam learning rate of the discriminator (``None``: ``lr``).
         beta: DILATE's weight of the shape term against the temporal term, in [0, 1].
         gamma: soft-DTW smoothing, in squared normalised position units.
         accuracy_tolerance: training stops early once the discriminator's accuracy has stayed
-            within this of 0.5 for ``patience`` epochs, while DILATE has improved by less than
-            the relative ``min_delta`` over those epochs.
+            within this of 0.5 for ``patience`` epochs, while the generator's objective (its
+            loss without the adversarial term) has improved by less than the relative
+            ``min_delta`` over those epochs.
         patience: epochs of the early-stopping window.
-        min_delta: relative improvement of DILATE that counts as progress.
+        min_delta: relative improvement of the objective that counts as progress.
         min_epochs: never stop before this many epochs.
         divergence_factor: a generator loss this many times the first epoch's counts as
             diverged (training stops and keeps the last good weights).
@@ -147,6 +155,9 @@ class GanLearner(Learner):
         alpha_adversarial: float = 0.01,
         alpha_dilate: float = 1.0,
         alpha_jerk: float = 1e-7,
+        alpha_reconstruction: float = 0.0,
+        instance_noise: float = 0.0,
+        lr_discriminator: float | None = None,
         beta: float = 0.9,
         gamma: float = 0.001,
         accuracy_tolerance: float = 0.1,
@@ -174,10 +185,18 @@ class GanLearner(Learner):
             steps_per_epoch,
         )
         _check(lr > 0, "lr", "a number > 0", lr)
+        _check(
+            lr_discriminator is None or lr_discriminator > 0,
+            "lr_discriminator",
+            "null or a number > 0",
+            lr_discriminator,
+        )
         for key, value in (
             ("alpha_adversarial", alpha_adversarial),
             ("alpha_dilate", alpha_dilate),
             ("alpha_jerk", alpha_jerk),
+            ("alpha_reconstruction", alpha_reconstruction),
+            ("instance_noise", instance_noise),
         ):
             _check(value >= 0 and np.isfinite(value), key, "a finite number >= 0", value)
         _check(0.0 <= beta <= 1.0, "beta", "in [0, 1]", beta)
@@ -207,6 +226,9 @@ class GanLearner(Learner):
             "alpha_adversarial": alpha_adversarial,
             "alpha_dilate": alpha_dilate,
             "alpha_jerk": alpha_jerk,
+            "alpha_reconstruction": alpha_reconstruction,
+            "instance_noise": instance_noise,
+            "lr_discriminator": lr_discriminator,
             "beta": beta,
             "gamma": gamma,
             "accuracy_tolerance": accuracy_tolerance,
@@ -225,6 +247,8 @@ class GanLearner(Learner):
         self.output_dir: Path | None = None
         self._labels: list[str | None] = []
         self._generator: Generator | None = None
+        #: The generator's weights in numpy, which :meth:`generate` runs (set with the networks).
+        self._forward: NumpyGenerator | None = None
         self._discriminator: Discriminator | None = None
         self._meta: dict[str, Any] = {}
         self._training: dict[str, Any] = {}
@@ -293,12 +317,18 @@ class GanLearner(Learner):
             )
         index = {label: i for i, label in enumerate(self._labels)}
         classes = np.array([index[d.label] for d in demos])
+        normalised = (positions - centre) / scale
+        deviations = np.concatenate(
+            [normalised[classes == k] - normalised[classes == k].mean(0) for k in set(classes)]
+        )
         self._meta.update(centre=centre.tolist(), scale=scale, n_dims=int(positions.shape[-1]))
+        #: RMS per coordinate of the demos about their class mean (normalised units).
+        self._meta["spread"] = float(np.sqrt(np.mean(deviations**2)))
         digest = hashlib.sha1(np.ascontiguousarray(positions, dtype=np.float64).tobytes())
         digest.update(classes.astype(np.int64).tobytes())
         digest.update(json.dumps([str(label) for label in self._labels]).encode())
         self._data_sha1 = digest.hexdigest()
-        return (positions - centre) / scale, classes
+        return normalised, classes
 
     def _build_networks(self) -> tuple[Generator, Discriminator]:
         from lfdkit.learners.gan.networks import Discriminator, Generator
@@ -322,6 +352,9 @@ class GanLearner(Learner):
             adversarial_weight=p["alpha_adversarial"],
             dilate_weight=p["alpha_dilate"],
             jerk_weight=p["alpha_jerk"],
+            reconstruction_weight=p["alpha_reconstruction"],
+            instance_noise=p["instance_noise"] * self._meta["spread"],
+            lr_discriminator=p["lr_discriminator"] or p["lr"],
             beta=p["beta"],
             gamma=p["gamma"],
             accuracy_tolerance=p["accuracy_tolerance"],
@@ -383,8 +416,7 @@ class GanLearner(Learner):
                 on_epoch=on_epoch,
                 resume=resume,
             )
-        self._generator = generator.cpu().eval()
-        self._discriminator = discriminator.cpu().eval()
+        self._set_networks(generator.cpu(), discriminator.cpu())
         self.history = result.history
         self._training = {
             "epochs": result.epochs,
@@ -402,7 +434,8 @@ class GanLearner(Learner):
         if result.history:
             last = result.history[-1]
             self._training["final"] = {
-                key: last[key] for key in ("dilate", "shape", "temporal", "jerk", "d_accuracy")
+                key: last[key]
+                for key in ("dilate", "shape", "temporal", "jerk", "reconstruction", "d_accuracy")
             }
         saved = None
         if result.snapshot is not None:
@@ -418,7 +451,7 @@ class GanLearner(Learner):
                 title=f"GAN training ({result.epochs} epochs, {result.stopped})",
             )
         if result.stopped == "interrupted":
-            self._generator = None  # the weights of an unfinished run are not a model
+            self._generator = self._forward = None  # an unfinished run's weights: no model
             raise RunInterrupted(
                 f"{result.message}; "
                 + (f"checkpoint: {saved}" if saved else "no epoch had completed, nothing saved"),
@@ -506,6 +539,13 @@ class GanLearner(Learner):
 
     # -- generation -------------------------------------------------------------------------
 
+    def _set_networks(self, generator: Generator, discriminator: Discriminator) -> None:
+        """Keep the trained (or loaded) networks, and the generator's numpy copy."""
+        from lfdkit.learners.gan.networks import NumpyGenerator
+
+        self._generator, self._discriminator = generator.eval(), discriminator.eval()
+        self._forward = NumpyGenerator(generator, len(self._labels))
+
     def _label_index(self, label: str | None) -> int:
         if self._generator is None:
             raise DataError("learner 'gan' has not been fitted; call fit or load a checkpoint")
@@ -532,21 +572,17 @@ class GanLearner(Learner):
 
     def _generate(self, index: int, n: int, n_points: int | None, seed: int | None) -> np.ndarray:
         """``(n, n_points, n_dims)`` trajectories of class ``index`` in the input space."""
-        import torch
 
-        assert self._generator is not None
+        assert self._forward is not None
         n_points = self._meta["output_points"][index] if n_points is None else int(n_points)
         if n_points < 2:
             raise DataError(f"learner 'gan': n_points must be at least 2, got {n_points}")
-        latent = self._generator.latent_dim
-        with torch.inference_mode():
-            condition = torch.zeros(n, len(self._labels))
-            condition[:, index] = 1.0
-            if seed is None or latent == 0:
-                z = torch.zeros(n, latent)
-            else:
-                z = torch.randn(n, latent, generator=torch.Generator().manual_seed(seed))
-            positions = self._generator(condition, z).numpy().astype(np.float64)
+        latent = self._forward.latent_dim
+        if seed is None or latent == 0:
+            z = np.zeros((n, latent))
+        else:
+            z = np.random.default_rng(seed).standard_normal((n, latent))
+        positions = self._forward(index, z)
         if n_points != positions.shape[1]:
             positions = self._resampling_matrix(n_points) @ positions
         return positions * self._meta["scale"] + np.asarray(self._meta["centre"])
@@ -639,7 +675,7 @@ class GanLearner(Learner):
                 f"the weights in {path / WEIGHTS_FILE} do not fit the networks described in "
                 f"{path / META_FILE}: {err}"
             ) from err
-        learner._generator, learner._discriminator = generator.eval(), discriminator.eval()
+        learner._set_networks(generator, discriminator)
         return learner
 
     def check_compatible(self, params: dict[str, Any], path: Path) -> None:

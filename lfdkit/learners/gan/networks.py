@@ -10,11 +10,15 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
 import torch
 from torch import nn
 
+#: Negative slope of the hidden layers' LeakyReLU.
+SLOPE = 0.2
 
-def mlp(n_in: int, n_out: int, width: int, depth: int, slope: float = 0.2) -> nn.Sequential:
+
+def mlp(n_in: int, n_out: int, width: int, depth: int, slope: float = SLOPE) -> nn.Sequential:
     """``depth`` hidden layers of ``width`` LeakyReLU units between ``n_in`` and ``n_out``."""
     layers: list[nn.Module] = []
     size = n_in
@@ -60,3 +64,34 @@ class Discriminator(nn.Module):
     def forward(self, trajectory: torch.Tensor, condition: torch.Tensor) -> torch.Tensor:
         flat = trajectory.reshape(trajectory.shape[0], -1)
         return self.net(torch.cat([flat, condition], dim=1)).squeeze(1)
+
+
+class NumpyGenerator:
+    """A copy of a :class:`Generator`'s weights in float64 numpy, for generation without
+    torch: one trajectory is a few small matrix products, run on the calling thread (torch's
+    intra-op thread pool makes a single call 10x slower when other processes load the cores).
+
+    The first layer's weights are split into the class columns and the latent columns, so a
+    one-hot condition costs a column lookup instead of a product.
+    """
+
+    def __init__(self, generator: Generator, n_classes: int) -> None:
+        linears = [m for m in generator.net if isinstance(m, nn.Linear)]
+        weights = [m.weight.detach().cpu().double().numpy().copy() for m in linears]
+        self.biases = [m.bias.detach().cpu().double().numpy().copy() for m in linears]
+        self.class_columns = weights[0][:, :n_classes].T.copy()  # (n_classes, width)
+        self.latent_columns = weights[0][:, n_classes:].T.copy()  # (latent_dim, width)
+        self.weights = [w.T.copy() for w in weights[1:]]  # (in, out) for row vectors
+        self.n_points, self.n_dims = generator.n_points, generator.n_dims
+        self.latent_dim = generator.latent_dim
+
+    def __call__(self, index: int, z: np.ndarray) -> np.ndarray:
+        """``(n, n_points, n_dims)`` trajectories of class ``index`` for latent vectors ``z``
+        ``(n, latent_dim)``, in the learner's normalised units."""
+        hidden = self.class_columns[index] + self.biases[0]
+        hidden = (
+            hidden + z @ self.latent_columns if self.latent_dim else np.tile(hidden, (len(z), 1))
+        )
+        for weight, bias in zip(self.weights, self.biases[1:], strict=True):
+            hidden = np.where(hidden > 0, hidden, SLOPE * hidden) @ weight + bias
+        return hidden.reshape(len(z), self.n_points, self.n_dims)

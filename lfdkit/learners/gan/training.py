@@ -4,12 +4,18 @@ Each step draws ``batch_size`` demonstrations (with replacement) from the traini
 updates the discriminator on them and on as many generated trajectories of the same classes,
 then updates the generator with
 
-    L_G = a1 * adversarial + a2 * DILATE(G(c, z), x) + a3 * jerk(G(c, z))
+    L_G = a1 * adversarial + a2 * DILATE(G(c, z), x) + a3 * jerk(G(c, z)) + a4 * |G(c, z) - x|^2
 
-where ``adversarial`` is the non-saturating ``-log D(G(c, z))`` and each generated trajectory
-is compared with the real one of the same class it was drawn beside. Training stops after
+where ``adversarial`` is the non-saturating ``-log D(G(c, z))``, each generated trajectory
+is compared with the real one of the same class it was drawn beside, and the last term (not in
+the paper) is their mean squared pointwise distance, which ties the generated timing to the
+demonstrations' (DILATE's shape term is blind to timing). The discriminator sees real and
+generated trajectories with Gaussian *instance noise* of standard deviation
+``instance_noise`` added (Sønderby et al. 2017), so it judges them up to the demonstrations'
+own spread; it has its own learning rate ``lr_discriminator`` (two time-scale updates). Training stops after
 ``max_epochs`` or earlier, once the discriminator's accuracy has stayed within
-``accuracy_tolerance`` of 0.5 for ``patience`` epochs and the DILATE term has not improved by a
+``accuracy_tolerance`` of 0.5 for ``patience`` epochs and the generator's ``objective`` (its
+loss without the adversarial term: ``a2 DILATE + a3 jerk + a4 MSE``) has not improved by a
 relative ``min_delta`` for as long. A NaN or exploding loss stops training and restores the
 weights of the last good epoch.
 
@@ -50,6 +56,8 @@ HISTORY_COLUMNS = (
     "shape",
     "temporal",
     "jerk",
+    "reconstruction",
+    "objective",
     "d_accuracy",
     "seconds",
 )
@@ -71,6 +79,10 @@ class TrainingConfig:
     adversarial_weight: float
     dilate_weight: float
     jerk_weight: float
+    reconstruction_weight: float
+    #: Standard deviation of the discriminator's instance noise, in the data's units.
+    instance_noise: float
+    lr_discriminator: float
     beta: float
     gamma: float
     accuracy_tolerance: float
@@ -105,14 +117,15 @@ def _one_hot(labels: torch.Tensor, n_classes: int) -> torch.Tensor:
 
 
 def _settled(history: list[dict[str, float]], cfg: TrainingConfig) -> bool:
-    """Discriminator accuracy near 0.5 and DILATE not improving, over the last ``patience``."""
+    """Discriminator accuracy near 0.5 and the objective not improving, over the last
+    ``patience`` epochs."""
     if len(history) < max(cfg.min_epochs, cfg.patience + 1):
         return False
     window = history[-cfg.patience :]
     if max(abs(row["d_accuracy"] - 0.5) for row in window) > cfg.accuracy_tolerance:
         return False
-    best_before = min(row["dilate"] for row in history[: -cfg.patience])
-    best_recent = min(row["dilate"] for row in window)
+    best_before = min(row["objective"] for row in history[: -cfg.patience])
+    best_recent = min(row["objective"] for row in window)
     return best_recent > best_before - cfg.min_delta * abs(best_before)
 
 
@@ -129,13 +142,19 @@ class _Trainer:
         self.G, self.D, self.data, self.labels = generator, discriminator, data, labels
         self.n_classes, self.cfg = n_classes, cfg
         self.opt_g = torch.optim.Adam(generator.parameters(), lr=cfg.lr)
-        self.opt_d = torch.optim.Adam(discriminator.parameters(), lr=cfg.lr)
+        self.opt_d = torch.optim.Adam(discriminator.parameters(), lr=cfg.lr_discriminator)
         self.ema = copy.deepcopy(generator).requires_grad_(False)
 
     def update_ema(self) -> None:
         with torch.no_grad():
             for averaged, current in zip(self.ema.parameters(), self.G.parameters(), strict=True):
                 averaged.lerp_(current, 1.0 - self.cfg.ema_decay)
+
+    def blur(self, trajectories: torch.Tensor) -> torch.Tensor:
+        """``trajectories`` with the discriminator's instance noise added."""
+        if self.cfg.instance_noise == 0:
+            return trajectories
+        return trajectories + self.cfg.instance_noise * torch.randn_like(trajectories)
 
     def step(self) -> dict[str, float]:
         cfg = self.cfg
@@ -144,8 +163,8 @@ class _Trainer:
         z = torch.randn(cfg.batch_size, self.G.latent_dim, device=real.device)
 
         fake = self.G(condition, z)
-        logit_real = self.D(real, condition)
-        logit_fake = self.D(fake.detach(), condition)
+        logit_real = self.D(self.blur(real), condition)
+        logit_fake = self.D(self.blur(fake.detach()), condition)
         loss_d = F.binary_cross_entropy_with_logits(
             logit_real, torch.ones_like(logit_real)
         ) + F.binary_cross_entropy_with_logits(logit_fake, torch.zeros_like(logit_fake))
@@ -154,15 +173,17 @@ class _Trainer:
         self.opt_d.step()
         accuracy = 0.5 * ((logit_real > 0).float().mean() + (logit_fake < 0).float().mean())
 
-        logit = self.D(fake, condition)
+        logit = self.D(self.blur(fake), condition)
         adversarial = F.binary_cross_entropy_with_logits(logit, torch.ones_like(logit))
         terms = dilate(fake, real, cfg.beta, cfg.gamma, cfg.backend)  # type: ignore[arg-type]
         dilate_loss, jerk_loss = terms.loss.mean(), jerk(fake).mean()
-        loss_g = (
-            cfg.adversarial_weight * adversarial
-            + cfg.dilate_weight * dilate_loss
+        reconstruction = (fake - real).pow(2).sum(dim=-1).mean()
+        objective = (
+            cfg.dilate_weight * dilate_loss
             + cfg.jerk_weight * jerk_loss
+            + cfg.reconstruction_weight * reconstruction
         )
+        loss_g = cfg.adversarial_weight * adversarial + objective
         self.opt_g.zero_grad(set_to_none=True)
         loss_g.backward()
         self.opt_g.step()
@@ -175,6 +196,8 @@ class _Trainer:
             "shape": terms.shape.mean(),
             "temporal": terms.temporal.mean(),
             "jerk": jerk_loss,
+            "reconstruction": reconstruction,
+            "objective": objective,
             "d_accuracy": accuracy,
         }
         return {key: float(value.detach()) for key, value in values.items()}
@@ -335,7 +358,7 @@ def train(
             result.stopped = "converged"
             result.message = (
                 f"stopped at epoch {epoch}: discriminator accuracy within "
-                f"{cfg.accuracy_tolerance} of 0.5 and DILATE flat for {cfg.patience} epochs"
+                f"{cfg.accuracy_tolerance} of 0.5 and the objective flat for {cfg.patience} epochs"
             )
             break
     bar.close()
