@@ -13,11 +13,11 @@ from lfdkit.errors import CheckpointError, ConfigError
 from lfdkit.generalisers.affine import AffineGeneraliser
 from lfdkit.generalisers.dmp import DmpGeneraliser
 from lfdkit.generalisers.promp import PrompGeneraliser
-from lfdkit.learners._mp import promp_mean, promp_weights
 from lfdkit.learners.dmp import DmpLearner
 from lfdkit.learners.gmr import GmrLearner
 from lfdkit.learners.promp import PrompLearner
 from lfdkit.metrics.trajectory import mse, procrustes
+from lfdkit.primitives import promp_mean, promp_weights
 from lfdkit.registry import GENERALISERS, LEARNERS
 from lfdkit.types import DemoSet
 

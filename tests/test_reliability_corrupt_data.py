@@ -321,7 +321,7 @@ def test_a_damaged_lasa_file_is_named(
 # -- learner checkpoints ------------------------------------------------------------------------
 
 LEARNERS = {
-    "mean": (MeanLearner, {}, "means.npz", {"n_points": 50}),
+    "mean": (MeanLearner, {}, "model.npz", {"n_points": 50}),
     "dmp": (DmpLearner, {"n_weights_per_dim": 8}, "model.npz", {"n_weights_per_dim": 30}),
     "promp": (PrompLearner, {"n_weights_per_dim": 8}, "model.npz", {"n_weights_per_dim": 30}),
     "gmr": (

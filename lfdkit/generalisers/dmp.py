@@ -4,7 +4,7 @@ The DMP (``movement_primitives``, paper eq. 1) imitates the trajectory to genera
 input the affine generaliser gets, then integrates open loop from the new start towards the new
 goal. A DMP cannot be told to pass through intermediate points, so via-points are refused.
 The rollout integrates on a grid of its own, at least ``4 * (alpha_y + beta_y)`` steps, and is
-sampled at the trajectory's time stamps (:func:`lfdkit.learners._mp.dmp_rollout`), so
+sampled at the trajectory's time stamps (:func:`lfdkit.primitives.dmp_rollout`), so
 trajectories of a few points stay stable.
 """
 
@@ -15,11 +15,11 @@ from typing import Any
 
 import numpy as np
 
+from lfdkit.checkpoints import library_version
 from lfdkit.errors import ConfigError
 from lfdkit.generalisers._points import check_point
 from lfdkit.generalisers.base import Generaliser
-from lfdkit.learners._mp import LIBRARY, check_dmp_params, dmp_rollout, dmp_weights
-from lfdkit.learners._per_label import library_version
+from lfdkit.primitives import LIBRARY, check_dmp_params, dmp_rollout, dmp_weights
 from lfdkit.registry import GENERALISERS
 from lfdkit.types import Demonstration, DemoSet
 

@@ -23,10 +23,11 @@ from typing import Any
 
 import numpy as np
 
+from lfdkit.checkpoints import library_version
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.generalisers._points import check_point, check_via_points, via_point_indices
 from lfdkit.generalisers.base import Generaliser
-from lfdkit.learners._mp import (
+from lfdkit.primitives import (
     LIBRARY,
     phases,
     promp_condition,
@@ -34,7 +35,6 @@ from lfdkit.learners._mp import (
     promp_weight_distribution,
     promp_weights,
 )
-from lfdkit.learners._per_label import library_version
 from lfdkit.registry import GENERALISERS
 from lfdkit.types import Demonstration, DemoSet
 

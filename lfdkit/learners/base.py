@@ -6,6 +6,7 @@ from abc import ABC, abstractmethod
 from pathlib import Path
 from typing import Any
 
+from lfdkit.errors import ConfigError, DataError
 from lfdkit.types import Demonstration, DemoSet
 
 
@@ -40,6 +41,27 @@ class Learner(ABC):
     @abstractmethod
     def load(cls, path: Path) -> Learner:
         """Read a checkpoint written by :meth:`save`."""
+
+    def resolve_label(self, label: str | None) -> str | None:
+        """``label`` if this learner learnt it (``None``: the first class learnt).
+
+        Raises:
+            DataError: the learner has not been fitted or loaded.
+            ConfigError: ``label`` was not learnt; the message lists the classes that were.
+        """
+        labels = self.labels
+        if not labels:
+            raise DataError(
+                f"learner '{self.registry_name}' has not been fitted; call fit or load a checkpoint"
+            )
+        if label is None:
+            return labels[0]
+        if label not in labels:
+            raise ConfigError(
+                f"learner '{self.registry_name}' has not learnt label {label!r}; labels learnt: "
+                f"{labels}"
+            )
+        return label
 
     def check_compatible(self, params: dict[str, Any], path: Path) -> None:
         """Raise :class:`~lfdkit.errors.CheckpointError` if this learner, loaded from ``path``,

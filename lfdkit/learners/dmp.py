@@ -11,8 +11,8 @@ from typing import Any
 
 import numpy as np
 
-from lfdkit.learners._mp import LIBRARY, check_dmp_params, dmp_rollout, dmp_weights
-from lfdkit.learners._per_label import PerLabelLearner
+from lfdkit.learners.per_label import PerLabelLearner
+from lfdkit.primitives import LIBRARY, check_dmp_params, dmp_rollout, dmp_weights
 from lfdkit.registry import LEARNERS
 from lfdkit.types import DemoSet
 

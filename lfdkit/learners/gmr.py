@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from lfdkit.errors import ConfigError
-from lfdkit.learners._per_label import PerLabelLearner
+from lfdkit.learners.per_label import PerLabelLearner
 from lfdkit.registry import LEARNERS
 from lfdkit.types import DemoSet
 

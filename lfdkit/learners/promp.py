@@ -13,8 +13,8 @@ from typing import Any
 import numpy as np
 
 from lfdkit.errors import ConfigError
-from lfdkit.learners._mp import LIBRARY, promp_mean, promp_weight_distribution
-from lfdkit.learners._per_label import PerLabelLearner
+from lfdkit.learners.per_label import PerLabelLearner
+from lfdkit.primitives import LIBRARY, promp_mean, promp_weight_distribution
 from lfdkit.registry import LEARNERS
 from lfdkit.types import DemoSet
 

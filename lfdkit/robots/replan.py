@@ -337,10 +337,10 @@ class DmpReplanner:
         alpha_y: float = 25.0,
         beta_y: float = 6.25,
     ) -> None:
-        from lfdkit.learners._mp import _import, dmp_weights
+        from lfdkit.primitives import dmp_weights, import_library
 
         weights = dmp_weights(times, waypoints, n_weights_per_dim, alpha_y, beta_y, 0.0)
-        self.dmp = _import("dmp").DMP(
+        self.dmp = import_library("dmp").DMP(
             3,
             execution_time=float(times[-1] - times[0]),
             dt=1.0 / rate_hz,

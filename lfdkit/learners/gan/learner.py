@@ -549,14 +549,7 @@ class GanLearner(Learner):
     def _label_index(self, label: str | None) -> int:
         if self._generator is None:
             raise DataError("learner 'gan' has not been fitted; call fit or load a checkpoint")
-        if label is None:
-            return 0
-        label = str(label)
-        if label not in self._labels:
-            raise ConfigError(
-                f"learner 'gan' has not learnt label {label!r}; labels learnt: {self._labels}"
-            )
-        return self._labels.index(label)
+        return self._labels.index(str(self.resolve_label(None if label is None else str(label))))
 
     def _resampling_matrix(self, n_points: int) -> np.ndarray:
         """``(n_points, internal points)`` cubic-spline interpolation in normalised time, so

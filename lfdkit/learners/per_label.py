@@ -2,9 +2,8 @@
 
 Subclasses say how to fit one label (``_fit_label`` returns a dict of arrays) and how to generate
 from it (``_generate_label``); this base handles the labels, timing, checkpoints (``model.npz``
-plus ``learner.json`` with the constructor parameters) and the report. The checkpoint helpers
-(:func:`read_meta`, :func:`read_arrays`, :func:`check_params`) serve the ``mean`` learner too:
-a truncated, incomplete or foreign checkpoint raises :class:`CheckpointError` naming the file.
+plus ``learner.json`` with the constructor parameters, read by :mod:`lfdkit.checkpoints`) and the
+report.
 """
 
 from __future__ import annotations
@@ -12,131 +11,29 @@ from __future__ import annotations
 import json
 import time
 from abc import abstractmethod
-from collections.abc import Sequence
-from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from lfdkit.archive import read_npz
 from lfdkit.atomic import atomic_path, write_text
+from lfdkit.checkpoints import (
+    META_FILE,
+    RETRAIN,
+    check_params,
+    library_version,
+    read_arrays,
+    read_meta,
+)
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.learners.base import Learner
 from lfdkit.types import Demonstration, DemoSet
 
 
-def library_version(distribution: str) -> str:
-    """``"<distribution> <version>"`` of an installed package, e.g. ``"gmr 2.0.3"``."""
-    try:
-        return f"{distribution} {version(distribution)}"
-    except PackageNotFoundError:
-        return f"{distribution} (version unknown)"
-
-
-META_FILE = "learner.json"
-RETRAIN = "re-run the training run that wrote it, or train anew without learner.checkpoint"
-
-
-def read_meta(
-    path: Path, learner: str, required: dict[str, type | tuple[type, ...]]
-) -> dict[str, Any]:
-    """``learner.json`` of the checkpoint folder ``path``, written by learner ``learner``.
-
-    Args:
-        required: keys the file must hold and their JSON types.
-
-    Raises:
-        CheckpointError: naming the folder or file, when the folder or file is missing, the
-            file is not JSON, was written by another learner or lacks a key.
-    """
-    path = Path(path)
-    meta_file = path / META_FILE
-    if not path.is_dir():
-        raise CheckpointError(
-            f"checkpoint folder {path} does not exist; point learner.checkpoint at the "
-            "learner/ folder of a finished run (outputs/<run>/learner)"
-        )
-    if not meta_file.is_file():
-        nested = path / "learner" / META_FILE
-        hint = (
-            f"did you mean {nested.parent}?"
-            if nested.is_file()
-            else "point learner.checkpoint at the learner/ folder of a finished run "
-            "(outputs/<run>/learner)"
-        )
-        raise CheckpointError(f"checkpoint file {meta_file} is missing; {hint}")
-    try:
-        meta = json.loads(meta_file.read_text())
-    except (OSError, ValueError) as err:
-        raise CheckpointError(
-            f"checkpoint file {meta_file} cannot be read ({type(err).__name__}: {err}); it is "
-            f"truncated or corrupt: {RETRAIN}"
-        ) from err
-    if not isinstance(meta, dict) or "learner" not in meta:
-        raise CheckpointError(
-            f"{meta_file} is not an lfdkit learner checkpoint (no 'learner' entry); {RETRAIN}"
-        )
-    if meta["learner"] != learner:
-        raise CheckpointError(
-            f"checkpoint {path} holds learner '{meta['learner']}', not '{learner}'; load it "
-            f"with learner={meta['learner']} learner.checkpoint={path}"
-        )
-    for key, kind in required.items():
-        if not isinstance(meta.get(key), kind):
-            found = f"has {key} = {meta[key]!r}" if key in meta else f"lacks '{key}'"
-            raise CheckpointError(
-                f"checkpoint file {meta_file} {found}, unlike what '{learner}' writes; the file "
-                f"is corrupt or from another lfdkit version: {RETRAIN}"
-            )
-    labels = meta.get("labels", [])
-    if not isinstance(labels, list) or not all(x is None or isinstance(x, str) for x in labels):
-        raise CheckpointError(
-            f"checkpoint file {meta_file} has labels = {labels!r}, not a list of class names; "
-            f"{RETRAIN}"
-        )
-    return meta
-
-
-def read_arrays(file: Path) -> dict[str, np.ndarray]:
-    """Every array of the checkpoint archive ``file`` (``.npz``), or a CheckpointError."""
-    incomplete = "the folder is incomplete (copy the whole learner/ folder)"
-    arrays = read_npz(file, "checkpoint file", incomplete, RETRAIN)
-    for key, value in arrays.items():
-        if not np.issubdtype(value.dtype, np.number) or not np.all(np.isfinite(value)):
-            raise CheckpointError(
-                f"checkpoint file {file} has array '{key}' with non-numeric, NaN or inf values; "
-                f"{RETRAIN}"
-            )
-    return arrays
-
-
-def check_params(
-    learner: str,
-    saved: dict[str, Any],
-    wanted: dict[str, Any],
-    keys: Sequence[str],
-    path: Path,
-) -> None:
-    """Raise CheckpointError if a config (``wanted``) asks for other ``keys`` than a checkpoint
-    in ``path`` was trained with (``saved``); keys the config does not give are not checked."""
-    changed = [
-        f"{key}={saved.get(key)!r} there, {wanted[key]!r} here"
-        for key in keys
-        if key in wanted and wanted[key] != saved.get(key)
-    ]
-    if changed:
-        raise CheckpointError(
-            f"the '{learner}' learner in {path} was trained with other settings: "
-            f"{'; '.join(changed)}. Set them to the checkpoint's values (its {META_FILE} lists "
-            "them) or train a new model (drop learner.checkpoint)"
-        )
-
-
 class PerLabelLearner(Learner):
     """Fits each label's demonstrations separately; ``generate`` draws from one label's model."""
 
-    #: Distribution whose version :meth:`report` records.
+    #: Distribution whose version :meth:`report` records ("": lfdkit's own code).
     library: str = ""
     #: Arrays :meth:`_fit_label` returns, which a checkpoint must hold for every label.
     state_keys: tuple[str, ...] = ()
@@ -167,7 +64,8 @@ class PerLabelLearner(Learner):
             chosen = demos.with_label(label)
             state = self._fit_label(chosen)
             state["duration"] = np.mean([d.times[-1] - d.times[0] for d in chosen])
-            state["n_points"] = np.array(int(np.median([d.n_points for d in chosen])))
+            # samples generate() gives by default: the subclass's own, else the demos' median
+            state.setdefault("n_points", np.array(int(np.median([d.n_points for d in chosen]))))
             states[label] = state
         self._states, self._units = states, demos.units
         self._fit_time_s = time.perf_counter() - started
@@ -178,15 +76,7 @@ class PerLabelLearner(Learner):
         return list(self._states)
 
     def _state(self, label: str | None) -> tuple[str | None, dict[str, np.ndarray]]:
-        if not self._states:
-            raise DataError(f"learner '{self.registry_name}' has not been fitted; call fit first")
-        if label is None:
-            label = self.labels[0]
-        if label not in self._states:
-            raise ConfigError(
-                f"learner '{self.registry_name}' has not learnt label {label!r}; "
-                f"labels learnt: {self.labels}"
-            )
+        label = self.resolve_label(label)
         return label, self._states[label]
 
     def generate(self, label: str | None = None, n_points: int | None = None) -> Demonstration:
@@ -214,7 +104,7 @@ class PerLabelLearner(Learner):
             "params": self.params(),
             "labels": self.labels,
             "units": self._units,
-            "library": library_version(self.library),
+            "library": library_version(self.library) if self.library else None,
         }
         write_text(path / "learner.json", json.dumps(meta, indent=2))
 
@@ -254,7 +144,7 @@ class PerLabelLearner(Learner):
         check_params(self.registry_name, self.params(), params, self.architecture, path)
 
     def report(self) -> dict[str, Any]:
-        report: dict[str, Any] = {"library": library_version(self.library)}
+        report: dict[str, Any] = {"library": library_version(self.library)} if self.library else {}
         if self._fit_time_s is not None:
             report["fit_time_s"] = self._fit_time_s
         return {**report, "n_labels": len(self._states)}

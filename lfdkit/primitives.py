@@ -17,7 +17,8 @@ from lfdkit.errors import ConfigError
 LIBRARY = "movement_primitives"
 
 
-def _import(module: str) -> Any:
+def import_library(module: str) -> Any:
+    """``movement_primitives.<module>``, or a ConfigError saying how to install it."""
     import importlib
 
     try:
@@ -66,7 +67,7 @@ def dmp_weights(
         times: ``(n_points,)`` seconds.
         positions: ``(n_points, n_dims)`` demonstration.
     """
-    dmp_module = _import("dmp")
+    dmp_module = import_library("dmp")
     times = times - times[0]
     dmp = dmp_module.DMP(
         positions.shape[1],
@@ -98,7 +99,7 @@ def dmp_rollout(
     Returns:
         ``(n_points, n_dims)`` positions at ``times``.
     """
-    dmp_module = _import("dmp")
+    dmp_module = import_library("dmp")
     n_dims, n_weights_per_dim = weights.shape
     times = times - times[0]
     duration = float(times[-1])
@@ -126,7 +127,7 @@ def dmp_rollout(
 
 def promp(n_dims: int, n_weights_per_dim: int) -> Any:
     """An empty ``movement_primitives.promp.ProMP``."""
-    return _import("promp").ProMP(n_dims, n_weights_per_dim)
+    return import_library("promp").ProMP(n_dims, n_weights_per_dim)
 
 
 def phases(times: np.ndarray) -> np.ndarray:
@@ -190,7 +191,7 @@ def promp_condition(
     Returns:
         The conditioned weight mean and covariance.
     """
-    promp_module = _import("promp")
+    promp_module = import_library("promp")
     model = promp(n_dims, len(weight_mean) // n_dims).from_weight_distribution(
         weight_mean, weight_cov
     )
