@@ -20,14 +20,13 @@ from typing import Any
 
 from lfdkit.config import register_resolvers
 from lfdkit.errors import ConfigError, LfdError
+from lfdkit.rundir import ERROR_FILE, TRAINING_CHECKPOINT
 
 log = logging.getLogger("lfdkit")
 
 # Jobs on remote workers (Ray, submitit) import this module before their config is resolved.
 register_resolvers()
 
-#: Left in a job's output dir by a run that stopped on an :class:`LfdError`.
-ERROR_FILE = "error.txt"
 
 #: The output dir of the job running now (for the message of a signal that ends it).
 _RUN_DIR: Path | None = None
@@ -100,7 +99,7 @@ def _farewell(signal_name: str) -> str:
     if state == report.COMPLETE:
         return f"lfdkit: interrupted by {signal_name}; the report in {out} had been finished"
     message = f"lfdkit: interrupted by {signal_name}; {out} holds no finished report"
-    if (out / "checkpoint" / "last.pt").is_file():
+    if (out / TRAINING_CHECKPOINT).is_file():
         message += f"; its training checkpoint was kept, {_resume_hint(out)}"
     return message
 

@@ -17,37 +17,25 @@ from typing import Any
 
 import numpy as np
 
-from lfdkit.config import plugin_entries, plugin_params, project_root, to_plain
-from lfdkit.discovery import load_plugins
+from lfdkit.config import plugin_params, to_plain
 from lfdkit.errors import CheckpointError, ConfigError, DataError
-from lfdkit.filters.chain import FilterChain
+from lfdkit.evaluation import median_ms, score, score_generalisation
 from lfdkit.filters.resample import resample_demo
 from lfdkit.interrupt import RunInterrupted
 from lfdkit.learners.base import Learner
-from lfdkit.registry import (
-    DATASETS,
-    GENERALISERS,
-    LEARNERS,
-    MAX_INT,
-    MAX_SEED,
-    METRICS,
-    REPRESENTATIONS,
-    ROBOTS,
+from lfdkit.robots.base import Execution
+from lfdkit.rundir import (
+    CONFIG_FILE,
+    LEARNER_DIR,
+    METRICS_FILE,
+    PREPROCESS_STATE,
+    TRAINING_CHECKPOINT,
 )
-from lfdkit.task import Task, is_set, resolve_task, task_settings
+from lfdkit.stages import build_stages
+from lfdkit.task import Task, resolve_task
 from lfdkit.types import Demonstration, DemoSet
 
 log = logging.getLogger(__name__)
-
-LEARNER_DIR = "learner"
-PREPROCESS_STATE = "preprocess_state.npz"
-CONFIG_FILE = "config.yaml"
-#: Learner keys that may differ between an interrupted run and the run that resumes it.
-RESUME_MAY_CHANGE = ("resume", "checkpoint", "epochs", "progress", "threads", "checkpoint_every")
-#: The config groups that must match for ``learner.resume=true`` to pick a run.
-RESUME_MUST_MATCH = ("dataset", "preprocess", "representation", "split", "seed", "learner")
-#: More timed calls than this would only make a run slow: the median has long settled.
-MAX_TIMING_REPEATS = 10_000
 
 
 @dataclass
@@ -58,13 +46,6 @@ class RunResult:
     metrics: dict[str, Any]
     trajectories: dict[str, np.ndarray] = field(default_factory=dict)
     label: str | None = None
-
-
-def _int_setting(value: Any, key: str, minimum: int, maximum: int = MAX_INT) -> int:
-    """A top-level integer setting, checked where it enters."""
-    if isinstance(value, bool) or not isinstance(value, int) or not minimum <= value <= maximum:
-        raise ConfigError(f"{key} = {value!r} should be an integer in [{minimum}, {maximum}]")
-    return value
 
 
 def split_demos(demos: DemoSet, n_test: int) -> tuple[DemoSet, DemoSet | None]:
@@ -90,59 +71,27 @@ class Pipeline:
     def __init__(self, cfg: Any, output_dir: Path | None = None) -> None:
         self.cfg: dict[str, Any] = to_plain(cfg)
         self.output_dir = output_dir
-        load_plugins(plugin_entries(self.cfg), search_dirs=[project_root()])
-        c = self.cfg
-        self.seed = _int_setting(c.get("seed", 0), "seed", 0, MAX_SEED)
-        split = c.get("split") or {}
-        if not isinstance(split, dict):
-            raise ConfigError(f"split = {split!r} should be a mapping such as {{n_test: 2}}")
-        self.n_test = _int_setting(split.get("n_test", 0), "split.n_test", 0)
-        self.timing_repeats = _int_setting(
-            c.get("timing_repeats", 20), "timing_repeats", 1, MAX_TIMING_REPEATS
+        stages = build_stages(self.cfg)
+        self.dataset, self.chain = stages.dataset, stages.chain
+        self.representation = stages.representation
+        self.learner_cls, self.learner = stages.learner_cls, stages.learner
+        self.generaliser, self.robot, self.metrics = (
+            stages.generaliser,
+            stages.robot,
+            stages.metrics,
         )
-        self.dataset = DATASETS.build(*plugin_params("dataset", c["dataset"]))
-        self.chain = FilterChain.from_config((c.get("preprocess") or {}).get("filters"))
-        self.representation = REPRESENTATIONS.build(
-            *plugin_params("representation", c["representation"])
-        )
-        learner_name, learner_params = plugin_params("learner", c["learner"])
-        self.learner_cls = LEARNERS.get(learner_name)
-        self.checkpoint = c["learner"].get("checkpoint")
-        self.resume = c["learner"].get("resume") or False
-        if self.resume and self.checkpoint:
-            raise ConfigError(
-                "learner.checkpoint loads a finished learner and learner.resume continues a "
-                "training: set only one"
-            )
-        if not isinstance(self.resume, (bool, str)):
-            raise ConfigError(
-                f"learner.resume = {self.resume!r} should be true, false or a path to a run dir "
-                "or a checkpoint file"
-            )
-        self.learner: Learner | None = (
-            None if self.checkpoint else LEARNERS.build(learner_name, learner_params)
-        )
-        self.generaliser = GENERALISERS.build(*plugin_params("generaliser", c["generaliser"]))
-        self.task_node = task_settings(c.get("task"))
-        if not self.generaliser.active and is_set(self.task_node):
-            raise ConfigError(
-                "task.start / task.goal / task.via_points are set but generaliser=none ignores "
-                "them; add generaliser=affine (or dmp, promp), or drop the task points"
-            )
-        self.robot = ROBOTS.build(*plugin_params("robot", c["robot"]))
-        metric_names = c.get("metrics") or []
-        metric_names = [metric_names] if isinstance(metric_names, str) else metric_names
-        if not isinstance(metric_names, list) or not all(isinstance(m, str) for m in metric_names):
-            raise ConfigError(f"metrics = {metric_names!r} should be a list of metric names")
-        if not isinstance(c.get("objective") or "", str):
-            raise ConfigError(f"objective = {c['objective']!r} should be a dotted metric name")
-        self.metric_names = metric_names
-        self.metrics = {name: METRICS.build(name) for name in self.metric_names}
+        self.seed, self.n_test = stages.seed, stages.n_test
+        self.timing_repeats = stages.timing_repeats
+        self.checkpoint, self.resume = stages.checkpoint, stages.resume
+        self.task_node = stages.task
         self.raw: DemoSet | None = None
+        self.train_raw: DemoSet | None = None  # the training split, as loaded
         self.train: DemoSet | None = None  # preprocessed, as the learner sees them
         self.clean_train: DemoSet | None = None  # preprocessed without train-only steps
         self.test: DemoSet | None = None
         self.fitted = False
+        self.fit_seconds = 0.0  # fitting or loading the learner, by fit()
+        self.execution: Execution | None = None  # what the robot did, by run()
 
     @classmethod
     def from_config(cls, cfg: Any, output_dir: Path | str | None = None) -> Pipeline:
@@ -164,7 +113,7 @@ class Pipeline:
         if state != report.COMPLETE:
             hint = (
                 f"; continue its training with learner.resume={run_dir}"
-                if (run_dir / "checkpoint").is_dir()
+                if (run_dir / TRAINING_CHECKPOINT).is_file()
                 else ""
             )
             raise CheckpointError(f"{run_dir} did not finish ({state}){hint}")
@@ -187,9 +136,8 @@ class Pipeline:
             self.generaliser,
             self.robot,
         ):
-            setter = getattr(plugin, "set_output_dir", None)
-            if setter is not None:
-                setter(self.output_dir)
+            if plugin is not None:
+                plugin.set_output_dir(self.output_dir)
 
     def validate(self) -> Pipeline:
         """Load the data and check everything its shape decides before any training: the
@@ -208,13 +156,12 @@ class Pipeline:
             label = None if wanted is None else str(wanted)
             chosen = self.raw.with_label(label if label is not None else self.raw.labels[0])
             task = resolve_task(self.task_node, self.raw.n_dims, chosen)
-            check_reach = getattr(self.robot, "check_reach", None)
-            if self.robot.active and check_reach is not None:
+            if self.robot.active:
                 named = {"start": task.start, "goal": task.goal}
                 named.update({f"via_points[{i}]": via for i, via in enumerate(task.via_points)})
                 for key, point in named.items():
                     try:
-                        check_reach(point[None], self.raw.units)
+                        self.robot.check_reach(point[None], self.raw.units)
                     except DataError as err:
                         raise DataError(f"task.{key} = {point.round(6).tolist()}: {err}") from err
         return self
@@ -275,8 +222,7 @@ class Pipeline:
 
     def _resume_learner(self) -> None:
         """Point the learner at the checkpoint ``learner.resume`` names (or finds)."""
-        resume_from = getattr(self.model, "resume_from", None)
-        if resume_from is None:
+        if not self.model.resumable:
             raise ConfigError(
                 f"learner '{self.cfg['learner']['name']}' fits in one step and cannot resume; "
                 "drop learner.resume"
@@ -292,60 +238,15 @@ class Pipeline:
                     "dir or checkpoint"
                 )
         log.info("resuming training from %s", source)
-        resume_from(source)
-
-    def _resume_signature(self, cfg: dict[str, Any]) -> dict[str, Any]:
-        signature = {key: cfg.get(key) for key in RESUME_MUST_MATCH}
-        learner = dict(signature["learner"] or {})
-        for key in RESUME_MAY_CHANGE:
-            learner.pop(key, None)
-        signature["learner"] = learner
-        return signature
+        self.model.resume_from(source)
 
     def find_resumable(self, root: Path | None = None) -> Path:
-        """The newest run dir under ``root`` (default ``./outputs``) that was interrupted or
-        killed with a training checkpoint, and whose config matches this one's dataset,
-        preprocessing, representation, split, seed and learner settings. A run that a finished
-        run under ``root`` already resumed is not picked again."""
-        import json
-
-        import yaml
-
-        from lfdkit import report
+        """The newest interrupted run of this config under ``root`` (default ``./outputs``),
+        see :func:`lfdkit.resume.find_resumable`."""
+        from lfdkit.resume import find_resumable
 
         root = Path.cwd() / "outputs" if root is None else Path(root)
-        mine = self._resume_signature(self.cfg)
-        resumed = set()
-        for metrics_file in root.glob("**/metrics.json"):
-            try:
-                metrics = json.loads(metrics_file.read_text())
-                source = metrics["learner"]["resumed"]["from"]
-            except (OSError, ValueError, KeyError, TypeError):
-                continue
-            if metrics.get("status") == report.COMPLETE:
-                resumed.add(Path(source).resolve())
-        found, other = [], 0
-        for checkpoint in root.glob("**/checkpoint/last.pt"):
-            run_dir = checkpoint.parent.parent
-            if run_dir == self.output_dir or report.status(run_dir) == report.COMPLETE:
-                continue
-            if checkpoint.resolve() in resumed:
-                continue
-            try:
-                theirs = yaml.safe_load((run_dir / CONFIG_FILE).read_text())
-            except (OSError, yaml.YAMLError):
-                continue
-            if isinstance(theirs, dict) and self._resume_signature(theirs) == mine:
-                found.append((checkpoint.stat().st_mtime, run_dir))
-            else:
-                other += 1
-        if not found:
-            extra = f" ({other} interrupted run(s) of other configs)" if other else ""
-            raise ConfigError(
-                f"learner.resume=true found no interrupted run of this config under {root}"
-                f"{extra}; give one: learner.resume=RUN_DIR"
-            )
-        return max(found)[1]
+        return find_resumable(self.cfg, root, exclude=self.output_dir)
 
     @property
     def model(self) -> Learner:
@@ -428,13 +329,6 @@ class Pipeline:
             ]
         )
 
-    def _score(self, candidate: np.ndarray, references: np.ndarray) -> dict[str, float]:
-        scores = {}
-        for name, metric in self.metrics.items():
-            values = [metric(candidate, ref) for ref in references]
-            scores[name] = float(np.mean(values))
-        return scores
-
     def run(self, output_dir: Path | str | None = None) -> RunResult:
         """Fit, generate, generalise, execute and score; write the report if a dir is given.
 
@@ -451,7 +345,7 @@ class Pipeline:
         if self.output_dir is None:
             return self._run()
         with report.claim(self.output_dir):
-            (self.output_dir / report.METRICS_FILE).unlink(missing_ok=True)  # not final yet
+            (self.output_dir / METRICS_FILE).unlink(missing_ok=True)  # not final yet
             report.write_text_atomic(
                 self.output_dir / CONFIG_FILE, yaml.safe_dump(self.cfg, sort_keys=False)
             )
@@ -472,8 +366,7 @@ class Pipeline:
                 raise
 
     def _dataset_report(self) -> dict[str, Any]:
-        report_of = getattr(self.dataset, "report", None)
-        return dict(report_of()) if report_of is not None else {}
+        return dict(self.dataset.report())
 
     def _run(self) -> RunResult:
         from lfdkit import report
@@ -482,11 +375,7 @@ class Pipeline:
             self.fit()
         label = self.label
         generated = self.generate(label)
-        durations = []
-        for _ in range(self.timing_repeats):
-            started = time.perf_counter()
-            self.model.generate(label)
-            durations.append(time.perf_counter() - started)
+        generation_ms, _ = median_ms(lambda: self.model.generate(label), self.timing_repeats)
         n_points = generated.n_points
         train, clean_train = self.train, self.clean_train
         assert train is not None and clean_train is not None  # set by fit()
@@ -500,8 +389,8 @@ class Pipeline:
                 "train": len(train),
                 "test": 0 if self.test is None else len(self.test),
             },
-            "reproduction": self._score(generated.positions, references),
-            "generation_ms": 1000.0 * float(np.median(durations)),
+            "reproduction": score(self.metrics, generated.positions, references),
+            "generation_ms": generation_ms,
             "fit_seconds": self.fit_seconds,
             "preprocess": self.chain.report(),
             "representation": self.representation.report() if not self.checkpoint else {},
@@ -524,9 +413,7 @@ class Pipeline:
             trajectories["executed"] = execution.executed
             trajectories["executed_times"] = execution.times
             metrics["robot"] = {"name": self.robot.registry_name, **execution.info}
-            score_against = getattr(self.robot, "score_against", None)
-            if score_against is not None:
-                metrics["robot"].update(score_against(final, execution, references))
+            metrics["robot"].update(self.robot.score_against(final, execution, references))
             self.execution = execution
         result = RunResult(self.output_dir, metrics, trajectories, label)
         if self.output_dir is not None:
@@ -548,30 +435,21 @@ class Pipeline:
             if task.derived
             else "",
         )
-        via_points = task.via_points
         demos = self._demos_in_units()
-        durations = []
-        for _ in range(self.timing_repeats):
-            started = time.perf_counter()
-            generalised = self.generaliser.generalise(
-                generated, task.start, task.goal, via_points, demos=demos
-            )
-            durations.append(time.perf_counter() - started)
-        elapsed = float(np.median(durations))
+        time_ms, generalised = median_ms(
+            lambda: self.generaliser.generalise(
+                generated, task.start, task.goal, task.via_points, demos=demos
+            ),
+            self.timing_repeats,
+        )
         if not np.all(np.isfinite(generalised.positions)):
             raise DataError(f"generaliser '{node['name']}' returned NaN or inf")
-        g, base = generalised.positions, generated.positions
-        scores = {
-            "dca": METRICS.build("dca")(g, base),
-            "procrustes": METRICS.build("procrustes")(g, base),
-            "start_error": float(np.linalg.norm(g[0] - task.start)),
-            "goal_error": float(np.linalg.norm(g[-1] - task.goal)),
-            "time_ms": 1000.0 * elapsed,
+        metrics["generalisation"] = {
+            "name": node["name"],
+            **score_generalisation(generalised.positions, generated.positions, task),
+            "time_ms": time_ms,
             **self.generaliser.report(),
+            "task": task.report(),
         }
-        if via_points:
-            distances = [np.min(np.linalg.norm(g - v, axis=1)) for v in via_points]
-            scores["via_point_error"] = float(np.max(distances))
-        metrics["generalisation"] = {"name": node["name"], **scores, "task": task.report()}
-        trajectories["generalised"] = g
+        trajectories["generalised"] = generalised.positions
         return generalised

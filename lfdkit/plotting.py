@@ -138,7 +138,7 @@ def plot_dimensions(result: RunResult, path: Path) -> None:
 
 def _draw_preprocessing_3d(ax, pipeline: Pipeline) -> bool:
     """Raw 3D points, the outliers ``mad`` clipped and the ``svd_plane`` fit, on a 3D ``ax``."""
-    raw = getattr(pipeline, "train_raw", None)
+    raw = pipeline.train_raw
     if raw is None or raw.n_dims != 3:
         return False
     points = np.concatenate([d.positions for d in raw])
@@ -212,12 +212,14 @@ def plot_overview(pipeline: Pipeline, result: RunResult, path: Path) -> None:
     centre = all_points.mean(axis=0)
     axis_names = ("plane u", "plane v") if basis is not None else ("x", "y")
 
-    raw_ax = fig.add_subplot(2, 2, 1, projection="3d" if pipeline.train_raw.n_dims == 3 else None)
+    raw = pipeline.train_raw
+    assert raw is not None  # the run loaded its data in fit()
+    raw_ax = fig.add_subplot(2, 2, 1, projection="3d" if raw.n_dims == 3 else None)
     if not _draw_preprocessing_3d(raw_ax, pipeline):
-        for i, demo in enumerate(pipeline.train_raw):
+        for i, demo in enumerate(raw):
             label = "raw demonstrations" if i == 0 else None
             raw_ax.plot(*demo.positions[:, :2].T, color="0.5", lw=0.8, label=label)
-        raw_ax.set_title(f"{len(pipeline.train_raw)} raw demonstrations", fontsize=10)
+        raw_ax.set_title(f"{len(raw)} raw demonstrations", fontsize=10)
         raw_ax.set_aspect("equal", adjustable="datalim")
         raw_ax.legend(loc="best", fontsize=7)
 
@@ -265,11 +267,13 @@ def plot_overview(pipeline: Pipeline, result: RunResult, path: Path) -> None:
         general_ax = planar(3, "no generaliser (generaliser=none)")
 
     robot = result.metrics.get("robot")
+    n_dims = t["generated"].shape[1]
+    commanded = executed = None
     if "executed" in t and robot:
-        plane = pipeline.robot.plane
-        n_dims = t["generated"].shape[1]
-        commanded = plane.to_plane(t["commanded"])[:, :n_dims]
-        executed = plane.to_plane(t["executed"])[:, :n_dims]
+        commanded = pipeline.robot.in_dataset_units(t["commanded"])
+        executed = pipeline.robot.in_dataset_units(t["executed"])
+    if commanded is not None and executed is not None and robot:
+        commanded, executed = commanded[:, :n_dims], executed[:, :n_dims]
         robot_ax = planar(
             4,
             f"executed by {robot['name']} (tracking RMS {robot['tracking_rms_mm']:.2g} mm, "
@@ -299,9 +303,7 @@ def draw_all(pipeline: Pipeline, result: RunResult, folder: Path) -> list[str]:
     made.append("dimensions.png")
     if plot_preprocessing_3d(pipeline, folder / "preprocess_3d.png"):
         made.append("preprocess_3d.png")
-    robot_plot = getattr(pipeline.robot, "plot", None)
-    execution = getattr(pipeline, "execution", None)
-    if robot_plot is not None and execution is not None:
-        made += [p.name for p in robot_plot(execution, folder / "robot.png")]
+    if pipeline.execution is not None:
+        made += [p.name for p in pipeline.robot.plot(pipeline.execution, folder / "robot.png")]
     made += sorted(p.name for p in folder.glob("*.png") if p.name not in made)
     return made

@@ -29,6 +29,15 @@ from typing import Any, Generic, TypeVar
 
 from lfdkit.errors import ConfigError, PluginError
 
+if typing.TYPE_CHECKING:  # for the annotations only: importing lfdkit.registry stays light
+    from lfdkit.datasets.base import Dataset
+    from lfdkit.filters.base import Filter
+    from lfdkit.generalisers.base import Generaliser
+    from lfdkit.learners.base import Learner
+    from lfdkit.metrics.base import Metric
+    from lfdkit.representations.base import Representation
+    from lfdkit.robots.base import Robot
+
 T = TypeVar("T")
 
 #: Keys of a config node that describe the plugin, not its parameters.
@@ -242,13 +251,13 @@ def check_params(cls: type, name: str, kind: str, params: dict[str, Any]) -> dic
     return out
 
 
-DATASETS: Registry[Any] = Registry("dataset", "dataset")
-FILTERS: Registry[Any] = Registry("filter", "preprocess")
-REPRESENTATIONS: Registry[Any] = Registry("representation", "representation")
-LEARNERS: Registry[Any] = Registry("learner", "learner")
-GENERALISERS: Registry[Any] = Registry("generaliser", "generaliser")
-ROBOTS: Registry[Any] = Registry("robot", "robot")
-METRICS: Registry[Any] = Registry("metric", "metrics")
+DATASETS: Registry[Dataset] = Registry("dataset", "dataset")
+FILTERS: Registry[Filter] = Registry("filter", "preprocess")
+REPRESENTATIONS: Registry[Representation] = Registry("representation", "representation")
+LEARNERS: Registry[Learner] = Registry("learner", "learner")
+GENERALISERS: Registry[Generaliser] = Registry("generaliser", "generaliser")
+ROBOTS: Registry[Robot] = Registry("robot", "robot")
+METRICS: Registry[Metric] = Registry("metric", "metrics")
 
 #: Every registry, keyed by its kind.
 ALL: dict[str, Registry[Any]] = {

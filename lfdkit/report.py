@@ -35,6 +35,13 @@ import numpy as np
 from lfdkit.atomic import atomic_path, remove_stale
 from lfdkit.atomic import write_text as write_text_atomic
 from lfdkit.errors import ConfigError, DataError
+from lfdkit.rundir import (
+    CONFIG_FILE,
+    FIGURES_DIR,
+    METRICS_FILE,
+    PREPROCESS_STATE,
+    TRAJECTORIES_FILE,
+)
 
 if TYPE_CHECKING:
     from lfdkit.interrupt import RunInterrupted
@@ -42,8 +49,6 @@ if TYPE_CHECKING:
 
 log = logging.getLogger(__name__)
 
-METRICS_FILE = "metrics.json"
-TRAJECTORIES_FILE = "trajectories.npz"
 #: Held by the run writing into a directory (pid, host, start time), removed when it ends.
 LOCK_FILE = ".lfdkit.lock"
 COMPLETE, INCOMPLETE = "complete", "incomplete"
@@ -228,13 +233,13 @@ def write(pipeline: Pipeline, result: RunResult) -> None:
     pipeline.model.save(staging)
     shutil.rmtree(learner_dir, ignore_errors=True)
     os.replace(staging, learner_dir)
-    pipeline.chain.save(out / "preprocess_state.npz")
-    write_text_atomic(out / "config.yaml", yaml.safe_dump(pipeline.cfg, sort_keys=False))
+    pipeline.chain.save(out / PREPROCESS_STATE)
+    write_text_atomic(out / CONFIG_FILE, yaml.safe_dump(pipeline.cfg, sort_keys=False))
     save_npz_atomic(out / TRAJECTORIES_FILE, result.trajectories)
     if (pipeline.cfg.get("report") or {}).get("figures", True):
         from lfdkit import plotting
 
-        result.metrics["figures"] = plotting.draw_all(pipeline, result, out / "figures")
+        result.metrics["figures"] = plotting.draw_all(pipeline, result, out / FIGURES_DIR)
     write_json_atomic(out / METRICS_FILE, result.metrics)
 
 

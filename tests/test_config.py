@@ -12,6 +12,7 @@ from lfdkit.discovery import load_plugins
 from lfdkit.filters.chain import FilterChain
 from lfdkit.registry import ALL, FILTERS
 
+load_plugins()  # the registries are parametrized over when this module is collected
 CONF = config_dir()
 REGISTRY_OF_GROUP = {r.group: r for r in ALL.values()}
 
@@ -70,3 +71,31 @@ def test_every_option_composes_and_builds(cfg, group: str, option: str, tmp_path
 def test_every_experiment_composes(cfg, option: str) -> None:
     config = cfg(f"experiment={option}")
     assert config.dataset.name in REGISTRY_OF_GROUP["dataset"]
+
+
+@pytest.mark.parametrize(
+    "group,name", [(g, n) for g in PLUGIN_GROUPS for n in REGISTRY_OF_GROUP[g].names()]
+)
+def test_plugin_yaml_equals_its_constructor(cfg, group: str, name: str) -> None:
+    """``conf/<group>/<name>.yaml`` lists exactly the constructor's parameters, with its
+    defaults: the two can never drift apart (values the YAML must leave to the user, ``???``,
+    are exempt)."""
+    import inspect
+
+    from omegaconf import OmegaConf
+
+    node = OmegaConf.to_container(cfg(f"{group}={name}")[group], throw_on_missing=False)
+    assert isinstance(node, dict)
+    params = {k: v for k, v in node.items() if k not in ("name", "plugins", "checkpoint", "resume")}
+    cls = REGISTRY_OF_GROUP[group].get(name)
+    signature = inspect.signature(cls.__init__).parameters
+    if any(p.kind is p.VAR_KEYWORD for p in signature.values()):  # takes another's: robot=auto
+        return
+    accepted = {k: p for k, p in signature.items() if k != "self"}
+    assert set(params) == set(accepted), f"conf/{group}/{name}.yaml vs {cls.__name__}.__init__"
+    for key, parameter in accepted.items():
+        if parameter.default is inspect.Parameter.empty or params[key] == "???":
+            continue
+        default = parameter.default
+        default = list(default) if isinstance(default, tuple) else default
+        assert params[key] == default, f"{group}.{key}: YAML {params[key]!r}, code {default!r}"

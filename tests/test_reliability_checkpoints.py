@@ -15,7 +15,8 @@ from conftest import compose
 
 from lfdkit import Pipeline
 from lfdkit.errors import CheckpointError, ConfigError
-from lfdkit.learners.gan.learner import META_FILE, TRAINING_CHECKPOINT, WEIGHTS_FILE
+from lfdkit.learners.gan.learner import META_FILE, WEIGHTS_FILE
+from lfdkit.rundir import TRAINING_CHECKPOINT
 
 BASE = ["experiment=gan_fast", "report.figures=false", "timing_repeats=1"]
 

@@ -23,7 +23,7 @@ from lfdkit import Pipeline, report
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.experiments.summary import load_jobs
 from lfdkit.interrupt import RunInterrupted, graceful_stop
-from lfdkit.learners.gan.learner import TRAINING_CHECKPOINT
+from lfdkit.rundir import TRAINING_CHECKPOINT
 
 # 300 short epochs (about 10 s): long enough to stop in the middle, early stopping off.
 OVERRIDES = [

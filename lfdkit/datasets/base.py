@@ -5,13 +5,12 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from typing import Any
 
+from lfdkit.plugin import Plugin
 from lfdkit.types import DemoSet
 
 
-class Dataset(ABC):
+class Dataset(Plugin, ABC):
     """Loads a :class:`~lfdkit.types.DemoSet` in the dataset's own units."""
-
-    registry_name: str = ""
 
     @abstractmethod
     def load(self) -> DemoSet:

@@ -23,11 +23,12 @@ import yaml
 from hydra.experimental.callback import Callback
 
 from lfdkit.errors import DataError
+from lfdkit.rundir import HYDRA_DIR
 
 
 def job_overrides(folder: Path) -> list[str]:
     """The overrides of the job in ``folder`` (``["a=1", "b=x"]``), from ``.hydra``."""
-    overrides_file = folder / ".hydra" / "overrides.yaml"
+    overrides_file = folder / HYDRA_DIR / "overrides.yaml"
     if not overrides_file.is_file():
         return []
     return [str(o) for o in yaml.safe_load(overrides_file.read_text()) or []]

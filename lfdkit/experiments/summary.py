@@ -48,6 +48,7 @@ from lfdkit import report
 from lfdkit.atomic import atomic_path, write_text
 from lfdkit.errors import DataError
 from lfdkit.experiments.launchers import job_overrides, varying_overrides
+from lfdkit.rundir import CONFIG_FILE, ERROR_FILE, HYDRA_DIR, TRAJECTORIES_FILE
 
 log = logging.getLogger(__name__)
 
@@ -111,16 +112,16 @@ def load_jobs(sweep_dir: Path) -> list[Job]:
         raise DataError(f"{sweep_dir} is not a directory; give a multirun directory")
     jobs = []
     for folder in sorted(sweep_dir.iterdir(), key=lambda p: (len(p.name), p.name)):
-        config_file = folder / ".hydra" / "config.yaml"
+        config_file = folder / HYDRA_DIR / CONFIG_FILE
         if not config_file.is_file():
-            config_file = folder / "config.yaml"
+            config_file = folder / CONFIG_FILE
         if not folder.is_dir() or not config_file.is_file():
             continue
         try:
             config = yaml.safe_load(config_file.read_text()) or {}
         except (OSError, yaml.YAMLError) as err:
             raise DataError(f"{config_file} cannot be read ({err}); is the sweep damaged?") from err
-        error_file = folder / "error.txt"
+        error_file = folder / ERROR_FILE
         metrics, state = report.read_metrics(folder)
         error = error_file.read_text().strip() if error_file.is_file() else None
         if metrics is not None and state == report.INCOMPLETE:
@@ -278,7 +279,7 @@ def plot_grid(jobs: Sequence[Job], spec: dict[str, Any], path: Path) -> bool:
     from lfdkit.plotting import pyplot
 
     plt = pyplot()
-    done = [j for j in jobs if j.metrics is not None and (j.folder / "trajectories.npz").is_file()]
+    done = [j for j in jobs if j.metrics is not None and (j.folder / TRAJECTORIES_FILE).is_file()]
     if not done:
         return False
     panel_keys = list(spec.get("panels", []))
@@ -302,7 +303,7 @@ def plot_grid(jobs: Sequence[Job], spec: dict[str, Any], path: Path) -> bool:
                 and tuple(show(lookup(j.config, k)) for k in panel_keys) == combo
             ]
             for i, job in enumerate(matching):
-                with np.load(job.folder / "trajectories.npz") as saved:
+                with np.load(job.folder / TRAJECTORIES_FILE) as saved:
                     if i == 0:
                         for k, demo in enumerate(saved["demos"]):
                             label = "demonstrations" if k == 0 else None

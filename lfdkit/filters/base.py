@@ -13,11 +13,14 @@ from typing import Any
 
 import numpy as np
 
+from lfdkit.plugin import Plugin
 from lfdkit.types import DemoSet
 
 
-class Filter(ABC):
-    registry_name: str = ""
+class Filter(Plugin, ABC):
+    #: Applied to the training demonstrations only, never to references or trajectories
+    #: mapped forwards (the ``noise`` filter).
+    train_only: bool = False
 
     def fit(self, demos: DemoSet) -> Filter:
         """Learn parameters from ``demos`` (default: nothing to learn)."""

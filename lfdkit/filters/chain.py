@@ -69,7 +69,7 @@ class FilterChain:
     def transform(self, demos: DemoSet, training: bool = False) -> DemoSet:
         """Apply the fitted chain; steps marked ``train_only`` run only when ``training``."""
         for _, step in self.steps:
-            if training or not getattr(step, "train_only", False):
+            if training or not step.train_only:
                 demos = step.transform(demos)
         return demos
 

@@ -8,17 +8,17 @@ from typing import Any
 
 import numpy as np
 
+from lfdkit.plugin import Plugin
 from lfdkit.types import Demonstration, DemoSet
 
 
-class Generaliser(ABC):
+class Generaliser(Plugin, ABC):
     """Works in the dataset's own units: ``start``, ``goal`` and ``via_points`` too.
 
     ``demos`` (dataset units) is there for methods that must learn from the demonstrations
     themselves (a DMP, a ProMP); geometric methods ignore it.
     """
 
-    registry_name: str = ""
     #: False for the ``none`` generaliser: the pipeline then skips the stage.
     active: bool = True
 

@@ -7,10 +7,11 @@ from pathlib import Path
 from typing import Any
 
 from lfdkit.errors import ConfigError, DataError
+from lfdkit.plugin import Plugin
 from lfdkit.types import Demonstration, DemoSet
 
 
-class Learner(ABC):
+class Learner(Plugin, ABC):
     """Learns one or several motion classes (labels) in the preprocessed space.
 
     ``fit`` sees the training set produced by the representation; ``generate`` returns a
@@ -18,7 +19,8 @@ class Learner(ABC):
     ``save``/``load`` write and read a checkpoint folder that holds all that ``generate`` needs.
     """
 
-    registry_name: str = ""
+    #: Whether :meth:`resume_from` can continue an interrupted training (the GAN's).
+    resumable: bool = False
 
     @abstractmethod
     def fit(self, demos: DemoSet) -> Learner:
@@ -62,6 +64,15 @@ class Learner(ABC):
                 f"{labels}"
             )
         return label
+
+    def resume_from(self, path: Path | str) -> None:
+        """Make the next :meth:`fit` continue an interrupted training from ``path`` (a run dir
+        or a training checkpoint). Only learners that train in steps can; the default says so.
+        """
+        raise ConfigError(
+            f"learner '{self.registry_name}' fits in one step and cannot resume; drop "
+            "learner.resume"
+        )
 
     def check_compatible(self, params: dict[str, Any], path: Path) -> None:
         """Raise :class:`~lfdkit.errors.CheckpointError` if this learner, loaded from ``path``,

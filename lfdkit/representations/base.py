@@ -7,12 +7,11 @@ from typing import Any
 
 import numpy as np
 
+from lfdkit.plugin import Plugin
 from lfdkit.types import DemoSet
 
 
-class Representation(ABC):
-    registry_name: str = ""
-
+class Representation(Plugin, ABC):
     @abstractmethod
     def fit(self, demos: DemoSet) -> Representation:
         """Fit the representation to each demonstration."""

@@ -329,6 +329,10 @@ class DrawingRobot(Robot):
         self.timing: Timing = timing
         self.control_freq = int(control_freq)
 
+    def in_dataset_units(self, world: np.ndarray) -> np.ndarray:
+        """World positions ``(n, 3)`` m in plane coordinates, dataset units."""
+        return self.plane.to_plane(world)
+
     def check_reach(self, positions: np.ndarray, units: str) -> np.ndarray:
         """``positions`` ``(n, 2 or 3)`` in dataset units mapped to the world ``(n, 3)`` m;
         :class:`DataError` naming the first one the pen cannot reach and the keys to change."""

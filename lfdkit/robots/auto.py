@@ -10,11 +10,17 @@ from __future__ import annotations
 import importlib.util
 import inspect
 import logging
-from typing import Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from lfdkit.registry import ROBOTS
 from lfdkit.robots.base import Execution, Robot
 from lfdkit.types import Demonstration
+
+if TYPE_CHECKING:
+    from lfdkit.robots.replan import GoalSource
 
 log = logging.getLogger(__name__)
 
@@ -28,8 +34,8 @@ def simulator_available() -> bool:
 class AutoRobot(Robot):
     """The ``ur5e`` robot if the simulator is installed, else ``kinematic``; same parameters.
 
-    Every attribute that is not defined here (``plane``, ``score_against``, ``plot``, ...) is
-    the chosen robot's; ``registry_name`` is the chosen robot's name, so reports say which ran.
+    Every method of the interface goes to the chosen robot, and so does every other attribute
+    (``plane``, ...); ``registry_name`` is the chosen robot's name, so reports say which ran.
     """
 
     def __init__(self, **params: Any) -> None:
@@ -47,6 +53,26 @@ class AutoRobot(Robot):
 
     def execute(self, trajectory: Demonstration) -> Execution:
         return self.robot.execute(trajectory)
+
+    def check_reach(self, positions: np.ndarray, units: str) -> np.ndarray | None:
+        return self.robot.check_reach(positions, units)
+
+    def score_against(
+        self, trajectory: Demonstration, execution: Execution, references: np.ndarray
+    ) -> dict[str, float]:
+        return self.robot.score_against(trajectory, execution, references)
+
+    def in_dataset_units(self, world: np.ndarray) -> np.ndarray | None:
+        return self.robot.in_dataset_units(world)
+
+    def plot(self, execution: Execution, path: Path) -> list[Path]:
+        return self.robot.plot(execution, path)
+
+    def set_goal_source(self, source: GoalSource | None) -> None:
+        self.robot.set_goal_source(source)
+
+    def set_output_dir(self, folder: Path) -> None:
+        self.robot.set_output_dir(folder)
 
     def __getattr__(self, name: str) -> Any:
         if name == "robot":  # not set yet: building failed part-way

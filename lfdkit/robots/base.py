@@ -4,11 +4,13 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from lfdkit.errors import ConfigError
+from lfdkit.plugin import Plugin
 from lfdkit.types import Demonstration
 
 if TYPE_CHECKING:
@@ -37,14 +39,34 @@ class Execution:
     online: OnlineRecord | None = None
 
 
-class Robot(ABC):
-    registry_name: str = ""
+class Robot(Plugin, ABC):
     #: False for the ``none`` robot: the pipeline then skips the stage.
     active: bool = True
 
     @abstractmethod
     def execute(self, trajectory: Demonstration) -> Execution:
         """Run ``trajectory`` (dataset units) and record the executed path."""
+
+    def check_reach(self, positions: np.ndarray, units: str) -> np.ndarray | None:
+        """Raise :class:`~lfdkit.errors.DataError` if the robot cannot reach ``positions``
+        ``(n, n_dims)`` (dataset units); called before training. The default checks nothing."""
+        return None
+
+    def score_against(
+        self, trajectory: Demonstration, execution: Execution, references: np.ndarray
+    ) -> dict[str, float]:
+        """Scores of the executed path against the demonstrations ``(k, n, d)`` (dataset
+        units), for ``metrics.json`` under ``robot``; the default scores nothing."""
+        return {}
+
+    def in_dataset_units(self, world: np.ndarray) -> np.ndarray | None:
+        """World positions ``(n, 3)`` m (``Execution.commanded`` / ``executed``) in the
+        dataset's frame and units, ``(n, 3)``; ``None`` when the robot has no such map."""
+        return None
+
+    def plot(self, execution: Execution, path: Path) -> list[Path]:
+        """Draw the execution to ``path`` (a .png) and what belongs beside it; the files."""
+        return []
 
     def set_goal_source(self, source: GoalSource | None) -> None:
         """Follow a goal that moves during execution (``time_s -> (3,)`` world metres); only

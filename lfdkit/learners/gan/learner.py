@@ -34,6 +34,7 @@ from lfdkit.filters.resample import resample_demo
 from lfdkit.interrupt import RunInterrupted, graceful_stop
 from lfdkit.learners.base import Learner
 from lfdkit.registry import LEARNERS
+from lfdkit.rundir import FIGURES_DIR, TRAINING_CHECKPOINT
 from lfdkit.types import Demonstration, DemoSet
 
 if TYPE_CHECKING:
@@ -46,8 +47,6 @@ log = logging.getLogger(__name__)
 
 WEIGHTS_FILE = "gan.pt"
 META_FILE = "learner.json"
-#: The training checkpoint, relative to the run's output dir.
-TRAINING_CHECKPOINT = Path("checkpoint") / "last.pt"
 CHECKPOINT_FORMAT = "lfdkit-gan-training/1"
 #: Parameters that may differ between a checkpoint and the run that resumes it.
 RESUMABLE_CHANGES = ("epochs", "progress", "threads", "checkpoint_every")
@@ -260,6 +259,8 @@ class GanLearner(Learner):
 
     # -- pipeline hooks ---------------------------------------------------------------------
 
+    resumable = True
+
     def set_output_dir(self, path: Path) -> None:
         """Where :meth:`fit` writes ``gan_training.csv``, ``figures/gan_losses.png`` and the
         training checkpoint ``checkpoint/last.pt``."""
@@ -447,7 +448,7 @@ class GanLearner(Learner):
             history.write_csv(result.history, self.output_dir / history.CSV_NAME)
             history.plot_losses(
                 result.history,
-                self.output_dir / "figures" / history.FIGURE_NAME,
+                self.output_dir / FIGURES_DIR / history.FIGURE_NAME,
                 title=f"GAN training ({result.epochs} epochs, {result.stopped})",
             )
         if result.stopped == "interrupted":

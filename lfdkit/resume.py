@@ -1,0 +1,74 @@
+"""Finding the interrupted training that ``learner.resume=true`` continues.
+
+A run is resumable when it has a training checkpoint (``checkpoint/last.pt``), did not finish,
+was not already resumed by a finished run, and its config matches the resuming run's in every
+group that decides what is trained (:data:`RESUME_MUST_MATCH`), learner settings that only say
+how long or how verbosely to train (:data:`RESUME_MAY_CHANGE`) excepted.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from lfdkit.errors import ConfigError
+from lfdkit.rundir import CONFIG_FILE, METRICS_FILE, TRAINING_CHECKPOINT
+
+#: Learner keys that may differ between an interrupted run and the run that resumes it.
+RESUME_MAY_CHANGE = ("resume", "checkpoint", "epochs", "progress", "threads", "checkpoint_every")
+#: The config groups that must match for ``learner.resume=true`` to pick a run.
+RESUME_MUST_MATCH = ("dataset", "preprocess", "representation", "split", "seed", "learner")
+
+
+def resume_signature(cfg: dict[str, Any]) -> dict[str, Any]:
+    """What of a run config must match for its training to be resumed by another."""
+    signature = {key: cfg.get(key) for key in RESUME_MUST_MATCH}
+    learner = dict(signature["learner"] or {})
+    for key in RESUME_MAY_CHANGE:
+        learner.pop(key, None)
+    signature["learner"] = learner
+    return signature
+
+
+def find_resumable(cfg: dict[str, Any], root: Path, exclude: Path | None = None) -> Path:
+    """The newest run dir under ``root`` that was interrupted or killed with a training
+    checkpoint and whose config matches ``cfg`` (:func:`resume_signature`); ``exclude`` (the
+    resuming run's own dir) and runs that a finished run under ``root`` already resumed are
+    not picked. ConfigError when there is none."""
+    import yaml
+
+    from lfdkit import report
+
+    mine = resume_signature(cfg)
+    resumed = set()
+    for metrics_file in root.glob(f"**/{METRICS_FILE}"):
+        try:
+            metrics = json.loads(metrics_file.read_text())
+            source = metrics["learner"]["resumed"]["from"]
+        except (OSError, ValueError, KeyError, TypeError):
+            continue
+        if metrics.get("status") == report.COMPLETE:
+            resumed.add(Path(source).resolve())
+    found, other = [], 0
+    for checkpoint in root.glob(f"**/{TRAINING_CHECKPOINT}"):
+        run_dir = checkpoint.parent.parent
+        if run_dir == exclude or report.status(run_dir) == report.COMPLETE:
+            continue
+        if checkpoint.resolve() in resumed:
+            continue
+        try:
+            theirs = yaml.safe_load((run_dir / CONFIG_FILE).read_text())
+        except (OSError, yaml.YAMLError):
+            continue
+        if isinstance(theirs, dict) and resume_signature(theirs) == mine:
+            found.append((checkpoint.stat().st_mtime, run_dir))
+        else:
+            other += 1
+    if not found:
+        extra = f" ({other} interrupted run(s) of other configs)" if other else ""
+        raise ConfigError(
+            f"learner.resume=true found no interrupted run of this config under {root}"
+            f"{extra}; give one: learner.resume=RUN_DIR"
+        )
+    return max(found)[1]
