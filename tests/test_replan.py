@@ -162,6 +162,7 @@ def test_a_goal_out_of_reach_stops_before_the_command_is_sent() -> None:
         ({"goal_motion": "spiral"}, "goal_motion = 'spiral'"),
         ({"goal_motion": "drift", "goal_velocity": [1.0]}, "goal_velocity"),
         ({"goal_motion": "circle", "goal_period_s": 0.0}, "goal_period_s"),
+        ({"timing": "demonstration"}, "set robot.timing=max_speed"),
         ({"predict_goal": "yes"}, "'predict_goal' = 'yes' should be bool"),
     ],
 )

@@ -96,6 +96,11 @@ class ReplanningRobot(DrawingRobot):
         self.motion = motion_from_config(
             goal_motion, goal_velocity, goal_jump_s, goal_offset, goal_radius, goal_period_s
         )
+        if self.replan != "none" and self.timing != "max_speed":
+            raise ConfigError(
+                f"robot '{self.registry_name}': robot.replan={self.replan} re-times the path at "
+                "every tick as fast as the limits allow; set robot.timing=max_speed"
+            )
         if self.replan == "none" and self.motion.motion != "none":
             raise ConfigError(
                 f"robot '{self.registry_name}': goal_motion={self.motion.motion} needs "
