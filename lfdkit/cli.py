@@ -13,6 +13,7 @@ from __future__ import annotations
 import importlib
 import logging
 import math
+import shlex
 import sys
 from pathlib import Path
 from typing import Any
@@ -69,25 +70,6 @@ def list_plugins(argv: list[str]) -> int:
     return 0
 
 
-def _objective(cfg: Any, metrics: dict[str, Any]) -> float | None:
-    """The value a sweeper minimises: ``objective: reproduction.dtw`` in the config.
-
-    ``objective`` names a number of the run's ``metrics.json`` by its dotted path.
-    """
-    from lfdkit.report import flatten
-
-    name = cfg.get("objective")
-    if not name:
-        return None
-    flat = flatten(metrics)
-    numbers = sorted(k for k, v in flat.items() if isinstance(v, (int, float)))
-    if name not in numbers:
-        raise ConfigError(
-            f"objective '{name}' is not a numeric metric of this run; use one of {numbers}"
-        )
-    return float(flat[name])
-
-
 def _resume_hint(out: Path) -> str:
     """``resume with: lfdkit ...`` for the job in ``out``: the job's own overrides plus
     ``learner.resume``; a multirun job is resumed in place, so that its sweep folder ends
@@ -102,7 +84,7 @@ def _resume_hint(out: Path) -> str:
     words = ["lfdkit", *overrides, f"learner.resume={out}"]
     if _IN_PLACE:
         words.append(f"hydra.run.dir={out}")
-    return "resume with: " + " ".join(words)
+    return "resume with: " + shlex.join(words)
 
 
 def _farewell(signal_name: str) -> str:
@@ -138,7 +120,7 @@ def run_job(cfg: Any) -> float | None:
 
     from lfdkit.interrupt import RunInterrupted
     from lfdkit.pipeline import Pipeline
-    from lfdkit.report import DirectoryInUse, claim
+    from lfdkit.report import DirectoryInUse, claim, objective_value
 
     hydra_cfg = HydraConfig.get()
     out = Path(hydra_cfg.runtime.output_dir)
@@ -150,7 +132,7 @@ def run_job(cfg: Any) -> float | None:
             (out / ERROR_FILE).unlink(missing_ok=True)  # left by an earlier run into this dir
             try:
                 result = Pipeline.from_config(cfg, out).run()
-                value = _objective(cfg, result.metrics)
+                value = objective_value(cfg, result.metrics)
             except RunInterrupted:
                 raise
             except LfdError as err:
@@ -173,10 +155,32 @@ def run_job(cfg: Any) -> float | None:
         return math.nan if cfg.get("objective") else None
     finally:
         _RUN_DIR = None
-    reproduction = result.metrics["reproduction"]
-    shown = ", ".join(f"{k}={v:.4g}" for k, v in reproduction.items() if k in ("mse", "dtw", "dca"))
-    log.info("report in %s (%s; generation %.3f ms)", out, shown, result.metrics["generation_ms"])
+    log.info("report in %s (%s)", out, headline(result.metrics))
     return value
+
+
+#: The numbers the last line of a run shows, per section of ``metrics.json``.
+HEADLINE = {
+    "reproduction": ("mse", "dtw", "dca"),
+    "generalisation": ("dca", "procrustes", "goal_error"),
+    "robot": ("tracking_rms_mm", "demo_dca", "demo_procrustes"),
+}
+
+
+def headline(metrics: dict[str, Any]) -> str:
+    """``reproduction mse=.. dtw=..; generalisation (affine) dca=..; robot (ur5e) ..``."""
+    parts = []
+    for section, keys in HEADLINE.items():
+        node = metrics.get(section)
+        if not isinstance(node, dict):
+            continue
+        numbers = " ".join(
+            f"{k}={node[k]:.4g}" for k in keys if isinstance(node.get(k), (int, float))
+        )
+        name = f" ({node['name']})" if "name" in node else ""
+        parts.append(f"{section}{name} {numbers}")
+    parts.append(f"generation {metrics['generation_ms']:.3f} ms")
+    return "; ".join(parts)
 
 
 def main(argv: list[str] | None = None) -> int | None:
@@ -185,6 +189,101 @@ def main(argv: list[str] | None = None) -> int | None:
 
     with exit_on_signal(_farewell):
         return _main(list(sys.argv[1:] if argv is None else argv))
+
+
+#: Hydra's flags that take no value and leave the overrides to be run.
+_RUN_FLAGS = ("-m", "--multirun")
+
+
+#: Hydra's flags that take a value (the next word).
+_VALUE_FLAGS = (
+    "-c",
+    "--cfg",
+    "-p",
+    "--package",
+    "-i",
+    "--info",
+    "-cp",
+    "--config-path",
+    "-cn",
+    "--config-name",
+    "-cd",
+    "--config-dir",
+    "--experimental-rerun",
+)
+
+
+def _check_words(argv: list[str]) -> None:
+    """A word that is neither a sub-command, an override, a flag nor a flag's value is a typo
+    (Hydra would answer with its override grammar)."""
+    from lfdkit.registry import closest
+
+    for index, word in enumerate(argv):
+        if "=" in word or word.startswith(("-", "~", "+")):
+            continue
+        if index and argv[index - 1] in _VALUE_FLAGS:
+            continue
+        close = closest(word, COMMANDS)
+        if close or index == 0:
+            hint = f" Did you mean 'lfdkit {close}'?" if close else ""
+            raise ConfigError(
+                f"unknown command '{word}'.{hint} Commands: {', '.join(COMMANDS)} (the first "
+                "word); a run takes overrides KEY=VALUE (lfdkit --help)"
+            )
+        raise ConfigError(f"'{word}' is not an override; give KEY=VALUE (lfdkit --help)")
+
+
+def _check_group_sweep(key: str, values: list[str]) -> None:
+    """Every option a sweep over the config group ``key`` names exists (``learner=gan,meen``)."""
+    from lfdkit.config import config_dir
+    from lfdkit.registry import closest
+
+    folder = config_dir() / key
+    if not folder.is_dir():
+        return
+    options = sorted(p.stem for p in folder.glob("*.yaml"))
+    for value in values:
+        if value not in options:
+            close = closest(value, options)
+            hint = f" Did you mean '{close}'?" if close else ""
+            raise ConfigError(
+                f"Could not find '{key}/{value}' in the sweep {key}={','.join(values)}.{hint} "
+                f"Available options: {options}"
+            )
+
+
+def _first_of_each_sweep(argv: list[str]) -> list[str] | None:
+    """The overrides of ``argv`` with each sweep (``a=1,2``, ``range(..)``) cut to its first
+    value, to check them all in one composition before Hydra starts; None when ``argv`` has
+    other Hydra flags (``--help``, ``--cfg``) that Hydra must see as they are."""
+    if any(arg.startswith("-") and arg not in _RUN_FLAGS for arg in argv):
+        return None
+    overrides = [arg for arg in argv if arg not in _RUN_FLAGS]
+    if len(overrides) == len(argv):
+        return overrides
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
+
+    try:
+        parsed = OverridesParser.create().parse_overrides(overrides)
+    except HydraException as err:
+        raise ConfigError(" ".join(str(err).split())) from err
+    first = []
+    for override, text in zip(parsed, overrides, strict=True):
+        if override.is_sweep_override():
+            if override.is_hydra_override():  # the sweeper's own search spaces (Optuna)
+                continue
+            try:
+                values = list(override.sweep_string_iterator())
+            except (HydraException, ValueError):
+                continue  # a search space (interval, tag) only the sweeper understands
+            if not values:
+                continue
+            _check_group_sweep(override.get_key_element(), values)
+            first.append(f"{override.get_key_element()}={values[0]}")
+        else:
+            first.append(text)
+    return first
 
 
 def _main(argv: list[str]) -> int | None:
@@ -201,8 +300,10 @@ def _main(argv: list[str]) -> int | None:
 
     try:
         folder = config_dir()
-        if not any(arg.startswith("-") for arg in argv):  # Hydra flags (-m, --help) go to Hydra
-            compose_checked(argv)  # a bad override: one line and exit 2, before Hydra's report
+        _check_words(argv)
+        overrides = _first_of_each_sweep(argv)
+        if overrides is not None:
+            compose_checked(overrides)  # a bad override: one line and exit 2, before Hydra's
     except LfdError as err:
         return fail(str(err))
     sys.argv = [sys.argv[0], *argv]

@@ -16,8 +16,12 @@
 
 from __future__ import annotations
 
+import fcntl
 import json
+import logging
+import math
 import os
+import shlex
 import shutil
 import socket
 import time
@@ -28,7 +32,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from lfdkit.atomic import atomic_path
+from lfdkit.atomic import atomic_path, remove_stale
 from lfdkit.atomic import write_text as write_text_atomic
 from lfdkit.errors import ConfigError, DataError
 
@@ -36,13 +40,16 @@ if TYPE_CHECKING:
     from lfdkit.interrupt import RunInterrupted
     from lfdkit.pipeline import Pipeline, RunResult
 
+log = logging.getLogger(__name__)
+
 METRICS_FILE = "metrics.json"
 TRAJECTORIES_FILE = "trajectories.npz"
 #: Held by the run writing into a directory (pid, host, start time), removed when it ends.
 LOCK_FILE = ".lfdkit.lock"
 COMPLETE, INCOMPLETE = "complete", "incomplete"
-#: Directories this process holds (:func:`claim` is re-entrant).
-_HELD: set[Path] = set()
+UNFINISHED, DAMAGED = "unfinished", "damaged"
+#: Directories this process holds (:func:`claim` is re-entrant), with their lock's descriptor.
+_HELD: dict[Path, int] = {}
 
 
 class DirectoryInUse(ConfigError):
@@ -74,14 +81,36 @@ def save_npz_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
         np.savez(tmp, **arrays)
 
 
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # someone else's process
-        return True
-    return True
+def _lock(lock: Path, out: Path) -> int:
+    """An open descriptor of ``lock`` holding an exclusive ``flock``, with this process's
+    pid, host and start time written in it; :class:`DirectoryInUse` naming the holder when
+    another process has it. The kernel drops the lock when its holder dies, so a lock file
+    left by a killed run is free, and two processes can never both take it over."""
+    me = {"pid": os.getpid(), "host": socket.gethostname(), "started": time.time()}
+    while True:
+        fd = os.open(lock, os.O_CREAT | os.O_RDWR, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            try:
+                holder = json.loads(lock.read_text() or "{}")
+            except (OSError, ValueError):
+                holder = {}
+            os.close(fd)
+            raise DirectoryInUse(
+                f"{out} is being written by another lfdkit run (pid {holder.get('pid')} on "
+                f"{holder.get('host')}); give this run its own directory (hydra.run.dir=...)"
+            ) from None
+        try:  # the holder may have removed the file between our open and our flock
+            current = os.stat(lock).st_ino
+        except FileNotFoundError:
+            current = None
+        if current == os.fstat(fd).st_ino:
+            break
+        os.close(fd)
+    os.ftruncate(fd, 0)
+    os.write(fd, json.dumps(me).encode())
+    return fd
 
 
 @contextmanager
@@ -89,9 +118,9 @@ def claim(out: Path) -> Iterator[None]:
     """Hold ``out`` for one run: a second run writing into the same directory at the same
     time stops with a :class:`ConfigError` before it writes anything of its own.
 
-    The lock file is created exclusively (``O_EXCL``); one left by a process that no longer
-    runs on this host (a killed run) is taken over. Claiming a directory this process already
-    holds is a no-op.
+    The lock is an ``flock`` on ``out/.lfdkit.lock`` (see :func:`_lock`). Taking it removes the
+    temporary files that killed runs left in ``out`` (:func:`lfdkit.atomic.remove_stale`).
+    Claiming a directory this process already holds is a no-op.
     """
     out = Path(out).resolve()
     if out in _HELD:
@@ -99,40 +128,21 @@ def claim(out: Path) -> Iterator[None]:
         return
     out.mkdir(parents=True, exist_ok=True)
     lock = out / LOCK_FILE
-    me = {"pid": os.getpid(), "host": socket.gethostname(), "started": time.time()}
-    for _ in range(2):
-        try:
-            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
-        except FileExistsError:
-            try:
-                holder = json.loads(lock.read_text() or "{}")
-            except (OSError, ValueError):
-                holder = {}
-            same_host = holder.get("host") == me["host"]
-            if same_host and isinstance(holder.get("pid"), int) and not _alive(holder["pid"]):
-                lock.unlink(missing_ok=True)  # left by a killed run
-                continue
-            raise DirectoryInUse(
-                f"{out} is being written by another lfdkit run (pid {holder.get('pid')} on "
-                f"{holder.get('host')}); give this run its own directory (hydra.run.dir=...), "
-                f"or delete {lock} if that run is gone"
-            ) from None
-        with os.fdopen(fd, "w") as handle:
-            json.dump(me, handle)
-        break
-    _HELD.add(out)
+    _HELD[out] = _lock(lock, out)
     try:
+        for stale in remove_stale(out):
+            log.warning("removed %s, left half-written by a run that was killed", stale)
         yield
     finally:
-        _HELD.discard(out)
         lock.unlink(missing_ok=True)
+        os.close(_HELD.pop(out))
 
 
 def release_all() -> None:
     """Remove the locks of every directory this process holds (before it exits abruptly)."""
     for out in list(_HELD):
         (out / LOCK_FILE).unlink(missing_ok=True)
-        _HELD.discard(out)
+        os.close(_HELD.pop(out))
 
 
 def flatten(metrics: dict[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -147,8 +157,55 @@ def flatten(metrics: dict[str, Any], prefix: str = "") -> dict[str, Any]:
     return flat
 
 
+#: The scores a finished report must hold as finite numbers (dotted prefixes of flatten()).
+SCORES = ("reproduction.", "generalisation.", "robot.", "generation_ms")
+
+
+def _finite(value: Any) -> bool:
+    """Whether ``value`` holds no NaN, inf or null: numbers finite, lists of them too; labels
+    (strings, booleans) count as finite."""
+    if value is None:
+        return False
+    if isinstance(value, (list, tuple)):
+        return all(_finite(v) for v in value)
+    if isinstance(value, float):
+        return math.isfinite(value)
+    return True
+
+
+def unscored(metrics: dict[str, Any]) -> list[str]:
+    """The keys of :data:`SCORES` in ``metrics`` whose values are not finite (NaN or inf, or
+    ``null`` in a ``metrics.json``, also inside lists); a report with any is not complete.
+    Labels (``*.name``, ``generalisation.off_chord``, booleans) are not scores."""
+    return [
+        key
+        for key, value in flatten(metrics).items()
+        if key.startswith(SCORES) and not _finite(value)
+    ]
+
+
+def objective_value(cfg: dict[str, Any], metrics: dict[str, Any]) -> float | None:
+    """The value a sweeper minimises: ``objective: reproduction.dtw`` in the config names a
+    number of ``metrics`` by its dotted path (``None`` without one)."""
+    name = cfg.get("objective")
+    if not name:
+        return None
+    flat = flatten(metrics)
+    numbers = sorted(
+        k for k, v in flat.items() if isinstance(v, (int, float)) and not isinstance(v, bool)
+    )
+    if name not in numbers:
+        raise ConfigError(
+            f"objective '{name}' is not a numeric metric of this run; use one of {numbers}"
+        )
+    return float(flat[name])
+
+
 def write(pipeline: Pipeline, result: RunResult) -> None:
-    """Write every report file of ``result`` into ``result.output_dir``."""
+    """Write every report file of ``result`` into ``result.output_dir``, ``metrics.json``
+    last. A result whose scores are not all finite numbers (:func:`unscored`), or whose
+    config's ``objective`` names no number of it, raises before ``metrics.json`` is written:
+    such a report would claim what it does not hold."""
     import yaml
 
     if result.output_dir is None:
@@ -156,6 +213,14 @@ def write(pipeline: Pipeline, result: RunResult) -> None:
     out = Path(result.output_dir)
     out.mkdir(parents=True, exist_ok=True)
     (out / METRICS_FILE).unlink(missing_ok=True)  # a rerun into the same dir is unfinished
+    bad = unscored(result.metrics)
+    if bad:
+        shown = ", ".join(f"{key} = {flatten(result.metrics)[key]}" for key in bad[:4])
+        raise DataError(
+            f"the run's scores are not finite numbers ({shown}); the data's values are too "
+            "large or too small to compute with: convert them to another unit"
+        )
+    objective_value(pipeline.cfg, result.metrics)
     result.metrics = {"status": COMPLETE, **result.metrics}
     learner_dir = out / "learner"
     staging = out / ".learner.tmp"
@@ -182,34 +247,52 @@ def write_incomplete(out: Path, interrupted: RunInterrupted, metrics: dict[str, 
         "signal": interrupted.signal_name,
         "message": str(interrupted),
         "checkpoint": None if checkpoint is None else str(checkpoint),
-        "resume": None if checkpoint is None else f"learner.resume={out}",
+        "resume": None if checkpoint is None else shlex.quote(f"learner.resume={out}"),
         "at": time.strftime("%Y-%m-%dT%H:%M:%S"),
     }
     write_json_atomic(out / METRICS_FILE, {"status": INCOMPLETE, "interrupted": info, **metrics})
 
 
-def status(run_dir: Path | str) -> str:
-    """``complete``, ``incomplete`` (interrupted) or ``unfinished`` (no metrics.json: running,
-    killed, or failed)."""
+def read_metrics(run_dir: Path | str) -> tuple[dict[str, Any] | None, str]:
+    """``(metrics, status)`` of ``run_dir``'s ``metrics.json``: status ``complete`` (metrics
+    returned), ``incomplete`` (interrupted; metrics returned), ``unfinished`` (no
+    metrics.json: running, killed, or failed) or ``damaged`` (not JSON, not a mapping, or
+    complete with scores that are not finite numbers)."""
     path = Path(run_dir) / METRICS_FILE
     if not path.is_file():
-        return "unfinished"
+        return None, UNFINISHED
     try:
         metrics = json.loads(path.read_text())
-    except ValueError:
-        return "unfinished"
-    return str(metrics.get("status", COMPLETE))
+    except (OSError, ValueError):
+        return None, DAMAGED
+    if not isinstance(metrics, dict):
+        return None, DAMAGED
+    state = str(metrics.get("status", COMPLETE))
+    if state == COMPLETE and unscored(metrics):
+        return None, DAMAGED
+    return metrics, state
+
+
+def status(run_dir: Path | str) -> str:
+    """The status of ``run_dir``'s report (see :func:`read_metrics`)."""
+    return read_metrics(run_dir)[1]
+
+
+#: Why a run dir of each status is not a finished report.
+NOT_FINISHED = {
+    INCOMPLETE: "was interrupted",
+    UNFINISHED: "has no metrics.json",
+    DAMAGED: "has a metrics.json that is truncated, or scores that are not finite numbers",
+}
 
 
 def read(run_dir: Path | str) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """``(metrics, trajectories)`` of a finished run directory; :class:`DataError` for a run
-    that did not finish (interrupted, killed or failed)."""
+    that did not finish (interrupted, killed or failed) or whose report is damaged."""
     run_dir = Path(run_dir)
-    state = status(run_dir)
-    if state != COMPLETE:
-        why = "was interrupted" if state == INCOMPLETE else "has no metrics.json"
-        raise DataError(f"{run_dir} {why}: not a finished report")
-    metrics = json.loads((run_dir / METRICS_FILE).read_text())
+    metrics, state = read_metrics(run_dir)
+    if metrics is None or state != COMPLETE:
+        raise DataError(f"{run_dir} {NOT_FINISHED.get(state, state)}: not a finished report")
     with np.load(run_dir / TRAJECTORIES_FILE, allow_pickle=False) as archive:
         trajectories = dict(archive)
     return metrics, trajectories

@@ -15,13 +15,23 @@ def reports(root: Path) -> list[Path]:
     return sorted(p.parent for p in root.rglob("metrics.json"))
 
 
-def test_default_run(tmp_path: Path) -> None:
-    done = run_cli([], tmp_path)
+def test_default_run_is_the_papers_pipeline(tmp_path: Path) -> None:
+    done = run_cli(["learner.progress=false"], tmp_path, base=())
     assert done.returncode == 0, done.stderr
     (run,) = reports(tmp_path / "outputs")
     metrics = json.loads((run / "metrics.json").read_text())
     assert metrics["label"] == "7" and (run / "trajectories.npz").is_file()
-    assert "report in" in done.stderr + done.stdout
+    assert metrics["learner"]["name"] == "gan"
+    assert metrics["preprocess"]["mad"]["n_clipped"] > 0
+    assert metrics["preprocess"]["svd_plane"]["residual_rms"] < 0.5  # mm: noise 0.15 mm
+    generalisation = metrics["generalisation"]
+    assert generalisation["name"] == "affine" and generalisation["procrustes"] <= 1e-6
+    assert generalisation["task"]["derived"]
+    assert metrics["robot"]["name"] in ("ur5e", "kinematic")
+    assert metrics["robot"]["demo_dca"] > 0.95
+    assert (run / "figures" / "overview.png").is_file()
+    output = done.stderr + done.stdout
+    assert "report in" in output and "generalisation" in output and "robot" in output
 
 
 def test_two_job_multirun(tmp_path: Path) -> None:
@@ -30,6 +40,12 @@ def test_two_job_multirun(tmp_path: Path) -> None:
     runs = reports(tmp_path / "outputs" / "multirun")
     labels = sorted(json.loads((r / "metrics.json").read_text())["label"] for r in runs)
     assert labels == ["Angle", "GShape"]
+    (summary,) = (tmp_path / "outputs" / "multirun").glob("*/*/summary.md")
+    rows = [
+        line for line in summary.read_text().splitlines() if line.startswith("| dataset.shape=")
+    ]
+    assert len(rows) == 2 and all("| ok |" in row for row in rows), summary.read_text()
+    assert (summary.parent / "jobs.csv").is_file()
 
 
 @pytest.mark.parametrize(
@@ -41,8 +57,13 @@ def test_two_job_multirun(tmp_path: Path) -> None:
         (["preprocess.filters.resample.n_points=1"], "n_points must be >= 2"),
         (["dataset=files", "dataset.path=/nonexistent"], "does not exist"),
         (["learner=meen"], "Could not find 'learner/meen'. Did you mean 'mean'?"),
-        (["dataset.foo=1"], "Could not override 'dataset.foo'"),
-        (["timing_repeats=abc"], "timing_repeats = 'abc' should be an integer >= 1"),
+        (["dataset.foo=1"], "'dataset' has no key 'foo'"),
+        (["dataset.shap=A"], "Did you mean 'dataset.shape'?"),
+        (["sumary"], "unknown command 'sumary'. Did you mean 'lfdkit summary'?"),
+        (["-m", "dataset.shap=A,G"], "Did you mean 'dataset.shape'?"),
+        (["-m", "learner=mean,meen"], "Could not find 'learner/meen'. Did you mean 'mean'?"),
+        (["generaliser=none", "task.start=[0,0]", "task.goal=[1,1]"], "generaliser=none ignores"),
+        (["timing_repeats=abc"], "timing_repeats = 'abc' should be an integer in [1, 10000]"),
         (["dataset=files"], "Missing mandatory value: path"),
     ],
 )
@@ -68,4 +89,4 @@ def test_plugins_listing_and_help(tmp_path: Path) -> None:
     )
     helped = run_cli(["--help"], tmp_path)
     assert helped.returncode == 0 and "lfdkit plugins" in helped.stdout
-    assert "dataset: files, handwriting, lasa" in helped.stdout
+    assert "dataset: files, handwriting, handwriting_3d, lasa" in helped.stdout

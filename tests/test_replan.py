@@ -213,7 +213,7 @@ def test_ur5e_follows_a_jumping_goal() -> None:
 def test_moving_goal_multirun_writes_its_summary(tmp_path: Path) -> None:
     sweep_dir = tmp_path / "moving_goal"
     done = run_cli(
-        ["-m", "experiment=moving_goal", "task=jump", f"hydra.sweep.dir={sweep_dir}"], tmp_path
+        ["-m", "experiment=moving_goal", "variant=jump", f"hydra.sweep.dir={sweep_dir}"], tmp_path
     )
     assert done.returncode == 0, done.stderr[-2000:]
     text = (sweep_dir / "summary.md").read_text()
@@ -221,5 +221,5 @@ def test_moving_goal_multirun_writes_its_summary(tmp_path: Path) -> None:
     assert "4 of 4 jobs finished." in text
     with (sweep_dir / "summary.csv").open() as stream:
         rows = {row["method"]: row for row in csv.DictReader(stream)}
-    assert float(rows["affine False"]["Goal error (mm) (task=jump) mean"]) < 1e-6
-    assert float(rows["dmp False"]["Goal error (mm) (task=jump) mean"]) > 0.01
+    assert float(rows["affine False"]["Goal error (mm) (variant=jump) mean"]) < 1e-6
+    assert float(rows["dmp False"]["Goal error (mm) (variant=jump) mean"]) > 0.01

@@ -22,19 +22,19 @@ split:
 metrics: [mse]
 timing_repeats: 1
 
-task: drift
-tasks:
+variant: drift
+variants:
   static: {motion: none, velocity: [0.0, 0.0], jump_s: 1.0, offset: [0.0, 0.0], radius: 0.0}
   drift: {motion: drift, velocity: [4.0, -2.0], jump_s: 1.0, offset: [0.0, 0.0], radius: 0.0}
   jump: {motion: jump, velocity: [0.0, 0.0], jump_s: 1.0, offset: [6.0, 4.0], radius: 0.0}
   circle: {motion: circle, velocity: [0.0, 0.0], jump_s: 1.0, offset: [0.0, 0.0], radius: 4.0}
 robot:
   replan: affine
-  goal_motion: ${tasks.${task}.motion}
-  goal_velocity: ${tasks.${task}.velocity}
-  goal_jump_s: ${tasks.${task}.jump_s}
-  goal_offset: ${tasks.${task}.offset}
-  goal_radius: ${tasks.${task}.radius}
+  goal_motion: ${variants.${variant}.motion}
+  goal_velocity: ${variants.${variant}.velocity}
+  goal_jump_s: ${variants.${variant}.jump_s}
+  goal_offset: ${variants.${variant}.offset}
+  goal_radius: ${variants.${variant}.radius}
   goal_period_s: 2.0
 
 summary:
@@ -42,14 +42,14 @@ summary:
   # predict_goal labels the rows (False: the current goal; True: the goal extrapolated).
   rows: [robot.replan, robot.predict_goal]
   order: [affine False, affine True, dmp False, dmp True]
-  columns: task
+  columns: variant
   metrics:
     Goal error (mm): robot.online.final_goal_error_mm
     Shape (Procrustes): robot.online.shape_procrustes
     Max step (mm): robot.online.max_step_mm
     Re-plan p99 (ms): robot.online.replan_ms_p99
     Tracking RMS (mm): robot.tracking_rms_mm
-  panels: [task]
+  panels: [variant]
 
 hydra:
   sweep:
@@ -58,7 +58,4 @@ hydra:
     params:
       robot.replan: affine,dmp
       robot.predict_goal: false,true
-      task: static,drift,jump,circle
-  callbacks:
-    summary:
-      _target_: lfdkit.experiments.summary.SummaryCallback
+      variant: static,drift,jump,circle

@@ -14,13 +14,19 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.ndimage import gaussian_filter1d
-from scipy.spatial.transform import Rotation
 
 from lfdkit.datasets.base import Dataset
 from lfdkit.errors import ConfigError
 from lfdkit.registry import DATASETS
 from lfdkit.types import Demonstration, DemoSet
+
+
+def gaussian_filter1d(values: np.ndarray, sigma: float, **kwargs: object) -> np.ndarray:
+    """scipy's ``gaussian_filter1d``, imported on first use (scipy.ndimage costs 0.1 s)."""
+    from scipy.ndimage import gaussian_filter1d as smooth
+
+    return smooth(values, sigma, **kwargs)  # type: ignore[arg-type]
+
 
 #: Key points of each character's pen path in a unit box; the pen never lifts.
 TEMPLATES: dict[str, tuple[tuple[float, float], ...]] = {
@@ -262,6 +268,12 @@ class HandwritingDataset(Dataset):
                 "dataset 'handwriting': spike_rate must be in [0, 0.5), variation and "
                 "sensor_noise_mm must be >= 0"
             )
+        if not 1e-6 <= size_mm <= 1e9 or not duration_s > 0 or spike_mm < 0:
+            raise ConfigError(
+                f"dataset 'handwriting': size_mm must be in [1e-6, 1e9], duration_s > 0 and "
+                f"spike_mm >= 0; got size_mm={size_mm}, duration_s={duration_s}, "
+                f"spike_mm={spike_mm}"
+            )
         if len(plane_tilt_deg) != 2 or len(plane_origin_mm) != 3:
             raise ConfigError(
                 "dataset 'handwriting': plane_tilt_deg needs 2 angles, plane_origin_mm 3 numbers"
@@ -276,6 +288,8 @@ class HandwritingDataset(Dataset):
 
     def plane_rotation(self) -> np.ndarray:
         """``(3, 3)`` rotation taking the drawing plane's (x, y, normal) axes to the world."""
+        from scipy.spatial.transform import Rotation
+
         return Rotation.from_euler("xy", self.plane_tilt_deg, degrees=True).as_matrix()
 
     def load(self) -> DemoSet:
