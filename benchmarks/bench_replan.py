@@ -1,6 +1,6 @@
 """Online re-planning against its peer: a goal that moves while the pen draws (issue 15).
 
-For each letter and moving-goal task of ``conf/experiment/moving_goal.yaml`` (static, drift,
+For each letter and moving-goal variant of ``conf/experiment/moving_goal.yaml`` (static, drift,
 jump, circle; a 1000-point path) the robot draws online with ``affine`` (the rest of the path
 re-mapped by a similarity and re-timed at every tick) and its peer ``dmp`` (movement_primitives'
 DMP stepped with ``configure(goal_y=...)`` at every tick), each also with ``predict_goal`` (the
@@ -46,27 +46,27 @@ def _versions(robot: str) -> str:
     return ", ".join(f"{n} {importlib.metadata.version(n.replace('_', '-'))}" for n in names)
 
 
-def tasks() -> dict[str, dict[str, object]]:
-    """The experiment's tasks as robot parameters (one source of truth with the sweep)."""
+def variants() -> dict[str, dict[str, object]]:
+    """The experiment's goal motions as robot parameters (one source of truth with the sweep)."""
     import yaml
 
     spec = yaml.safe_load((ROOT / "conf" / "experiment" / "moving_goal.yaml").read_text())
     period = spec["robot"]["goal_period_s"]
     return {
         name: {
-            "goal_motion": task["motion"],
-            "goal_velocity": task["velocity"],
-            "goal_jump_s": task["jump_s"],
-            "goal_offset": task["offset"],
-            "goal_radius": task["radius"],
+            "goal_motion": variant["motion"],
+            "goal_velocity": variant["velocity"],
+            "goal_jump_s": variant["jump_s"],
+            "goal_offset": variant["offset"],
+            "goal_radius": variant["radius"],
             "goal_period_s": period,
         }
-        for name, task in spec["tasks"].items()
+        for name, variant in spec["variants"].items()
     }
 
 
 def run(robot_name: str, letter: str, rate: int, repeats: int) -> dict[tuple[str, str], dict]:
-    """Every task x method on ``letter``: the online metrics, re-plan times pooled."""
+    """Every variant x method on ``letter``: the online metrics, re-plan times pooled."""
     import numpy as np
 
     from lfdkit.datasets.handwriting import template
@@ -77,7 +77,7 @@ def run(robot_name: str, letter: str, rate: int, repeats: int) -> dict[tuple[str
     extra = {"camera_frames": 0} if robot_name == "ur5e" else {}
     shared_sim = None
     results = {}
-    for task, params in tasks().items():
+    for variant, params in variants().items():
         for method, predict in METHODS:
             robot = ROBOTS.build(
                 robot_name,
@@ -99,7 +99,7 @@ def run(robot_name: str, letter: str, rate: int, repeats: int) -> dict[tuple[str
             shared_sim = getattr(robot, "_sim", None)
             pooled = np.concatenate(replan_ms)
             online = execution.info["online"]
-            results[task, _label(method, predict)] = {
+            results[variant, _label(method, predict)] = {
                 **online,
                 "replan_ms_median": float(np.median(pooled)),
                 "replan_ms_p99": float(np.percentile(pooled, 99)),
@@ -118,22 +118,22 @@ def _label(method: str, predict: bool) -> str:
 
 
 def print_table(letter: str, results: dict[tuple[str, str], dict]) -> None:
-    header = f"{'task':8s} {'method':11s} " + " ".join(f"{c[0]:>12s}" for c in COLUMNS)
+    header = f"{'variant':8s} {'method':11s} " + " ".join(f"{c[0]:>12s}" for c in COLUMNS)
     print(f"\nletter {letter!r}, 1000 points")
     print(header)
-    for task in dict.fromkeys(t for t, _ in results):
+    for variant in dict.fromkeys(t for t, _ in results):
         for method, predict in METHODS:
-            row = results[task, _label(method, predict)]
+            row = results[variant, _label(method, predict)]
             cells = " ".join(f"{fmt.format(row[key]):>12s}" for _, key, fmt in COLUMNS)
-            print(f"{task:8s} {_label(method, predict):11s} {cells}")
+            print(f"{variant:8s} {_label(method, predict):11s} {cells}")
         for predict in (False, True):
-            affine = results[task, _label("affine", predict)]
-            dmp = results[task, _label("dmp", predict)]
+            affine = results[variant, _label("affine", predict)]
+            dmp = results[variant, _label("dmp", predict)]
             ratios = [
                 f"{dmp[key] / affine[key]:.2f}" if affine[key] else "inf" for _, key, _ in COLUMNS
             ]
             label = "dmp/affine" + ("+pred" if predict else "")
-            print(f"{task:8s} {label:11s} " + " ".join(f"{r:>12s}" for r in ratios))
+            print(f"{variant:8s} {label:11s} " + " ".join(f"{r:>12s}" for r in ratios))
 
 
 def main() -> None:

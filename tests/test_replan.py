@@ -147,6 +147,9 @@ def test_a_python_goal_source_is_followed() -> None:
         plain.execute(letter())
     with pytest.raises(ConfigError, match="cannot follow a moving goal"):
         ROBOTS.build("none").set_goal_source(lambda time_s: end)
+    auto = ROBOTS.build("auto", {"replan": "affine", "camera_frames": 0})  # ur5e or kinematic
+    auto.set_goal_source(lambda time_s: end)
+    assert auto.robot._goal_source is not None
 
 
 def test_a_goal_out_of_reach_stops_before_the_command_is_sent() -> None:

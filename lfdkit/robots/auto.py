@@ -10,11 +10,14 @@ from __future__ import annotations
 import importlib.util
 import inspect
 import logging
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from lfdkit.registry import ROBOTS
 from lfdkit.robots.base import Execution, Robot
 from lfdkit.types import Demonstration
+
+if TYPE_CHECKING:
+    from lfdkit.robots.replan import GoalSource
 
 log = logging.getLogger(__name__)
 
@@ -47,6 +50,9 @@ class AutoRobot(Robot):
 
     def execute(self, trajectory: Demonstration) -> Execution:
         return self.robot.execute(trajectory)
+
+    def set_goal_source(self, source: GoalSource | None) -> None:
+        self.robot.set_goal_source(source)
 
     def __getattr__(self, name: str) -> Any:
         if name == "robot":  # not set yet: building failed part-way
