@@ -121,6 +121,31 @@ def test_a_predicted_drift_is_met_with_the_shape_kept() -> None:
     np.testing.assert_allclose(jump_predicted.commanded, jump.commanded, atol=1e-12)
 
 
+def test_moving_via_points_are_passed_on_the_way_to_the_goal() -> None:
+    robot = ROBOTS.build("kinematic", {"replan": "affine"})
+    world = robot.plane.to_world(letter().positions)
+    via, end = world[500], world[-1]
+    moved_via, moved_end = via + [0.0, 0.005, 0.0], end + [0.003, 0.0, 0.0]
+
+    def anchors(time_s: float) -> np.ndarray:  # the via-point moves before the pen gets there
+        return np.stack([via, end]) if time_s < 0.5 else np.stack([moved_via, moved_end])
+
+    robot.set_goal_source(anchors)
+    execution = robot.execute(letter())
+    assert distance_to_polyline(moved_via[None], execution.commanded)[0] < 5e-5
+    np.testing.assert_allclose(execution.commanded[-1], moved_end, atol=1e-12)
+    np.testing.assert_allclose(execution.online.goals[-1], moved_end)
+    info = execution.info["online"]
+    assert info["max_step_mm"] <= info["step_limit_mm"] * (1 + 1e-9)
+    robot.set_goal_source(lambda time_s: np.stack([via, end]) if time_s < 0.5 else end)
+    with pytest.raises(DataError, match="keep their number"):
+        robot.execute(letter())
+    peer = ROBOTS.build("kinematic", {"replan": "dmp"})
+    peer.set_goal_source(anchors)
+    with pytest.raises(ConfigError, match="cannot pass through via-points"):
+        peer.execute(letter())
+
+
 def test_the_dmp_peer_follows_the_goal_tick_by_tick() -> None:
     _, static = online({"replan": "dmp"})
     assert static.info["online"]["final_goal_error_mm"] < 1.0

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections import deque
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Literal, Protocol
@@ -30,10 +31,11 @@ from typing import Literal, Protocol
 import numpy as np
 
 from lfdkit.errors import ConfigError, DataError
+from lfdkit.generalisers._points import via_point_indices
 from lfdkit.robots._drawing import arc_length, sample_progress, speed_profile
 
-#: ``time_s -> goal`` ``(3,)`` world metres at that time since the drawing started; ``None``
-#: keeps the previous goal.
+#: ``time_s -> goal`` ``(3,)`` world metres at that time since the drawing started, or
+#: ``(k + 1, 3)``: the via-points to pass, in order, then the goal; ``None`` keeps the last.
 GoalSource = Callable[[float], "np.ndarray | None"]
 Motion = Literal["none", "drift", "jump", "circle"]
 #: Preview ticks a re-planner gives beyond the next command (the UR5e's feedforward needs them).
@@ -155,7 +157,8 @@ class Replanner(Protocol):
     done: bool
 
     def step(self, goal: np.ndarray) -> np.ndarray:
-        """Advance one tick towards ``goal`` ``(3,)`` m; return the command ``(3,)`` m."""
+        """Advance one tick towards ``goal`` ``(3,)`` m (or ``(k + 1, 3)``: via-points, then
+        the goal); return the command ``(3,)`` m."""
 
     def preview(self) -> np.ndarray:
         """``(PREVIEW_TICKS, 3)`` m: the commands of the next ticks if the goal stays put."""
@@ -203,6 +206,7 @@ class SimilarityReplanner:
         self._base = self.base_arc.copy()  # where each row of self.points was on ``path``, m
         self.index, self.fraction, self.speed = 0, 0.0, 0.0
         self.goal_speed = 0.0  # m/s, from the last two goals
+        self.via_indices: np.ndarray | None = None  # rows of path nearest the via-points
         self.done = False
 
     # -- geometry of the plan ----------------------------------------------------------------
@@ -258,8 +262,15 @@ class SimilarityReplanner:
 
     # -- the tick ----------------------------------------------------------------------------
 
-    def remap(self, goal: np.ndarray) -> None:
-        """Re-map the plan's rest from the current command to ``goal`` ``(3,)`` m (O(n))."""
+    def remap(self, anchors: np.ndarray) -> None:
+        """Re-map the plan's rest from the current command through ``anchors`` ``(k + 1, 3)``
+        m (the via-points ahead, then the goal), piece by piece (O(n)).
+
+        The via-points split the path where it passed nearest them on the first call
+        (:func:`~lfdkit.generalisers._points.via_point_indices`); those already passed are
+        dropped. Each piece is re-mapped by the similarity sending its ends to its anchors
+        (:meth:`_remap_piece`), the first one about the current command.
+        """
         index, fraction = self.index, self.fraction
         here = self._point(index, fraction)
         # The command becomes the first row of the rest (the row behind it is executed).
@@ -267,24 +278,54 @@ class SimilarityReplanner:
         self._arc[index] += fraction * (self._arc[index + 1] - self._arc[index])
         self._base[index] += fraction * (self._base[index + 1] - self._base[index])
         self.fraction = 0.0
-        rest = self.points[index:]
-        end = rest[-1]
-        if np.array_equal(end, goal):
-            return
-        offsets = rest - here
-        lengths = _lengths(offsets)
-        extent, chord = lengths.max(), lengths[-1]
-        if min(chord, math.dist(goal, here)) > MIN_CHORD_FRACTION * extent:
-            linear = similarity_about(here, end, goal)
-            rest[1:] = here + offsets[1:] @ linear.T
-            rest[-1] = goal
+        if self.via_indices is None:
+            vias = list(anchors[:-1])
+            self.via_indices = via_point_indices(self.path, vias) if vias else np.zeros(0, int)
+        if len(anchors) - 1 != len(self.via_indices):
+            raise DataError(
+                f"the goal source gave {len(anchors) - 1} via-points, after "
+                f"{len(self.via_indices)} at the start; keep their number"
+            )
+        ahead = self.via_indices > index
+        if not ahead.any():  # one piece: the common case, kept lean
+            if np.array_equal(self.points[-1], anchors[-1]):
+                return
+            self._remap_piece(self.points[index + 1 :], here, here, anchors[-1])
         else:
-            pull_to(rest, goal)
+            bounds = [index, *self.via_indices[ahead].tolist(), len(self.points) - 1]
+            targets = np.vstack([here, anchors[:-1][ahead], anchors[-1]])
+            if np.array_equal(self.points[bounds[1:]], targets[1:]):
+                return
+            starts = self.points[bounds[:-1]].copy()  # before any piece moves them
+            for j in range(len(bounds) - 1):
+                rows = self.points[bounds[j] + 1 : bounds[j + 1] + 1]
+                self._remap_piece(rows, starts[j], targets[j], targets[j + 1])
+        rest = self.points[index:]
         self._arc[index + 1 :] = self._arc[index] + np.cumsum(_lengths(rest[1:] - rest[:-1]))
 
+    @staticmethod
+    def _remap_piece(
+        rows: np.ndarray, start: np.ndarray, new_start: np.ndarray, new_end: np.ndarray
+    ) -> None:
+        """Move ``rows`` ``(m, 3)`` m (a piece after its first point ``start``) in place so
+        that ``start`` goes to ``new_start`` and the last row to ``new_end``: by a similarity,
+        or, where the piece's chord (or the new one) is under :data:`MIN_CHORD_FRACTION` of
+        its extent, by a translation and :func:`pull_to`."""
+        offsets = rows - start
+        lengths = _lengths(offsets)
+        if min(lengths[-1], math.dist(new_end, new_start)) > MIN_CHORD_FRACTION * lengths.max():
+            linear = similarity_about(start, rows[-1], start + (new_end - new_start))
+            rows[:] = new_start + offsets @ linear.T
+            rows[-1] = new_end
+        else:
+            piece = np.vstack([new_start, new_start + offsets])
+            pull_to(piece, new_end)
+            rows[:] = piece[1:]
+
     def step(self, goal: np.ndarray) -> np.ndarray:
-        self.goal_speed = float(np.linalg.norm(goal - self.points[-1])) / self.dt
-        self.remap(goal)
+        anchors = np.reshape(goal, (-1, 3))
+        self.goal_speed = float(np.linalg.norm(anchors[-1] - self.points[-1])) / self.dt
+        self.remap(anchors)
         index, fraction, speed, finished = self._advance(
             self.index, self.fraction, self.speed, self._scale()
         )
@@ -356,7 +397,12 @@ class DmpReplanner:
         self.done = False
 
     def step(self, goal: np.ndarray) -> np.ndarray:
-        self.dmp.configure(goal_y=np.asarray(goal, float))
+        if np.ndim(goal) > 1 and len(goal) > 1:
+            raise ConfigError(
+                "robot.replan=dmp cannot pass through via-points (a DMP only takes a goal); "
+                "use robot.replan=affine"
+            )
+        self.dmp.configure(goal_y=np.reshape(goal, (-1, 3))[-1].astype(float))
         self.y, self.yd = self.dmp.step(self.y, self.yd)
         self.ticks += 1
         self.done = self.ticks >= self.n_ticks
@@ -389,7 +435,8 @@ class OnlineRecord:
     """What happened tick by tick in an online run (tick 0 is the start, before any re-plan).
 
     Attributes:
-        times: ``(m,)`` s. ``commanded``, ``goals``: ``(m, 3)`` m, world frame.
+        times: ``(m,)`` s. ``commanded``, ``goals``: ``(m, 3)`` m, world frame (the goal
+            without the via-points).
         replan_s: ``(m - 1,)`` wall-clock seconds each tick's re-plan took.
         replan_cpu_s: ``(m - 1,)`` the same in this process's CPU time, which leaves out the
             time the OS gave other processes (what the re-plan itself costs on a busy machine).
@@ -452,34 +499,39 @@ class OnlineRun:
         self.record: OnlineRecord | None = None
 
     def _goal(self, time_s: float, goal: np.ndarray) -> np.ndarray:
+        """The source's goal at ``time_s``, checked: ``(3,)`` or ``(k + 1, 3)`` m."""
         wanted = self.source(time_s)
         if wanted is None:
             return goal
         checked = np.asarray(wanted, dtype=float)
-        if checked.shape != (3,) or not np.all(np.isfinite(checked)):
+        if checked.ndim not in (1, 2) or checked.shape[-1] != 3 or not np.all(np.isfinite(checked)):
             raise DataError(
-                f"the goal source gave {wanted!r} at {time_s:.3f} s; it must return 3 finite "
-                "world coordinates in metres (or None to keep the goal)"
+                f"the goal source gave {wanted!r} at {time_s:.3f} s; it must return the goal as "
+                "3 finite world coordinates in metres, or rows [via-point, ..., goal] of 3 (or "
+                "None to keep the goal)"
             )
         return checked
 
     def predicted(self, goals: list[np.ndarray]) -> np.ndarray:
-        """The last of ``goals`` moved on at their velocity (median over the last
-        :data:`PREDICTION_TICKS` ticks, so one jump does not count) for the time the
-        re-planner will have left after this tick: a goal moving steadily is met where it
-        will be."""
-        recent = np.array(goals[-PREDICTION_TICKS - 1 :])
+        """The last of ``goals`` with its goal (last row) moved on at the goal's velocity
+        (median over the last :data:`PREDICTION_TICKS` ticks, so one jump does not count) for
+        the time the re-planner will have left after this tick: a goal moving steadily is met
+        where it will be. Via-points are not predicted."""
+        anchors = np.reshape(goals[-1], (-1, 3)).copy()
+        recent = np.array([np.reshape(g, (-1, 3))[-1] for g in goals[-PREDICTION_TICKS - 1 :]])
         if len(recent) < 2:
-            return recent[-1]
+            return goals[-1]
         velocity = np.median(np.diff(recent, axis=0), axis=0) * self.rate_hz
         horizon = max(self.replanner.remaining_s() - 1.0 / self.rate_hz, 0.0)
-        return recent[-1] + velocity * horizon
+        anchors[-1] += velocity * horizon
+        return anchors if np.ndim(goals[-1]) > 1 else anchors[0]
 
     def ticks(self) -> Iterator[Tick]:
         """Yields a :class:`Tick` per control tick, the start first, so a robot can send each
         command as it comes; :attr:`record` is set at the end."""
         replanner, dt = self.replanner, 1.0 / self.rate_hz
-        goal = self.first_goal
+        goal = self.first_goal  # the source's last answer: (3,), or (k + 1, 3) with via-points
+        recent = deque([goal], maxlen=PREDICTION_TICKS + 1)
         commanded, goals, replan_s, replan_cpu_s = [self.start], [goal], [], []
         plans: list[tuple[int, np.ndarray]] = []
         yield Tick(0, self.start, replanner.preview(), goal)
@@ -493,15 +545,16 @@ class OnlineRun:
                     "can follow (robot.max_speed)"
                 )
             goal = self._goal(tick * dt, goal)
+            recent.append(goal)
             started, started_cpu = time.perf_counter(), time.process_time()
-            command = replanner.step(self.predicted([*goals, goal]) if self.predict else goal)
+            command = replanner.step(self.predicted(list(recent)) if self.predict else goal)
             replan_s.append(time.perf_counter() - started)
             replan_cpu_s.append(time.process_time() - started_cpu)
             if tick % self.every == 0 and len(plans) < self.n_snapshots:
                 plans.append((tick, replanner.plan()))
             commanded.append(command)
-            goals.append(goal)
-            yield Tick(tick, command, replanner.preview(), goal)
+            goals.append(np.reshape(goal, (-1, 3))[-1])
+            yield Tick(tick, command, replanner.preview(), goals[-1])
         self.record = OnlineRecord(
             np.arange(len(commanded)) * dt,
             np.array(commanded),
