@@ -45,19 +45,22 @@ metrics: [mse, rmse, dtw, frechet, dca, jerk, start_error, goal_error]
 timing_repeats: 20
 # Metric a sweeper minimises: a dotted path into metrics.json (reproduction.dtw); null: none.
 objective: null
+# The study a run belongs to (an experiment preset names its own): its run and sweep dirs go
+# under outputs/<study>/ and outputs/multirun/<study>/; null: straight under them.
+study: null
 # Extra plugin modules or .py files to import before the run is built (relative paths: the
 # working directory, then the project root).
 plugins: []
 report:
   figures: true
 
-# Run dirs: time stamp plus a random run id (lfdkit.run_id), so that runs and multiruns started in
-# the same second never share a directory.
+# Run dirs (defined here only): the study, a time stamp and a random run id (lfdkit.run_id), so
+# that runs and multiruns started in the same second never share a directory.
 hydra:
   run:
-    dir: ${hydra.runtime.cwd}/outputs/${now:%Y-%m-%d}/${now:%H-%M-%S}-${lfdkit.run_id:}
+    dir: ${hydra.runtime.cwd}/outputs/${lfdkit.under:${study}}${now:%Y-%m-%d}/${now:%H-%M-%S}-${lfdkit.run_id:}
   sweep:
-    dir: ${hydra.runtime.cwd}/outputs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}-${lfdkit.run_id:}
+    dir: ${hydra.runtime.cwd}/outputs/multirun/${lfdkit.under:${study}}${now:%Y-%m-%d}/${now:%H-%M-%S}-${lfdkit.run_id:}
     subdir: ${hydra.job.num}
   job:
     name: lfdkit

@@ -25,7 +25,7 @@ def _run_id() -> str:
 
 
 def register_resolvers() -> None:
-    """Register lfdkit's OmegaConf resolvers (``lfdkit.run_id``); idempotent.
+    """Register lfdkit's OmegaConf resolvers (``lfdkit.run_id``, ``lfdkit.under``); idempotent.
 
     ``use_cache``: one value per config, which Hydra copies into every job of a multirun (as
     it does for ``now``), so the driver and remote workers agree on the sweep dir.
@@ -34,6 +34,14 @@ def register_resolvers() -> None:
 
     if not OmegaConf.has_resolver("lfdkit.run_id"):
         OmegaConf.register_new_resolver("lfdkit.run_id", _run_id, use_cache=True)
+    if not OmegaConf.has_resolver("lfdkit.under"):
+        OmegaConf.register_new_resolver("lfdkit.under", _under)
+
+
+def _under(study: Any) -> str:
+    """``"<study>/"`` for a named study (an experiment preset's), else ``""``: the prefix of
+    its run and sweep dirs under ``outputs/`` and ``outputs/multirun/``."""
+    return "" if study in (None, "") else f"{study}/"
 
 
 def project_root() -> Path:

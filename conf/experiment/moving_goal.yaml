@@ -51,9 +51,9 @@ summary:
     Tracking RMS (mm): robot.tracking_rms_mm
   panels: [variant]
 
+study: moving_goal
+
 hydra:
-  sweep:
-    dir: ${hydra.runtime.cwd}/outputs/multirun/moving_goal/${now:%Y-%m-%d_%H-%M-%S}-${lfdkit.run_id:}
   sweeper:
     params:
       robot.replan: affine,dmp

@@ -3,7 +3,7 @@
 # noisy demonstrations (Gaussian noise sigma in LASA units, training demonstrations only) and
 # scored on held-out clean demonstrations: MSE, DTW and generation time.
 #   lfdkit -m experiment=table1            (summary.md/csv and summary_grid.png in the sweep dir)
-#   lfdkit summary outputs/multirun/table1/<date>   rebuilds the summary
+#   lfdkit summary outputs/multirun/table1/<date>/<time-runid>   rebuilds the summary
 defaults:
   - override /dataset: lasa
   - override /preprocess: none
@@ -34,9 +34,9 @@ summary:
     Generation (ms): generation_ms
   panels: [dataset.shape, preprocess.filters.noise.sigma]
 
+study: table1
+
 hydra:
-  sweep:
-    dir: ${hydra.runtime.cwd}/outputs/multirun/table1/${now:%Y-%m-%d_%H-%M-%S}-${lfdkit.run_id:}
   sweeper:
     params:
       learner: gan,dmp,promp,gmr,mean

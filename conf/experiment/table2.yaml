@@ -29,9 +29,9 @@ summary:
     Time (ms): generalisation.time_ms
   panels: [dataset.shape]
 
+study: table2
+
 hydra:
-  sweep:
-    dir: ${hydra.runtime.cwd}/outputs/multirun/table2/${now:%Y-%m-%d_%H-%M-%S}-${lfdkit.run_id:}
   sweeper:
     params:
       generaliser: affine,affine_kept,dmp,promp

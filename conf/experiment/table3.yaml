@@ -58,9 +58,9 @@ summary:
     Tracking RMS (mm): robot.tracking_rms_mm
   panels: [label, variant]
 
+study: table3
+
 hydra:
-  sweep:
-    dir: ${hydra.runtime.cwd}/outputs/multirun/table3/${now:%Y-%m-%d_%H-%M-%S}-${lfdkit.run_id:}
   sweeper:
     params:
       generaliser: affine,affine_kept,dmp

@@ -31,9 +31,9 @@ learner:
 report:
   figures: false
 
+study: tune_gan
+
 hydra:
-  sweep:
-    dir: ${hydra.runtime.cwd}/outputs/multirun/tune_gan/${now:%Y-%m-%d_%H-%M-%S}-${lfdkit.run_id:}
   sweeper:
     direction: minimize
     study_name: tune_gan
