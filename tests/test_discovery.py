@@ -7,7 +7,6 @@ import sys
 import textwrap
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from lfdkit import Pipeline
@@ -60,7 +59,10 @@ def test_plugin_file_and_search_path_config(cfg, tmp_path: Path) -> None:
     assert "tmp_flip" in FILTERS and "tmp_first" in LEARNERS
     # Flipped and flipped back: the report is in dataset units again.
     assert result.trajectories["generated"][:, 1].mean() > 10
-    load_plugins([str(plugin)])  # idempotent: a second load registers nothing twice
+    # idempotent: a second load imports nothing again (a re-import would re-register and raise)
+    before = (FILTERS.names(), LEARNERS.names())
+    load_plugins([str(plugin)])
+    assert (FILTERS.names(), LEARNERS.names()) == before
 
 
 def test_broken_plugin_is_reported_by_name(tmp_path: Path) -> None:
@@ -105,8 +107,8 @@ def test_import_and_discovery_stay_light() -> None:
     code = (
         "import sys, lfdkit; from lfdkit.discovery import load_plugins; load_plugins();"
         "heavy = [m for m in ('torch', 'robosuite', 'mujoco', 'dcor', 'tslearn', 'gmr',"
-        " 'movement_primitives') if m in sys.modules]; print(heavy)"
+        " 'movement_primitives', 'scipy', 'numba', 'matplotlib', 'hydra') if m in sys.modules];"
+        " print(heavy)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
-    assert np is not None

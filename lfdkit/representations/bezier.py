@@ -30,7 +30,6 @@ from __future__ import annotations
 from typing import Any, Literal
 
 import numpy as np
-from scipy.special import comb
 
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.registry import REPRESENTATIONS
@@ -44,6 +43,8 @@ GCV_GRID = np.concatenate([[0.0], np.logspace(-9, 1, 41)])
 def bernstein_basis(t: np.ndarray, degree: int) -> np.ndarray:
     """``(len(t), degree + 1)`` Bernstein polynomials of ``degree`` at ``t`` in [0, 1]."""
     k = np.arange(degree + 1)
+    from scipy.special import comb  # imported on use: scipy.special costs 0.3 s
+
     return comb(degree, k) * t[:, None] ** k * (1.0 - t[:, None]) ** (degree - k)
 
 

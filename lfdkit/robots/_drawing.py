@@ -20,7 +20,6 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from lfdkit.atomic import atomic_path
 from lfdkit.errors import ConfigError, DataError
@@ -50,6 +49,8 @@ class DrawingPlane:
     def from_config(
         cls, origin: Sequence[float], orientation_deg: Sequence[float], scale: float
     ) -> DrawingPlane:
+        from scipy.spatial.transform import Rotation  # imported on use: 0.1 s
+
         rotation = Rotation.from_euler("xyz", list(orientation_deg), degrees=True).as_matrix()
         return cls(np.asarray(origin, dtype=float), rotation, float(scale))
 
