@@ -23,7 +23,7 @@ settle_s: 0.5
 # Offscreen frames of the arm writing (figures/robot_frames.png and robot.gif); 0 = no OpenGL.
 camera_frames: 16
 frame_size: [320, 240]
-camera_view: [180.0, -45.0, 0.4]
+camera_view: [140.0, -25.0, 1.7]
 # the path is re-mapped by a similarity from the current command to the current goal, and
 # re-timed) or dmp (the peer: a DMP stepped with the current goal).
 replan: none

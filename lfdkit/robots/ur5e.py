@@ -40,7 +40,8 @@ class Ur5eRobot(ReplanningRobot):
         camera_frames: offscreen frames over the drawing (0: no rendering, no OpenGL needed).
         frame_size: ``[width, height]`` of a frame, pixels.
         camera_view: ``[azimuth, elevation, distance]`` (degrees, degrees, m) of the camera,
-            which looks at the middle of the drawn path from at least 3 times its size.
+            which looks between the middle of the drawn path and the arm's shoulder (so the
+            frames show the arm writing) from at least 3 times the path's size.
         replan, goal_*: the online mode, see :class:`lfdkit.robots.online.ReplanningRobot`;
             online, the pen holds the last command for ``settle_s`` before its final position
             is read.
@@ -61,7 +62,7 @@ class Ur5eRobot(ReplanningRobot):
         settle_s: float = 0.5,
         camera_frames: int = 16,
         frame_size: Sequence[int] = (320, 240),
-        camera_view: Sequence[float] = (180.0, -45.0, 0.4),
+        camera_view: Sequence[float] = (140.0, -25.0, 1.7),
         replan: str = "none",
         goal_motion: str = "none",
         goal_velocity: Sequence[float] = (0.0, 0.0),
@@ -142,7 +143,8 @@ class Ur5eRobot(ReplanningRobot):
         low, high = path.min(axis=0), path.max(axis=0)
         azimuth, elevation, distance = self.camera_view
         view = (azimuth, elevation, max(distance, 3.0 * float(np.max(high - low))))
-        return Camera(self.sim.model, self.frame_size, 0.5 * (low + high), view)
+        lookat = 0.6 * (0.5 * (low + high)) + 0.4 * np.asarray(self.workspace.shoulder)
+        return Camera(self.sim.model, self.frame_size, lookat, view)
 
     def _draw(
         self,
