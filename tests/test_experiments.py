@@ -207,6 +207,7 @@ def test_table2_multirun_writes_its_summary(tmp_path: Path) -> None:
         [
             "-m",
             "experiment=table2",
+            "learner=mean",  # the generalisers are what table 2 compares; the GAN's are slow
             "dataset.shape=Sshape",
             "task.start=[-120,100]",
             "task.goal=[80,-60]",
@@ -216,9 +217,12 @@ def test_table2_multirun_writes_its_summary(tmp_path: Path) -> None:
     )
     assert done.returncode == 0, done.stderr[-2000:]
     text = read_summary(sweep_dir)
-    for row in ("| affine kept |", "| dmp |", "| promp |"):
+    for row in ("| affine scaled |", "| affine kept |", "| dmp |", "| promp |"):
         assert row in text
     with (sweep_dir / "summary.csv").open() as stream:
         rows = {r["method"]: r for r in csv.DictReader(stream)}
     assert float(rows["affine kept"]["Start error mean"]) < 1e-9
     assert float(rows["affine kept"]["Goal error mean"]) < 1e-9
+    # the default (a similarity) keeps the shape; eq. 21 taken literally does not
+    assert float(rows["affine scaled"]["Procrustes mean"]) < 1e-6
+    assert float(rows["affine kept"]["Procrustes mean"]) > 0.01

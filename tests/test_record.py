@@ -106,6 +106,7 @@ def test_table3_draws_recordings_in_the_world_frame(tmp_path: Path, cfg) -> None
     assert main(argv) == 0
     config = cfg(
         "experiment=table3",
+        "learner=mean",  # the frames are the point here, not the learner
         "label=X",
         "variant=turned",
         "robot=kinematic",
