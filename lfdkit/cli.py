@@ -118,6 +118,7 @@ def run_job(cfg: Any) -> float | None:
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
 
+    from lfdkit.experiments.launchers import stamp_job
     from lfdkit.interrupt import RunInterrupted
     from lfdkit.pipeline import Pipeline
     from lfdkit.report import DirectoryInUse, claim, objective_value
@@ -130,6 +131,8 @@ def run_job(cfg: Any) -> float | None:
     try:
         with claim(out):  # another live run in this dir: stop before touching its files
             (out / ERROR_FILE).unlink(missing_ok=True)  # left by an earlier run into this dir
+            if multirun:
+                stamp_job(Path(hydra_cfg.sweep.dir), out)
             try:
                 result = Pipeline.from_config(cfg, out).run()
                 value = objective_value(cfg, result.metrics)

@@ -162,17 +162,13 @@ SCORES = ("reproduction.", "generalisation.", "robot.", "generation_ms")
 
 
 def unscored(metrics: dict[str, Any]) -> list[str]:
-    """The keys of :data:`SCORES` in ``metrics`` whose values are not finite numbers (NaN and
-    inf, or ``null`` in a ``metrics.json``); a report with any is not complete. ``*.name``
-    entries name plugins and are left out."""
+    """The keys of :data:`SCORES` in ``metrics`` whose values are NaN, inf or ``null`` (what
+    NaN and inf become in a ``metrics.json``); a report with any is not complete."""
     return [
         key
         for key, value in flatten(metrics).items()
         if key.startswith(SCORES)
-        and not key.endswith(".name")
-        and not (
-            isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-        )
+        and (value is None or (isinstance(value, float) and not math.isfinite(value)))
     ]
 
 

@@ -105,6 +105,7 @@ def test_joblib_four_jobs(tmp_path: Path) -> None:
     # Jobs write into their own folders only; the sweep dir holds them and the summary.
     assert [p.name for p in tmp_path.iterdir()] == ["sweep"]
     summary_files = {"multirun.yaml", "summary.md", "summary.csv", "jobs.csv", "summary_grid.png"}
+    summary_files.add(".lfdkit.sweep.json")  # which multirun owns the sweep dir
     assert {p.name for p in sweep_dir.iterdir()} == {"0", "1", "2", "3", *summary_files}
 
 

@@ -116,6 +116,16 @@ def load_jobs(sweep_dir: Path) -> list[Job]:
     return jobs
 
 
+def missing_jobs(sweep_dir: Path, jobs: Sequence[Job]) -> dict[str, list[str]]:
+    """``{job number: its overrides}`` of the jobs the multirun planned in ``sweep_dir``
+    (:func:`lfdkit.experiments.launchers.planned_jobs`) that left no folder: never started."""
+    from lfdkit.experiments.launchers import sweep_owner
+
+    planned = (sweep_owner(sweep_dir) or {}).get("jobs") or []
+    present = {job.folder.name for job in jobs}
+    return {str(n): list(o) for n, o in enumerate(planned) if str(n) not in present}
+
+
 def summary_spec(jobs: Sequence[Job]) -> dict[str, Any]:
     """The experiment's ``summary`` node (from the first job's config)."""
     spec = jobs[0].config.get("summary")
@@ -201,11 +211,14 @@ def markdown(table: Table, jobs: Sequence[Job], spec: dict[str, Any]) -> str:
             swept = list(dict.fromkeys(show(lookup(j.config, key)) for j in jobs))
             lines.append(f"Mean over {key} in {{{', '.join(swept)}}}.")
     failed = [j for j in jobs if j.metrics is None]
-    lines.append(f"{len(jobs) - len(failed)} of {len(jobs)} jobs finished.")
+    missing = missing_jobs(jobs[0].folder.parent, jobs)
+    lines.append(f"{len(jobs) - len(failed)} of {len(jobs) + len(missing)} jobs finished.")
     for job in failed:
         settings = " ".join(job_overrides(job.folder))
         named = f"{job.folder.name} ({settings})" if settings else job.folder.name
         lines.append(f"- job {named} failed: {job.error}")
+    for number, overrides in missing.items():
+        lines.append(f"- job {number} ({' '.join(overrides)}) never started")
     return "\n".join(lines) + "\n"
 
 
