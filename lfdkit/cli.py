@@ -51,20 +51,21 @@ def fail(message: str) -> int:
 def list_plugins(argv: list[str]) -> int:
     """Print every registered plugin name per interface.
 
-    Lists the built-ins, installed entry points, the ``.py`` files in the project's and the
-    working directory's ``plugins/`` folders, and what the config (with ``argv``'s overrides)
-    lists under ``plugins:``.
+    Lists the built-ins, installed entry points, the plugins shipped in the project's
+    ``plugins/`` folder, and what the config (with ``argv``'s overrides) lists under
+    ``plugins:``; nothing else is imported (no file of the working directory's).
     """
     from lfdkit.config import compose_checked, plugin_entries, project_root
-    from lfdkit.discovery import load_plugins
+    from lfdkit.discovery import SHIPPED_PREFIX, load_plugins
     from lfdkit.registry import ALL
 
     if any(arg in ("-h", "--help") for arg in argv):
         print("usage: lfdkit plugins [OVERRIDES...]  (e.g. lfdkit plugins preprocess=smooth)")
         return 0
-    folders = dict.fromkeys([project_root() / "plugins", Path.cwd() / "plugins"])
-    files = [str(p) for folder in folders if folder.is_dir() for p in sorted(folder.glob("*.py"))]
-    load_plugins([*files, *plugin_entries(compose_checked(argv))], search_dirs=[project_root()])
+    shipped = [
+        f"{SHIPPED_PREFIX}plugins/{p.name}" for p in sorted(project_root().glob("plugins/*.py"))
+    ]
+    load_plugins([*shipped, *plugin_entries(compose_checked(argv))])
     for kind, registry in ALL.items():
         print(f"{kind + 's':<17}{', '.join(registry.names())}")
     return 0

@@ -1,5 +1,11 @@
 """Finding plugins: built-ins, installed packages and the config's ``plugins:`` list.
 
+Trust model: a config is code. Its ``plugins:`` entries are imported, and importing runs
+them, so lfdkit imports only what the config being run names: relative paths from the working
+directory alone, shipped plugins by ``lfdkit:plugins/NAME.py``, never a file found by
+searching. A run dir's config is someone else's code: :meth:`lfdkit.Pipeline.from_run_dir`
+imports its plugins only when asked to (``trust_plugins=True``).
+
 Discovery is idempotent and runs at the start of every job (CLI run, multirun worker, Python
 API), so every process sees the same registries. A plugin that fails to import is reported by
 name with its error.
@@ -46,6 +52,8 @@ BUILTIN_MODULES: tuple[str, ...] = (
 )
 
 ENTRY_POINT_GROUP = "lfdkit.plugins"
+#: A ``plugins:`` entry ``lfdkit:plugins/NAME.py`` names a file shipped in lfdkit's plugins/.
+SHIPPED_PREFIX = "lfdkit:"
 
 _loaded: set[str] = set()
 
@@ -79,25 +87,51 @@ def _import_file(path: Path) -> None:
         ) from err
 
 
-def resolve_plugin_path(entry: str, search_dirs: Iterable[Path]) -> Path | None:
-    """A ``plugins:`` entry that names a ``.py`` file, resolved against ``search_dirs``."""
+def shipped_plugin(entry: str) -> Path | None:
+    """The file a ``plugins:`` entry ``lfdkit:plugins/NAME.py`` names inside the project's
+    ``plugins/`` folder (``None`` for other entries); :class:`PluginError` for one that
+    points outside it."""
+    if not entry.startswith(SHIPPED_PREFIX):
+        return None
+    from lfdkit.config import project_root
+
+    folder = (project_root() / "plugins").resolve()
+    path = (project_root() / entry[len(SHIPPED_PREFIX) :]).resolve()
+    if path.parent != folder or path.suffix != ".py":
+        raise PluginError(
+            f"plugin entry '{entry}' must name a .py file in lfdkit's own plugins/ folder "
+            f"({folder}), e.g. {SHIPPED_PREFIX}plugins/savgol.py"
+        )
+    return path
+
+
+def resolve_plugin_path(entry: str) -> Path | None:
+    """The ``.py`` file a ``plugins:`` entry names (``None``: it names a module). A relative
+    path is relative to the working directory, and only to it: no other folder is searched,
+    so no file the user did not point at is run. ``lfdkit:plugins/NAME.py`` is a file shipped
+    in the project's ``plugins/`` folder, wherever lfdkit runs."""
+    path = shipped_plugin(entry)
+    if path is not None:
+        return path
     if not entry.endswith(".py"):
         return None
     candidate = Path(entry).expanduser()
-    if candidate.is_absolute():
-        return candidate
-    for base in search_dirs:
-        if (base / candidate).is_file():
-            return (base / candidate).resolve()
-    return candidate.resolve()
+    return candidate if candidate.is_absolute() else (Path.cwd() / candidate).resolve()
 
 
-def load_plugins(extra: Iterable[str] = (), search_dirs: Iterable[Path] = ()) -> None:
+def untrusted(entries: Iterable[str]) -> list[str]:
+    """The ``plugins:`` entries that are not shipped with lfdkit (files or modules of
+    someone's choosing: importing them runs their code)."""
+    return [str(entry) for entry in entries if shipped_plugin(str(entry)) is None]
+
+
+def load_plugins(extra: Iterable[str] = ()) -> None:
     """Import built-ins, ``lfdkit.plugins`` entry points and ``extra`` (modules or .py files).
 
     Args:
-        extra: module names (``my_lab.lfd_plugins``) or paths to ``.py`` files; relative paths
-            are looked up in ``search_dirs`` (the working directory and the project root).
+        extra: module names (``my_lab.lfd_plugins``), paths to ``.py`` files (relative ones
+            from the working directory) or ``lfdkit:plugins/NAME.py`` (a file shipped with
+            lfdkit); see :func:`resolve_plugin_path`.
     """
     for name in BUILTIN_MODULES:
         if name not in _loaded:
@@ -115,16 +149,16 @@ def load_plugins(extra: Iterable[str] = (), search_dirs: Iterable[Path] = ()) ->
                 f"{type(err).__name__}: {err}"
             ) from err
         _loaded.add(key)
-    dirs = [Path.cwd(), *search_dirs]
     for entry in extra:
         entry = str(entry)
-        path = resolve_plugin_path(entry, dirs)
+        path = resolve_plugin_path(entry)
         if path is None:
             _import_module(entry, "plugin module")
             continue
         if not path.is_file():
             raise PluginError(
-                f"plugin file '{entry}' not found (looked in {[str(d) for d in dirs]}); "
-                "give an absolute path or one relative to the working directory"
+                f"plugin file '{entry}' not found ({path}); give an absolute path, one "
+                f"relative to the working directory ({Path.cwd()}), or {SHIPPED_PREFIX}"
+                "plugins/NAME.py for a plugin shipped with lfdkit"
             )
         _import_file(path)

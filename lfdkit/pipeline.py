@@ -17,8 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from lfdkit.config import plugin_entries, plugin_params, project_root, to_plain
-from lfdkit.discovery import load_plugins
+from lfdkit.config import plugin_entries, plugin_params, to_plain
+from lfdkit.discovery import load_plugins, untrusted
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.filters.chain import FilterChain
 from lfdkit.filters.resample import resample_demo
@@ -101,7 +101,7 @@ class Pipeline:
     def __init__(self, cfg: Any, output_dir: Path | None = None) -> None:
         self.cfg: dict[str, Any] = to_plain(cfg)
         self.output_dir = output_dir
-        load_plugins(plugin_entries(self.cfg), search_dirs=[project_root()])
+        load_plugins(plugin_entries(self.cfg))
         c = self.cfg
         self.seed = _int_setting(c.get("seed", 0), "seed", 0, MAX_SEED)
         split = c.get("split") or {}
@@ -154,8 +154,12 @@ class Pipeline:
         return cls(cfg, None if output_dir is None else Path(output_dir))
 
     @classmethod
-    def from_run_dir(cls, run_dir: Path | str) -> Pipeline:
-        """Rebuild a finished run without its training data: config, preprocessing, learner."""
+    def from_run_dir(cls, run_dir: Path | str, trust_plugins: bool = False) -> Pipeline:
+        """Rebuild a finished run without its training data: config, preprocessing, learner.
+
+        A run dir's ``config.yaml`` may list ``plugins:``, and importing them runs their code:
+        only plugins shipped with lfdkit are imported unless ``trust_plugins=True`` says that
+        whoever wrote the run dir is trusted (a :class:`CheckpointError` names them)."""
         import yaml
 
         from lfdkit import report
@@ -173,6 +177,13 @@ class Pipeline:
                 else ""
             )
             raise CheckpointError(f"{run_dir} did not finish ({state}){hint}")
+        foreign = untrusted(plugin_entries(cfg))
+        if foreign and not trust_plugins:
+            raise CheckpointError(
+                f"{run_dir / CONFIG_FILE} lists the plugins {foreign}; importing them runs "
+                "their code. If you trust whoever wrote this run dir, load it with "
+                "Pipeline.from_run_dir(..., trust_plugins=True)"
+            )
         cfg["learner"]["checkpoint"] = str(run_dir / LEARNER_DIR)
         pipeline = cls(cfg)
         pipeline.chain.load(run_dir / PREPROCESS_STATE)

@@ -39,7 +39,7 @@ def test_every_group_has_a_default() -> None:
 @pytest.mark.parametrize("name", options("preprocess"))
 def test_every_preprocess_chain_builds(cfg, name: str) -> None:
     config = cfg(f"preprocess={name}")
-    load_plugins([str(p) for p in config.preprocess.get("plugins", [])], [CONF.parent])
+    load_plugins([str(p) for p in config.preprocess.get("plugins", [])])
     chain = FilterChain.from_config(config.preprocess.filters)
     for _, step in chain:
         assert step.registry_name in FILTERS
