@@ -7,10 +7,12 @@ Each must stop with a CheckpointError that names the file and what differs.
 
 from __future__ import annotations
 
+import json
 import shutil
 from pathlib import Path
 
 import pytest
+import torch
 
 from lfdkit import Pipeline, compose
 from lfdkit.errors import CheckpointError, ConfigError
@@ -114,3 +116,89 @@ def test_finished_learner_on_data_of_other_dims(trained: Path) -> None:
 def test_missing_learner_folder(tmp_path: Path) -> None:
     with pytest.raises(CheckpointError, match=str(tmp_path / "nowhere")):
         _load(tmp_path / "nowhere")
+
+
+# -- hand-edited checkpoints: structure validated against a schema before use --------------
+
+
+def _edit_json(path: Path, change) -> None:
+    meta = json.loads(path.read_text())
+    path.write_text(json.dumps(change(meta)))
+
+
+def _edit_torch(path: Path, change) -> None:
+    payload = torch.load(path, map_location="cpu", weights_only=True)
+    torch.save(change(payload), path)
+
+
+def _without(node: dict, *keys: str) -> dict:
+    *parents, last = keys
+    inner = node
+    for key in parents:
+        inner = inner[key]
+    del inner[last]
+    return node
+
+
+def _set(node: dict, keys: tuple[str, ...], value) -> dict:
+    *parents, last = keys
+    inner = node
+    for key in parents:
+        inner = inner[key]
+    inner[last] = value
+    return node
+
+
+def _first_weight(state: dict) -> str:
+    return next(iter(state))
+
+
+#: name -> (file under the run dir, editor, the key the error must name)
+HAND_EDITS = {
+    "meta without scale": ("learner/learner.json", lambda m: _without(m, "scale"), "'scale' is missing"),
+    "meta without params": ("learner/learner.json", lambda m: _without(m, "params"), "'params' is missing"),
+    "meta with extra params": (
+        "learner/learner.json", lambda m: _set(m, ("params", "colour"), "red"), "['colour'] unknown"),
+    "meta param of another type": (
+        "learner/learner.json", lambda m: _set(m, ("params", "width"), "big"), "'width' = 'big'"),
+    "meta labels a dict": ("learner/learner.json", lambda m: _set(m, ("labels",), {"7": 0}), "'labels' should be a list"),
+    "meta a list": ("learner/learner.json", lambda m: [m], "'(top level)' should be a mapping"),
+    "meta centre of other dims": (
+        "learner/learner.json", lambda m: _set(m, ("centre",), [0.0]), "'centre' has 1 coordinates for n_dims=2"),
+    "meta NaN duration": ("learner/learner.json", lambda m: _set(m, ("durations",), [float("nan")]), "'durations' [0]"),
+    "weights a list": ("learner/gan.pt", lambda w: [w], "'(top level)' should be a mapping"),
+    "weights without a tensor": (
+        "learner/gan.pt", lambda w: _without(w, "generator", _first_weight(w["generator"])), "'generator.net.0.weight' is missing"),
+    "weights of other shape": (
+        "learner/gan.pt", lambda w: _set(w, ("generator", "net.0.weight"), torch.zeros(3, 3)), "has shape (3, 3), the networks need"),
+    "weights with extra tensor": (
+        "learner/gan.pt", lambda w: _set(w, ("discriminator", "extra"), torch.zeros(1)), "holds tensors the networks lack: ['extra']"),
+    "training without rng": (TRAINING_CHECKPOINT, lambda p: _without(p, "snapshot", "rng"), "'snapshot.rng' is missing"),
+    "training rng of wrong size": (
+        TRAINING_CHECKPOINT, lambda p: _set(p, ("snapshot", "rng"), torch.zeros(7, dtype=torch.uint8)), "'snapshot.rng' should have"),
+    "training rng of wrong type": (
+        TRAINING_CHECKPOINT, lambda p: _set(p, ("snapshot", "rng"), [1, 2, 3]), "'snapshot.rng' should be a tensor"),
+    "training optimiser groups a string": (
+        TRAINING_CHECKPOINT, lambda p: _set(p, ("snapshot", "trainer", "opt_g", "param_groups"), "x"), "'snapshot.trainer.opt_g.param_groups' should be a list"),
+    "training networks a list": (
+        TRAINING_CHECKPOINT, lambda p: _set(p, ("snapshot", "trainer", "G"), []), "'snapshot.trainer.G' should be a mapping"),
+    "training without a param": (TRAINING_CHECKPOINT, lambda p: _without(p, "params", "width"), "['width'] missing"),
+    "training meta without scale": (TRAINING_CHECKPOINT, lambda p: _without(p, "meta", "scale"), "'meta.scale' is missing"),
+    "training moment of other shape": (
+        TRAINING_CHECKPOINT, lambda p: _set(p, ("snapshot", "trainer", "opt_d", "state", 0, "exp_avg"), torch.zeros(2)), "'snapshot.trainer.opt_d.state.0.exp_avg' has shape (2,)"),
+    "training epoch negative": (TRAINING_CHECKPOINT, lambda p: _set(p, ("snapshot", "epoch"), -3), "'snapshot.epoch' should be an integer >= 0"),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("edit", list(HAND_EDITS))
+def test_a_hand_edited_checkpoint_names_the_file_and_key(
+    trained: Path, tmp_path: Path, edit: str
+) -> None:
+    name, change, needle = HAND_EDITS[edit]
+    run = _copy(trained, tmp_path)
+    path = run / name
+    (_edit_json if path.suffix == ".json" else _edit_torch)(path, change)
+    with pytest.raises(CheckpointError) as caught:
+        _resume(run) if name == TRAINING_CHECKPOINT else _load(run / "learner")
+    message = str(caught.value)
+    assert str(path) in message and needle in message and "\n" not in message, message

@@ -33,6 +33,7 @@ from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.filters.resample import resample_demo
 from lfdkit.interrupt import RunInterrupted, graceful_stop
 from lfdkit.learners.base import Learner
+from lfdkit.learners.gan import checkpoint_schema
 from lfdkit.registry import LEARNERS
 from lfdkit.types import Demonstration, DemoSet
 
@@ -470,6 +471,7 @@ class GanLearner(Learner):
                 f"{payload.get('format') if isinstance(payload, dict) else type(payload).__name__!r}"
                 f", expected {CHECKPOINT_FORMAT!r})"
             )
+        checkpoint_schema.validate_training(payload, path)
         saved = payload["params"]
         changed = [
             f"{key}={saved.get(key)!r} there, {value!r} here"
@@ -611,11 +613,7 @@ class GanLearner(Learner):
             meta = json.loads((path / META_FILE).read_text())
         except (OSError, ValueError) as err:
             raise CheckpointError(f"cannot read a 'gan' checkpoint in {path}: {err}") from err
-        if meta.get("learner") != "gan":
-            raise CheckpointError(
-                f"checkpoint {path} holds learner '{meta.get('learner')}', not 'gan'; "
-                f"load it with learner={meta.get('learner')}"
-            )
+        checkpoint_schema.validate_learner(meta, path / META_FILE)
         try:
             weights = torch.load(path / WEIGHTS_FILE, map_location="cpu", weights_only=True)
         except Exception as err:  # the unpickler raises many kinds on damaged files
@@ -623,6 +621,7 @@ class GanLearner(Learner):
                 f"cannot read the GAN weights {path / WEIGHTS_FILE} "
                 f"({_unreadable(path / WEIGHTS_FILE, err)})"
             ) from err
+        checkpoint_schema.validate_weights(weights, meta, path / WEIGHTS_FILE)
         learner = cls(**meta["params"])
         learner._labels = list(meta["labels"])
         learner._meta = {
