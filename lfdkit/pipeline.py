@@ -17,7 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from lfdkit.config import plugin_params, to_plain
+from lfdkit.config import plugin_entries, plugin_params, to_plain
+from lfdkit.discovery import untrusted
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.evaluation import median_ms, score, score_generalisation
 from lfdkit.filters.resample import resample_demo
@@ -98,8 +99,12 @@ class Pipeline:
         return cls(cfg, None if output_dir is None else Path(output_dir))
 
     @classmethod
-    def from_run_dir(cls, run_dir: Path | str) -> Pipeline:
-        """Rebuild a finished run without its training data: config, preprocessing, learner."""
+    def from_run_dir(cls, run_dir: Path | str, trust_plugins: bool = False) -> Pipeline:
+        """Rebuild a finished run without its training data: config, preprocessing, learner.
+
+        A run dir's ``config.yaml`` may list ``plugins:``, and importing them runs their code:
+        only plugins shipped with lfdkit are imported unless ``trust_plugins=True`` says that
+        whoever wrote the run dir is trusted (a :class:`CheckpointError` names them)."""
         import yaml
 
         from lfdkit import report
@@ -117,6 +122,13 @@ class Pipeline:
                 else ""
             )
             raise CheckpointError(f"{run_dir} did not finish ({state}){hint}")
+        foreign = untrusted(plugin_entries(cfg))
+        if foreign and not trust_plugins:
+            raise CheckpointError(
+                f"{run_dir / CONFIG_FILE} lists the plugins {foreign}; importing them runs "
+                "their code. If you trust whoever wrote this run dir, load it with "
+                "Pipeline.from_run_dir(..., trust_plugins=True)"
+            )
         cfg["learner"]["checkpoint"] = str(run_dir / LEARNER_DIR)
         pipeline = cls(cfg)
         pipeline.chain.load(run_dir / PREPROCESS_STATE)

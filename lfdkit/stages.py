@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from lfdkit.config import plugin_entries, plugin_params, project_root
+from lfdkit.config import plugin_entries, plugin_params
 from lfdkit.datasets.base import Dataset
 from lfdkit.discovery import load_plugins
 from lfdkit.errors import ConfigError
@@ -75,7 +75,7 @@ def int_setting(value: Any, key: str, minimum: int, maximum: int = MAX_INT) -> i
 def build_stages(cfg: dict[str, Any]) -> Stages:
     """Every stage of the run ``cfg`` (a plain, resolved config), after importing the plugins
     it lists."""
-    load_plugins(plugin_entries(cfg), search_dirs=[project_root()])
+    load_plugins(plugin_entries(cfg))
     c = cfg
     seed = int_setting(c.get("seed", 0), "seed", 0, MAX_SEED)
     split = c.get("split") or {}
