@@ -21,7 +21,7 @@ from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.learners.gan import GanLearner, training
 from lfdkit.pipeline import Pipeline
 from lfdkit.registry import DATASETS, LEARNERS
-from lfdkit.types import DemoSet
+from lfdkit.types import Demonstration, DemoSet
 
 FAST = yaml.safe_load((config_dir() / "experiment" / "gan_fast.yaml").read_text())["learner"]
 
@@ -193,8 +193,6 @@ def test_early_stop_once_accuracy_settles_and_dilate_is_flat(sevens: DemoSet) ->
 
 
 def test_fit_refuses_constant_demonstrations() -> None:
-    from lfdkit.types import Demonstration
-
     still = DemoSet((Demonstration.from_positions(np.ones((20, 2))),) * 2)
     with pytest.raises(DataError, match="same"):
         fast_learner().fit(still)
@@ -302,3 +300,31 @@ def test_the_stopping_rule_needs_settled_accuracy_and_flat_dilate() -> None:
     unsettled = improving + [{"d_accuracy": 0.8, "objective": 1.0} for _ in range(5)]
     assert not training._settled(unsettled, cfg)
     assert not training._settled(flat_and_settled[:8], cfg)  # before min_epochs
+
+
+def test_the_stop_rule_fires_on_a_balanced_problem() -> None:
+    """Demonstrations the generator can reproduce exactly (one trajectory, drawn four times):
+    with the template it starts there, the discriminator cannot tell real from generated
+    (accuracy 0.5), and training stops by the balance rule long before the epoch cap."""
+    t = np.linspace(0.0, 1.0, 100)
+    curve = np.stack([np.sin(2 * np.pi * t), t], axis=1)
+    demos = DemoSet(tuple(Demonstration(curve, t, "toy") for _ in range(4)))
+    learner = fast_learner(template=True, epochs=300, patience=10, min_epochs=10).fit(demos)
+    report = learner.report()
+    assert report["stopped"] == "converged" and report["epochs"] < 100
+    assert abs(report["final"]["d_accuracy"] - 0.5) <= 0.1
+    made = learner.generate("toy", n_points=100).positions
+    np.testing.assert_allclose(made, curve, atol=0.01)
+
+
+def test_numpy_generation_matches_the_torch_generator(sevens: DemoSet) -> None:
+    import torch
+
+    learner = fast_learner(latent_dim=3).fit(sevens)
+    z = np.random.default_rng(0).standard_normal((4, 3))
+    with torch.no_grad():
+        condition = torch.ones(4, 1)
+        internal = learner._generator(condition, torch.as_tensor(z, dtype=torch.float32))
+    expected = internal.numpy() * learner._meta["scale"] + np.asarray(learner._meta["centre"])
+    made = learner._forward(0, z)
+    np.testing.assert_allclose(made, expected, atol=1e-4 * np.ptp(expected))

@@ -21,14 +21,17 @@ lr: 1.0e-4
 # normalised time and normalised units (about 1e5 for a smooth letter).
 alpha_adversarial: 0.01
 alpha_dilate: 1.0
-alpha_jerk: 1.0e-7
+alpha_jerk: 1.0e-9
 # a4 (not in the paper): mean squared pointwise distance to the real trajectory, in squared
 # normalised units; it keeps the demonstrations' timing, which DILATE's shape term ignores.
-alpha_reconstruction: 0.0
+alpha_reconstruction: 30.0
 # Std of the Gaussian noise on the discriminator's inputs, in units of the demonstrations'
 # spread about their class mean (0: none); and the discriminator's own lr (null: lr).
-instance_noise: 0.0
+instance_noise: 6.0
 lr_discriminator: null
+# The generator adds each class's mean training trajectory to its output (a fixed skip
+# connection: the MLP learns the deviations); false: the paper's plain MLP.
+template: true
 # DILATE: beta weighs the shape term (soft-DTW) against the temporal term; gamma is the
 # soft-min smoothing in squared normalised units. Small gamma: sharp shapes, weak timing
 # gradient; gamma 0.003-0.01 with beta 0.5-0.8 follows the demonstrations' timing more closely.

@@ -117,6 +117,9 @@ class GanLearner(Learner):
             inputs, in units of the demonstrations' RMS spread about their class's mean (per
             coordinate); 0: none.
         lr_discriminator: Adam learning rate of the discriminator (``None``: ``lr``).
+        template: the generator adds each class's mean training trajectory to its output (a
+            fixed skip connection: the MLP learns deviations from the mean); false: the
+            paper's plain MLP.
         beta: DILATE's weight of the shape term against the temporal term, in [0, 1].
         gamma: soft-DTW smoothing, in squared normalised position units.
         accuracy_tolerance: training stops early once the discriminator's accuracy has stayed
@@ -154,10 +157,11 @@ class GanLearner(Learner):
         lr: float = 1e-4,
         alpha_adversarial: float = 0.01,
         alpha_dilate: float = 1.0,
-        alpha_jerk: float = 1e-7,
-        alpha_reconstruction: float = 0.0,
-        instance_noise: float = 0.0,
+        alpha_jerk: float = 1e-9,
+        alpha_reconstruction: float = 30.0,
+        instance_noise: float = 6.0,
         lr_discriminator: float | None = None,
+        template: bool = True,
         beta: float = 0.9,
         gamma: float = 0.001,
         accuracy_tolerance: float = 0.1,
@@ -229,6 +233,7 @@ class GanLearner(Learner):
             "alpha_reconstruction": alpha_reconstruction,
             "instance_noise": instance_noise,
             "lr_discriminator": lr_discriminator,
+            "template": template,
             "beta": beta,
             "gamma": gamma,
             "accuracy_tolerance": accuracy_tolerance,
@@ -255,6 +260,7 @@ class GanLearner(Learner):
         #: Per-epoch losses of the last :meth:`fit` (empty when loaded from a checkpoint).
         self.history: list[dict[str, float]] = []
         self._upsampling: dict[int, np.ndarray] = {}
+        self._times: dict[tuple[int, int], np.ndarray] = {}
         self._resume_path: Path | None = None
         self._data_sha1 = ""
 
@@ -404,6 +410,9 @@ class GanLearner(Learner):
         ):
             torch.manual_seed(self.params["seed"])
             generator, discriminator = self._build_networks()
+            if self.params["template"]:
+                means = [positions[classes == k].mean(0) for k in range(len(self._labels))]
+                generator.set_template(torch.as_tensor(np.stack(means), dtype=torch.float32))
             result = train(
                 generator.to(device),
                 discriminator.to(device),
@@ -544,7 +553,8 @@ class GanLearner(Learner):
         from lfdkit.learners.gan.networks import NumpyGenerator
 
         self._generator, self._discriminator = generator.eval(), discriminator.eval()
-        self._forward = NumpyGenerator(generator, len(self._labels))
+        centre = np.asarray(self._meta["centre"])
+        self._forward = NumpyGenerator(generator, len(self._labels), self._meta["scale"], centre)
 
     def _label_index(self, label: str | None) -> int:
         if self._generator is None:
@@ -567,12 +577,11 @@ class GanLearner(Learner):
 
             n_internal = self.params["n_points"]
             spline = CubicSpline(np.linspace(0.0, 1.0, n_internal), np.eye(n_internal))
-            self._upsampling[n_points] = spline(np.linspace(0.0, 1.0, n_points))
+            self._upsampling[n_points] = np.asfortranarray(spline(np.linspace(0.0, 1.0, n_points)))
         return self._upsampling[n_points]
 
     def _generate(self, index: int, n: int, n_points: int | None, seed: int | None) -> np.ndarray:
         """``(n, n_points, n_dims)`` trajectories of class ``index`` in the input space."""
-
         assert self._forward is not None
         n_points = self._meta["output_points"][index] if n_points is None else int(n_points)
         if n_points < 2:
@@ -583,16 +592,23 @@ class GanLearner(Learner):
         else:
             z = np.random.default_rng(seed).standard_normal((n, latent))
         positions = self._forward(index, z)
-        if n_points != positions.shape[1]:
-            positions = self._resampling_matrix(n_points) @ positions
-        return positions * self._meta["scale"] + np.asarray(self._meta["centre"])
+        if n_points != positions.shape[1]:  # the rows sum to 1: input space in, input space out
+            resampling = self._resampling_matrix(n_points)
+            # One trajectory: (n_dims, internal) @ (internal, n_points), BLAS's faster shape.
+            single = (positions[0].T @ resampling.T).T[None] if n == 1 else None
+            positions = resampling @ positions if single is None else single
+        return positions
 
     def generate(self, label: str | None = None, n_points: int | None = None) -> Demonstration:
         """The trajectory of class ``label`` (latent vector 0: the class's template),
         ``n_points`` long (default: the length of that class's training demonstrations)."""
         index = self._label_index(label)
         positions = self._generate(index, 1, n_points, None)[0]
-        times = np.linspace(0.0, self._meta["durations"][index], len(positions))
+        times = self._times.get((index, len(positions)))
+        if times is None:  # kept read-only, and shared by the trajectories of that length
+            times = np.linspace(0.0, self._meta["durations"][index], len(positions))
+            times.flags.writeable = False
+            self._times[(index, len(positions))] = times
         name = self._labels[index]
         return Demonstration(positions, times, name, self._meta["units"], f"gan:{name}")
 
@@ -668,6 +684,9 @@ class GanLearner(Learner):
         learner._training = meta.get("training", {})
         generator, discriminator = learner._build_networks()
         try:
+            state = weights.get("generator") if isinstance(weights, dict) else None
+            if isinstance(state, dict):  # saved before generators had a template: none
+                state.setdefault("template", generator.template)
             generator.load_state_dict(weights["generator"])
             discriminator.load_state_dict(weights["discriminator"])
         except (KeyError, RuntimeError) as err:

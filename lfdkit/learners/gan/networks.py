@@ -36,7 +36,14 @@ OUTPUT_INIT_SCALE = 1e-2
 
 
 class Generator(nn.Module):
-    """``(condition (batch, n_classes), z (batch, latent_dim)) -> (batch, n_points, n_dims)``."""
+    """``(condition (batch, n_classes), z (batch, latent_dim)) -> (batch, n_points, n_dims)``.
+
+    The output is the MLP's plus ``condition @ template``: with a template (each class's mean
+    training trajectory, see :meth:`set_template`) the MLP learns the deviations from it, so
+    training starts at the demonstrations' mean shape and timing instead of at a point. The
+    template is a buffer (saved with the weights, not trained); all zeros, the generator is the
+    paper's plain MLP.
+    """
 
     def __init__(
         self, n_classes: int, latent_dim: int, n_points: int, n_dims: int, width: int, depth: int
@@ -44,14 +51,21 @@ class Generator(nn.Module):
         super().__init__()
         self.n_points, self.n_dims, self.latent_dim = n_points, n_dims, latent_dim
         self.net = mlp(n_classes + latent_dim, n_points * n_dims, width, depth)
+        self.template: torch.Tensor
+        self.register_buffer("template", torch.zeros(n_classes, n_points * n_dims))
         output: Any = self.net[-1]  # the last Linear
         with torch.no_grad():
             output.weight.mul_(OUTPUT_INIT_SCALE)
             output.bias.zero_()
 
+    def set_template(self, template: torch.Tensor) -> None:
+        """Set the per-class trajectories ``(n_classes, n_points, n_dims)`` added to the output."""
+        self.template.copy_(template.reshape(self.template.shape))
+
     def forward(self, condition: torch.Tensor, z: torch.Tensor | None = None) -> torch.Tensor:
         inputs = condition if z is None or self.latent_dim == 0 else torch.cat([condition, z], 1)
-        return self.net(inputs).view(-1, self.n_points, self.n_dims)
+        output = self.net(inputs) + condition @ self.template
+        return output.view(-1, self.n_points, self.n_dims)
 
 
 class Discriminator(nn.Module):
@@ -72,26 +86,34 @@ class NumpyGenerator:
     intra-op thread pool makes a single call 10x slower when other processes load the cores).
 
     The first layer's weights are split into the class columns and the latent columns, so a
-    one-hot condition costs a column lookup instead of a product.
+    one-hot condition costs a column lookup instead of a product; the learner's normalisation
+    (``positions * scale + centre``) is folded into the output layer and the template.
     """
 
-    def __init__(self, generator: Generator, n_classes: int) -> None:
+    def __init__(
+        self, generator: Generator, n_classes: int, scale: float, centre: np.ndarray
+    ) -> None:
         linears = [m for m in generator.net if isinstance(m, nn.Linear)]
         weights = [m.weight.detach().cpu().double().numpy().copy() for m in linears]
         self.biases = [m.bias.detach().cpu().double().numpy().copy() for m in linears]
         self.class_columns = weights[0][:, :n_classes].T.copy()  # (n_classes, width)
         self.latent_columns = weights[0][:, n_classes:].T.copy()  # (latent_dim, width)
         self.weights = [w.T.copy() for w in weights[1:]]  # (in, out) for row vectors
+        self.weights[-1] *= scale
+        self.biases[-1] = self.biases[-1] * scale
+        offset = np.tile(np.asarray(centre, dtype=float), generator.n_points)
+        template = generator.template.detach().cpu().double().numpy()
+        self.template = template * scale + offset  # (n_classes, n_points * n_dims)
         self.n_points, self.n_dims = generator.n_points, generator.n_dims
         self.latent_dim = generator.latent_dim
 
     def __call__(self, index: int, z: np.ndarray) -> np.ndarray:
         """``(n, n_points, n_dims)`` trajectories of class ``index`` for latent vectors ``z``
-        ``(n, latent_dim)``, in the learner's normalised units."""
+        ``(n, latent_dim)``, in the learner's input space."""
         hidden = self.class_columns[index] + self.biases[0]
         hidden = (
             hidden + z @ self.latent_columns if self.latent_dim else np.tile(hidden, (len(z), 1))
         )
         for weight, bias in zip(self.weights, self.biases[1:], strict=True):
             hidden = np.where(hidden > 0, hidden, SLOPE * hidden) @ weight + bias
-        return hidden.reshape(len(z), self.n_points, self.n_dims)
+        return (hidden + self.template[index]).reshape(len(z), self.n_points, self.n_dims)
