@@ -20,7 +20,8 @@ from lfdkit.errors import CheckpointError, ConfigError
 from lfdkit.learners.gan.learner import META_FILE, WEIGHTS_FILE
 from lfdkit.rundir import TRAINING_CHECKPOINT
 
-BASE = ["experiment=gan_fast", "report.figures=false", "timing_repeats=1"]
+# min_epochs=20: the run trains all 20 epochs (the stop rule would end it sooner)
+BASE = ["experiment=gan_fast", "learner.min_epochs=20", "report.figures=false", "timing_repeats=1"]
 
 
 @pytest.fixture(scope="module")
@@ -151,10 +152,6 @@ def _set(node: dict, keys: tuple[str, ...], value) -> dict:
     return node
 
 
-def _first_weight(state: dict) -> str:
-    return next(iter(state))
-
-
 #: name -> (file under the run dir, editor, the key the error must name)
 HAND_EDITS = {
     "meta without scale": ("learner/learner.json", lambda m: _without(m, "scale"), "'scale' is missing"),
@@ -170,7 +167,7 @@ HAND_EDITS = {
     "meta NaN duration": ("learner/learner.json", lambda m: _set(m, ("durations",), [float("nan")]), "'durations' [0]"),
     "weights a list": ("learner/gan.pt", lambda w: [w], "'(top level)' should be a mapping"),
     "weights without a tensor": (
-        "learner/gan.pt", lambda w: _without(w, "generator", _first_weight(w["generator"])), "'generator.net.0.weight' is missing"),
+        "learner/gan.pt", lambda w: _without(w, "generator", "net.0.weight"), "'generator.net.0.weight' is missing"),
     "weights of other shape": (
         "learner/gan.pt", lambda w: _set(w, ("generator", "net.0.weight"), torch.zeros(3, 3)), "has shape (3, 3), the networks need"),
     "weights with extra tensor": (

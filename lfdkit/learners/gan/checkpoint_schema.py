@@ -242,11 +242,9 @@ TRAINING = {
 }
 
 
-def _network_shapes(
-    params: dict[str, Any], n_classes: int, n_dims: int
-) -> dict[str, dict[str, tuple[int, ...]]]:
-    """Parameter shapes of the generator and discriminator ``params`` describe (built on
-    torch's ``meta`` device: no memory)."""
+def _networks(params: dict[str, Any], n_classes: int, n_dims: int) -> dict[str, Any]:
+    """The generator and discriminator ``params`` describe, built on torch's ``meta`` device
+    (shapes only, no memory)."""
     import torch
 
     from lfdkit.learners.gan.networks import Discriminator, Generator
@@ -257,9 +255,26 @@ def _network_shapes(
             n_classes, p["latent_dim"], p["n_points"], n_dims, p["width"], p["depth"]
         )
         discriminator = Discriminator(n_classes, p["n_points"], n_dims, p["width"], p["depth"])
+    return {"generator": generator, "discriminator": discriminator}
+
+
+def _network_shapes(
+    params: dict[str, Any], n_classes: int, n_dims: int
+) -> dict[str, dict[str, tuple[int, ...]]]:
+    """State-dict shapes (parameters and buffers) of the networks ``params`` describe."""
     return {
         name: {key: tuple(value.shape) for key, value in net.state_dict().items()}
-        for name, net in (("generator", generator), ("discriminator", discriminator))
+        for name, net in _networks(params, n_classes, n_dims).items()
+    }
+
+
+def _parameter_shapes(
+    params: dict[str, Any], n_classes: int, n_dims: int
+) -> dict[str, list[tuple[int, ...]]]:
+    """Shapes of the trained parameters (what the optimisers hold), in order, per network."""
+    return {
+        name: [tuple(value.shape) for value in net.parameters()]
+        for name, net in _networks(params, n_classes, n_dims).items()
     }
 
 
@@ -345,6 +360,9 @@ def validate_training(payload: Any, path: Path) -> None:
     _weights_fit(trainer["G"], shapes["generator"], "snapshot.trainer.G", path, what)
     _weights_fit(trainer["D"], shapes["discriminator"], "snapshot.trainer.D", path, what)
     _weights_fit(trainer["ema"], shapes["generator"], "snapshot.trainer.ema", path, what)
+    trained = _parameter_shapes(
+        payload["params"], len(payload["labels"]), payload["meta"]["n_dims"]
+    )
     for optimiser, network in (("opt_g", "generator"), ("opt_d", "discriminator")):
         where = f"snapshot.trainer.{optimiser}"
-        _optimiser_fits(trainer[optimiser], list(shapes[network].values()), where, path, what)
+        _optimiser_fits(trainer[optimiser], trained[network], where, path, what)
