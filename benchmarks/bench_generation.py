@@ -3,7 +3,7 @@
     python benchmarks/bench_generation.py [--checkpoint outputs/<run>/learner] [--points 1000]
 
 Without ``--checkpoint`` the default ``gan`` learner is first trained on the handwriting '7'
-(the default pipeline: planar preprocessing, Bezier augmentation). Reported: the median time of
+(the quick preset: 2D, planar preprocessing, Bezier augmentation). Reported: the median time of
 ``generate(label, n_points)`` over ``--calls`` calls (the paper reports 23 ms for its GAN), and of
 ``generate_batch(label, n, n_points)``. Times are in the learner's input space (the pipeline's
 inverse preprocessing is not included). The other methods' generation times are in
@@ -51,7 +51,9 @@ def main() -> None:
     if args.checkpoint:
         learner = GanLearner.load(args.checkpoint)
     else:
-        pipeline = Pipeline.from_config(compose(["learner=gan", "learner.progress=false"]))
+        pipeline = Pipeline.from_config(
+            compose(["experiment=quick", "learner=gan", "learner.progress=false"])
+        )
         started = time.perf_counter()
         pipeline.fit()
         learner = pipeline.learner
