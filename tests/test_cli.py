@@ -61,7 +61,7 @@ def test_two_job_multirun(tmp_path: Path) -> None:
         (["dataset.shap=A"], "Did you mean 'dataset.shape'?"),
         (["sumary"], "unknown command 'sumary'. Did you mean 'lfdkit summary'?"),
         (["-m", "dataset.shap=A,G"], "Did you mean 'dataset.shape'?"),
-        (["-m", "learner=mean,meen"], "Could not find 'learner/meen'. Did you mean 'mean'?"),
+        (["-m", "learner=mean,meen"], "Could not find 'learner/meen' in the sweep"),
         (["generaliser=none", "task.start=[0,0]", "task.goal=[1,1]"], "generaliser=none ignores"),
         (["timing_repeats=abc"], "timing_repeats = 'abc' should be an integer in [1, 10000]"),
         (["dataset=files"], "Missing mandatory value: path"),
