@@ -3,7 +3,7 @@
 Each sweep is the table1 experiment with the mean learner on LASA shapes. Every job's report
 must hold the numbers an in-process run of the same overrides gives (the launcher changes
 nothing), the summary must add those reports up, and a job that fails must be named while
-the others finish. The user plugin ``plugins/savgol.py`` is named in the config only, so a
+the others finish. The example plugin ``lfdkit:plugins/savgol.py`` is named in the config only, so a
 worker has it only if the job loads it itself.
 """
 
@@ -36,7 +36,7 @@ SWEEP = [
     "experiment=table1",
     "learner=mean",
     "report.figures=false",
-    "plugins=[plugins/savgol.py]",
+    "plugins=[lfdkit:plugins/savgol.py]",
     "+preprocess.filters.savgol.window=21",
     "hydra/callbacks=lfdkit",
 ]
