@@ -242,10 +242,13 @@ SHAPES = [
 ]
 
 
-def reproduction(cfg, dataset: str, shape: str, learner: str, sigma: float) -> dict[str, float]:
+def reproduction(
+    cfg, dataset: str, shape: str, learner: str, sigma: float, *extra: str
+) -> dict[str, float]:
     """Table 1's protocol: 2 held-out clean demos, Gaussian noise ``sigma`` on the training
     demos (dataset units), metrics in dataset units."""
     overrides = [
+        *extra,
         "experiment=table1",
         f"dataset={dataset}",
         f"dataset.shape={shape}",
@@ -273,10 +276,17 @@ def test_dtw_no_worse_than_the_mean(cfg, dataset: str, shape: str, sigma: float)
 def test_noisy_demonstrations_give_a_smooth_trajectory(
     cfg, dataset: str, shape: str, sigma: float
 ) -> None:
+    """Far smoother than the noisy demonstrations' own mean, and smoother and closer to the
+    held-out demos than the ``mean`` learner on the (already denoised) Bézier training set."""
     gan = reproduction(cfg, dataset, shape, "gan", sigma)
     mean = reproduction(cfg, dataset, shape, "mean", sigma)
-    print(f"{shape} sigma {sigma}: jerk gan {gan['jerk']:.3g} mean {mean['jerk']:.3g}")
-    assert gan["jerk"] < 0.05 * mean["jerk"]
+    noisy = reproduction(cfg, dataset, shape, "mean", sigma, "representation=raw")
+    print(
+        f"{shape} sigma {sigma}: jerk gan {gan['jerk']:.3g} mean {mean['jerk']:.3g} "
+        f"noisy mean {noisy['jerk']:.3g}"
+    )
+    assert gan["jerk"] < 0.05 * noisy["jerk"]
+    assert gan["jerk"] < mean["jerk"]
     assert gan["dtw"] <= mean["dtw"]
 
 

@@ -11,6 +11,7 @@ learner:
   epochs: 20
   steps_per_epoch: 2
   batch_size: 32
-  min_epochs: 5
+  # All 20 epochs: other tests resume and extend this run by its epoch count.
+  min_epochs: 20
   patience: 5
   progress: false
