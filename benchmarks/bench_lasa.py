@@ -21,7 +21,9 @@ libraries expect, with lfdkit's default configs; ``pointwise`` is the pointwise 
 noisy demos. The table at the end averages over shapes per sigma and gives each method's ratio
 to the best of the peers (``promp``, ``dmp``, ``gmr``, ``pointwise``) on that metric. For the
 GAN it also prints how often training stopped by the discriminator-balance rule and its final
-accuracy, and the latency of one 1000-point ``generate()``.
+accuracy, and the latency of one 1000-point ``generate()``. ``--joint`` adds ``gan-joint``: one
+GAN holding every shape of ``--shapes`` (one class each) per sigma, scored per shape; its fit
+time is that of the whole training.
 """
 
 from __future__ import annotations
@@ -79,47 +81,75 @@ def fit(method: str, train: DemoSet, args: argparse.Namespace, seed: int) -> Lea
     return LEARNERS.build(method, config("learner", method, extra)).fit(training)
 
 
-def run_one(
-    shape: str, sigma: float, methods: list[str], args: argparse.Namespace
-) -> list[dict[str, Any]]:
+def split(shape: str, sigma: float) -> tuple[DemoSet, np.ndarray, list[np.ndarray]]:
+    """The noisy training demos, the clean training demos' pointwise mean and the clean
+    held-out demos of ``shape``."""
     clean = [resample_demo(d, N_POINTS) for d in LasaDataset(shape=shape).load()]
     rng = np.random.default_rng([SHAPES.index(shape), int(round(10 * sigma))])
     noisy = [d.with_positions(d.positions + rng.normal(0, sigma, d.positions.shape)) for d in clean]
-    train = DemoSet(tuple(noisy[:N_TRAIN]), "lasa")
     clean_mean = np.mean([d.positions for d in clean[:N_TRAIN]], axis=0)
+    return (
+        DemoSet(tuple(noisy[:N_TRAIN]), "lasa"),
+        clean_mean,
+        [d.positions for d in clean[N_TRAIN:]],
+    )
+
+
+def score(
+    learner: Learner, shape: str, sigma: float, method: str, fit_s: float, data: tuple
+) -> dict[str, Any]:
+    """One row: the learner's trajectory of ``shape`` against the clean references."""
+    _, clean_mean, held_out = data
+    made = learner.generate(shape, n_points=N_POINTS).positions
+    row = {
+        "shape": shape,
+        "sigma": sigma,
+        "method": method,
+        "mse": mse(made, clean_mean),
+        "dtw": float(np.mean([dtw(made, reference) for reference in held_out])),
+        "fit_s": fit_s,
+    }
+    if method.startswith("gan"):
+        report = learner.report()
+        row.update(
+            stopped=report["stopped"],
+            epochs=report["epochs"],
+            d_accuracy=report.get("final", {}).get("d_accuracy", float("nan")),
+        )
+    print(
+        f"{shape:<18}{sigma:>4g}  {method:<10}MSE {row['mse']:9.4f}  DTW {row['dtw']:8.3f}  "
+        f"fit {fit_s:6.2f} s"
+        + (
+            f"  {row['stopped']} after {row['epochs']} epochs, D acc {row['d_accuracy']:.2f}"
+            if method.startswith("gan")
+            else ""
+        ),
+        flush=True,
+    )
+    return row
+
+
+def run_one(
+    shape: str, sigma: float, methods: list[str], args: argparse.Namespace
+) -> list[dict[str, Any]]:
+    data = split(shape, sigma)
     rows = []
     for method in methods:
         started = time.perf_counter()
-        learner = fit(method, train, args, seed=0)
-        fit_s = time.perf_counter() - started
-        made = learner.generate(shape, n_points=N_POINTS).positions
-        row = {
-            "shape": shape,
-            "sigma": sigma,
-            "method": method,
-            "mse": mse(made, clean_mean),
-            "dtw": float(np.mean([dtw(made, d.positions) for d in clean[N_TRAIN:]])),
-            "fit_s": fit_s,
-        }
-        if method == "gan":
-            report = learner.report()
-            row.update(
-                stopped=report["stopped"],
-                epochs=report["epochs"],
-                d_accuracy=report.get("final", {}).get("d_accuracy", float("nan")),
-            )
-        rows.append(row)
-        print(
-            f"{shape:<18}{sigma:>4g}  {method:<10}MSE {row['mse']:9.4f}  DTW {row['dtw']:8.3f}  "
-            f"fit {fit_s:6.2f} s"
-            + (
-                f"  {row['stopped']} after {row['epochs']} epochs, D acc {row['d_accuracy']:.2f}"
-                if method == "gan"
-                else ""
-            ),
-            flush=True,
-        )
+        learner = fit(method, data[0], args, seed=0)
+        rows.append(score(learner, shape, sigma, method, time.perf_counter() - started, data))
     return rows
+
+
+def run_joint(shapes: list[str], sigma: float, args: argparse.Namespace) -> list[dict[str, Any]]:
+    """One GAN for all ``shapes`` (one class each), scored per shape like the others; its
+    ``fit_s`` is the whole training's time."""
+    data = {shape: split(shape, sigma) for shape in shapes}
+    train = DemoSet(tuple(d for shape in shapes for d in data[shape][0]), "lasa")
+    started = time.perf_counter()
+    learner = fit("gan", train, args, seed=0)
+    fit_s = time.perf_counter() - started
+    return [score(learner, s, sigma, "gan-joint", fit_s, data[s]) for s in shapes]
 
 
 def ratio(value: float, best: float) -> str:
@@ -148,12 +178,17 @@ def summary(rows: list[dict[str, Any]], methods: list[str], sigmas: list[float])
                 f"{means[(m, s)]:>13.4g} ({ratio(means[(m, s)], best[s])})" for s in sigmas
             )
             print(f"{m:<12}{cells}")
-    gan = [r for r in rows if r["method"] == "gan"]
+    for name in ("gan", "gan-joint"):
+        gan_summary([r for r in rows if r["method"] == name], name)
+
+
+def gan_summary(gan: list[dict[str, Any]], name: str) -> None:
+    """How the GAN rows of ``name`` stopped (a joint model counts once per shape)."""
     if gan:
         stopped = np.mean([r["stopped"] == "converged" for r in gan])
         balanced = np.mean([abs(r["d_accuracy"] - 0.5) <= 0.1 for r in gan])
         print(
-            f"\ngan: stopped by the balance rule in {100 * stopped:.0f}% of {len(gan)} fits; final "
+            f"\n{name}: stopped by the balance rule in {100 * stopped:.0f}% of {len(gan)} fits; final "
             f"D accuracy within 0.1 of 0.5 in {100 * balanced:.0f}%; epochs median "
             f"{np.median([r['epochs'] for r in gan]):.0f}"
         )
@@ -188,6 +223,9 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--methods", nargs="*", default=list(METHODS), choices=METHODS)
     parser.add_argument("--gan", nargs="*", default=[], metavar="KEY=VALUE")
     parser.add_argument("--bezier", nargs="*", default=[], metavar="KEY=VALUE")
+    parser.add_argument(
+        "--joint", action="store_true", help="also one GAN holding every shape (gan-joint)"
+    )
     parser.add_argument("--json", help="also write every row to this JSON file")
     args = parser.parse_args(argv)
     args.gan, args.bezier = overrides(args.gan), overrides(args.bezier)
@@ -201,7 +239,12 @@ def main(argv: list[str]) -> int:
     for shape in args.shapes:
         for sigma in args.sigmas:
             rows += run_one(shape, sigma, args.methods, args)
-    summary(rows, args.methods, args.sigmas)
+    methods = list(args.methods)
+    if args.joint:
+        for sigma in args.sigmas:
+            rows += run_joint(args.shapes, sigma, args)
+        methods.append("gan-joint")
+    summary(rows, methods, args.sigmas)
     if "gan" in args.methods:
         shape = args.shapes[0]
         clean = DemoSet(tuple(resample_demo(d, N_POINTS) for d in LasaDataset(shape=shape).load()))
