@@ -1,5 +1,6 @@
 # The paper's GAN (section 3.3): conditional MLP generator and discriminator over whole
-# trajectories; generator loss a1 * adversarial + a2 * DILATE + a3 * jerk (eq. 13-16).
+# trajectories; generator loss a1 * adversarial + a2 * DILATE + a3 * jerk (eq. 13-16), plus
+# a4 * MSE, a class template and instance noise (not in the paper: README, "The GAN learner").
 # Positions are normalised inside the learner (centre 0, RMS radius 1), so gamma and the weights
 # mean the same on every dataset; generate() undoes it.
 name: gan
