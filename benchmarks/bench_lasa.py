@@ -248,9 +248,14 @@ def main(argv: list[str]) -> int:
     if "gan" in args.methods:
         shape = args.shapes[0]
         clean = DemoSet(tuple(resample_demo(d, N_POINTS) for d in LasaDataset(shape=shape).load()))
-        learner = fit("gan", clean, args, seed=0)
-        median, p99 = generation_latency(learner, shape)
-        print(f"gan generate(1000 points): median {median:.4f} ms, p99 {p99:.4f} ms (target 0.05)")
+        print("\none 1000-point generate() (target for the gan: 0.05 ms on an idle core)")
+        gan_ms = None
+        for method in ("gan", "promp", "mean"):
+            median, p99 = generation_latency(fit(method, clean, args, seed=0), shape)
+            gan_ms = gan_ms or median
+            print(
+                f"  {method:<8}median {median:.4f} ms  p99 {p99:.4f} ms  ({median / gan_ms:.2f}x gan)"
+            )
     if args.json:
         with open(args.json, "w") as handle:
             json.dump(rows, handle, indent=1)
