@@ -174,6 +174,24 @@ def test_summary_command_rebuilds_and_reports_bad_dirs(sweep: Path, tmp_path, ca
         summary.write_summary(empty)
 
 
+def test_ranks_table_orders_methods_per_column() -> None:
+    table = summary.Table(
+        methods=["gan", "dmp", "mean"],
+        columns=["MSE", "DTW"],
+        cells={
+            ("gan", "MSE"): (0.1, 0.0, 3),
+            ("dmp", "MSE"): (0.3, 0.0, 3),
+            ("mean", "MSE"): (0.2, 0.0, 3),
+            ("gan", "DTW"): (9.0, 0.0, 3),
+            ("mean", "DTW"): (5.0, 0.0, 3),
+        },
+    )
+    lines = summary.ranks_table(table)
+    assert "| gan | 1 | 2 | 1.50 |" in lines
+    assert "| dmp | 3 | n/a | 3.00 |" in lines  # no DTW: left out of that column's ranking
+    assert "| mean | 2 | 1 | 1.50 |" in lines
+
+
 def read_summary(sweep_dir: Path) -> str:
     assert (sweep_dir / "summary.md").is_file(), sorted(p.name for p in sweep_dir.iterdir())
     return (sweep_dir / "summary.md").read_text()

@@ -12,6 +12,7 @@ summarise in a ``summary`` node::
       columns: preprocess.filters.noise.sigma   # optional key splitting every metric column
       metrics: {MSE: reproduction.mse, Generation (ms): generation_ms}   # label -> metric
       panels: [dataset.shape]       # figure grid: one row per value combination
+      ranks: true                   # optional: a second table ranking the methods per column
 
 Every cell is the mean over the jobs sharing that method (and column value): the shapes,
 tasks and seeds of the sweep. Written next to the job folders:
@@ -247,6 +248,8 @@ def markdown(table: Table, jobs: Sequence[Job], spec: dict[str, Any]) -> str:
             shown.insert(0, "ok" if ok else "failed")
         lines.append(f"| {method} | " + " | ".join(shown) + " |")
     lines.append("")
+    if spec.get("ranks"):
+        lines += ranks_table(table)
     for key in spec.get("panels", []):
         if key != spec.get("columns"):
             swept = list(dict.fromkeys(show(lookup(j.config, key)) for j in jobs))
@@ -261,6 +264,31 @@ def markdown(table: Table, jobs: Sequence[Job], spec: dict[str, Any]) -> str:
     for number, overrides in missing.items():
         lines.append(f"- job {number} ({' '.join(overrides)}) never started")
     return "\n".join(lines) + "\n"
+
+
+def ranks_table(table: Table) -> list[str]:
+    """Markdown lines ranking the methods in every column of ``table`` (1: the lowest mean;
+    methods without a value in a column are left out of its ranking)."""
+    lines = ["Ranks (1: lowest, i.e. best, mean):", ""]
+    lines.append("| Method | " + " | ".join(table.columns) + " | Mean rank |")
+    lines.append("|---|" + "---|" * (len(table.columns) + 1))
+    ranks: dict[str, list[int]] = {method: [] for method in table.methods}
+    per_column = []
+    for column in table.columns:
+        scored = sorted(
+            (cell[0], method)
+            for method in table.methods
+            if (cell := table.cells.get((method, column))) is not None
+        )
+        order = {method: rank for rank, (_, method) in enumerate(scored, start=1)}
+        per_column.append(order)
+        for method, rank in order.items():
+            ranks[method].append(rank)
+    for method in table.methods:
+        shown = [str(order.get(method, "n/a")) for order in per_column]
+        mean = f"{np.mean(ranks[method]):.2f}" if ranks[method] else "n/a"
+        lines.append(f"| {method} | " + " | ".join(shown) + f" | {mean} |")
+    return [*lines, ""]
 
 
 def write_tables(table: Table, jobs: Sequence[Job], spec: dict[str, Any], out: Path) -> None:
