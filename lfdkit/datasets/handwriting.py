@@ -17,6 +17,7 @@ import numpy as np
 from scipy.ndimage import gaussian_filter1d
 from scipy.spatial.transform import Rotation
 
+from lfdkit.budget import check_memory, trajectory_bytes
 from lfdkit.datasets.base import Dataset
 from lfdkit.errors import ConfigError
 from lfdkit.registry import DATASETS
@@ -257,6 +258,11 @@ class HandwritingDataset(Dataset):
                 )
         if n_demos < 1 or n_points < 10:
             raise ConfigError("dataset 'handwriting': need n_demos >= 1 and n_points >= 10")
+        check_memory(
+            trajectory_bytes(n_points * n_demos * len(shapes)),
+            "dataset 'handwriting'",
+            "lower dataset.n_points or dataset.n_demos",
+        )
         if not 0.0 <= spike_rate < 0.5 or variation < 0 or sensor_noise_mm < 0:
             raise ConfigError(
                 "dataset 'handwriting': spike_rate must be in [0, 0.5), variation and "

@@ -6,6 +6,7 @@ from typing import Literal
 
 import numpy as np
 
+from lfdkit.budget import check_memory, trajectory_bytes
 from lfdkit.errors import ConfigError
 from lfdkit.filters.base import Filter
 from lfdkit.registry import FILTERS
@@ -42,6 +43,11 @@ class ResampleFilter(Filter):
     def __init__(self, n_points: int = 200, by: Literal["time", "arc_length"] = "time") -> None:
         if n_points < 2:
             raise ConfigError(f"filter 'resample': n_points must be >= 2, got {n_points}")
+        check_memory(
+            trajectory_bytes(n_points),
+            "filter 'resample'",
+            "lower preprocess.filters.resample.n_points",
+        )
         self.n_points, self.by = n_points, by
 
     def transform(self, demos: DemoSet) -> DemoSet:

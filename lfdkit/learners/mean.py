@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from lfdkit.atomic import atomic_path, write_text
+from lfdkit.budget import check_memory, trajectory_bytes
 from lfdkit.errors import CheckpointError, ConfigError
 from lfdkit.filters.resample import resample_demo
 from lfdkit.learners._per_label import META_FILE, RETRAIN, check_params, read_arrays, read_meta
@@ -28,6 +29,7 @@ class MeanLearner(Learner):
     def __init__(self, n_points: int | None = None) -> None:
         if n_points is not None and n_points < 2:
             raise ConfigError(f"learner 'mean': n_points must be >= 2, got {n_points}")
+        check_memory(trajectory_bytes(n_points or 2), "learner 'mean'", "lower learner.n_points")
         self.n_points = n_points
         self.means: dict[str | None, np.ndarray] = {}
         self.durations: dict[str | None, float] = {}

@@ -19,6 +19,7 @@ from typing import Any, Literal
 import numpy as np
 from scipy.special import comb
 
+from lfdkit.budget import FLOAT64, check_memory
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.registry import REPRESENTATIONS
 from lfdkit.representations.base import Representation
@@ -92,6 +93,11 @@ class BezierRepresentation(Representation):
             )
         if n_augment < 0 or jitter < 0:
             raise ConfigError("representation 'bezier': n_augment and jitter must be >= 0")
+        check_memory(
+            FLOAT64 * (n_points or 2) * (3 * n_segments + degree + 3 * (n_augment + 1)),
+            "representation 'bezier'",
+            "lower representation.n_points, n_segments, degree or n_augment",
+        )
         self.method, self.n_segments, self.continuity, self.degree = (
             method,
             n_segments,

@@ -23,6 +23,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from lfdkit.atomic import atomic_path
+from lfdkit.budget import check_simulated_time
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.robots.base import Execution, Robot
 from lfdkit.types import Demonstration
@@ -131,6 +132,10 @@ class Workspace:
         )
 
 
+#: Samples the executed and commanded paths are resampled to for their distance correlation
+#: (its cost grows with the square of the samples; a long slow drawing has millions).
+DCA_SAMPLES = 2000
+
 #: Length of the pen on the UR5e's flange, metres.
 PEN_LENGTH = 0.12
 
@@ -236,16 +241,27 @@ def time_path(
     return sample_times, _interpolate(np.minimum(sample_times, elapsed[-1]), elapsed, points)
 
 
-def distance_to_polyline(points: np.ndarray, polyline: np.ndarray, chunk: int = 512) -> np.ndarray:
-    """``(n,)`` distance of each of ``points`` ``(n, d)`` to the polyline ``(m, d)``."""
+def distance_to_polyline(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
+    """``(n,)`` distance of each of ``points`` ``(n, d)`` to the polyline ``(m, d)``.
+
+    Exact, in about ``n log m``: the nearest vertex bounds the distance from above, so only
+    segments with an end within that bound plus the longest segment's length of the point can
+    be nearer (found with a k-d tree of the vertices)."""
+    from scipy.spatial import cKDTree
+
     starts, segments = polyline[:-1], np.diff(polyline, axis=0)
     lengths2 = np.maximum(np.sum(segments**2, axis=1), 1e-300)
+    longest = float(np.sqrt(lengths2.max()))
+    tree = cKDTree(polyline)
+    nearest, _ = tree.query(points)
     out = np.empty(len(points))
-    for first in range(0, len(points), chunk):
-        block = points[first : first + chunk, None, :] - starts[None]
-        along = np.clip(np.sum(block * segments[None], axis=2) / lengths2, 0.0, 1.0)
-        gaps = block - along[..., None] * segments[None]
-        out[first : first + chunk] = np.sqrt(np.min(np.sum(gaps**2, axis=2), axis=1))
+    for k, vertices in enumerate(tree.query_ball_point(points, nearest + longest + 1e-12)):
+        ends = np.asarray(vertices, dtype=int)
+        candidates = np.unique(np.clip(np.concatenate([ends - 1, ends]), 0, len(segments) - 1))
+        block = points[k] - starts[candidates]
+        along = np.clip(np.sum(block * segments[candidates], axis=1) / lengths2[candidates], 0, 1)
+        gaps = block - along[:, None] * segments[candidates]
+        out[k] = np.sqrt(np.min(np.sum(gaps**2, axis=1)))
     return out
 
 
@@ -257,16 +273,18 @@ def compare_paths(commanded: np.ndarray, executed: np.ndarray) -> dict[str, floa
     point to the commanded path as a curve (lag does not count). ``dca``: distance correlation
     of the paired samples (1 for the same shape).
     """
-    from lfdkit.metrics.trajectory import dca
+    from lfdkit.metrics.trajectory import dca, resample_to
 
     tracking = np.linalg.norm(executed - commanded, axis=1)
+    # Distance correlation holds (n, n) matrices: score the shape on at most DCA_SAMPLES.
+    n_shape = min(len(commanded), DCA_SAMPLES)
     deviation = distance_to_polyline(executed, commanded)
     return {
         "tracking_rms_mm": 1000.0 * float(np.sqrt(np.mean(tracking**2))),
         "tracking_max_mm": 1000.0 * float(tracking.max()),
         "path_deviation_mm": 1000.0 * float(deviation.mean()),
         "path_deviation_max_mm": 1000.0 * float(deviation.max()),
-        "dca": dca(executed, commanded),
+        "dca": dca(resample_to(executed, n_shape), resample_to(commanded, n_shape)),
     }
 
 
@@ -343,6 +361,17 @@ class DrawingRobot(Robot):
         )
         return world
 
+    def check_size(self, length_m: float, duration_s: float) -> None:
+        """Refuse a path of ``length_m`` metres (its trajectory lasting ``duration_s``) that
+        would take longer than :data:`lfdkit.budget.MAX_SIMULATED_S` at :attr:`max_speed`:
+        before any waypoint is made (their number, and so the memory, grows with the time)."""
+        seconds = length_m / self.max_speed
+        if self.timing == "demonstration":
+            seconds = max(seconds, duration_s)
+        check_simulated_time(
+            seconds, f"robot '{self.registry_name}'", "raise robot.max_speed or lower robot.scale"
+        )
+
     def plan(self, trajectory: Demonstration) -> tuple[np.ndarray, np.ndarray]:
         """Map, check and time ``trajectory``: ``(times (m,) s, waypoints (m, 3) m, world)``."""
         world = self.plane.to_world(trajectory.positions)
@@ -350,6 +379,7 @@ class DrawingRobot(Robot):
         if arc_length(world)[-1] <= 0.0:
             raise DataError(f"robot '{self.registry_name}': the trajectory{where} has no length")
         self.check_reach(trajectory.positions, trajectory.units)
+        self.check_size(arc_length(world)[-1], float(trajectory.times[-1] - trajectory.times[0]))
         return time_path(
             world,
             trajectory.times,

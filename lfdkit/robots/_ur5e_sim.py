@@ -25,6 +25,7 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from lfdkit.budget import progress
 from lfdkit.errors import ConfigError
 from lfdkit.robots._drawing import PEN_LENGTH, SIMULATION_HZ, time_path
 
@@ -259,7 +260,7 @@ class Ur5eSim:
         frames = []
         tilt = 0.0
         wanted = {int(k) for k in frame_steps}
-        for k in range(len(setpoints)):
+        for k in progress(range(len(setpoints)), len(setpoints), "ur5e", "step"):
             executed[k], rotation = self.pen_pose()
             tilt = max(tilt, _angle_deg(rotation[:, 2], axis))
             if camera is not None and k in wanted:

@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from lfdkit.atomic import atomic_path, write_text
+from lfdkit.budget import check_memory, gan_training_bytes
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.filters.resample import resample_demo
 from lfdkit.interrupt import RunInterrupted, graceful_stop
@@ -196,6 +197,11 @@ class GanLearner(Learner):
         _check(threads >= 1, "threads", "an integer >= 1", threads)
         _check(0.0 <= ema_decay < 1.0, "ema_decay", "in [0, 1)", ema_decay)
         _check(checkpoint_every >= 0, "checkpoint_every", "an integer >= 0", checkpoint_every)
+        check_memory(
+            gan_training_bytes(n_points, latent_dim, width, depth, batch_size),
+            "learner 'gan'",
+            "lower learner.width, n_points or batch_size",
+        )
         self.params: dict[str, Any] = {
             "n_points": n_points,
             "latent_dim": latent_dim,
