@@ -1,8 +1,8 @@
 """Example user plugin: a Savitzky-Golay smoothing filter.
 
 Enable it from the config with ``preprocess=smooth`` (conf/preprocess/smooth.yaml lists this
-file under ``plugins:``), or add it to any chain:
-``lfdkit plugins=[plugins/savgol.py] +preprocess.filters.savgol.window=31``.
+file under ``plugins:`` as ``lfdkit:plugins/savgol.py``, a file shipped with lfdkit), or add it
+to any chain: ``lfdkit 'plugins=[lfdkit:plugins/savgol.py]' +preprocess.filters.savgol.window=31``.
 """
 
 from __future__ import annotations
