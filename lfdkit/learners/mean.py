@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from lfdkit.budget import check_memory, trajectory_bytes
 from lfdkit.errors import ConfigError
 from lfdkit.filters.resample import resample_demo
 from lfdkit.learners.per_label import PerLabelLearner
@@ -30,6 +31,7 @@ class MeanLearner(PerLabelLearner):
         super().__init__()
         if n_points is not None and n_points < 2:
             raise ConfigError(f"learner 'mean': n_points must be >= 2, got {n_points}")
+        check_memory(trajectory_bytes(n_points or 2), "learner 'mean'", "lower learner.n_points")
         self.n_points = n_points
 
     def params(self) -> dict[str, Any]:

@@ -31,6 +31,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from lfdkit.budget import FLOAT64, check_memory
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.registry import REPRESENTATIONS
 from lfdkit.representations.base import Representation
@@ -125,6 +126,11 @@ class BezierRepresentation(Representation):
                 f"representation 'bezier': smoothing must be 'gcv' or a number >= 0, got "
                 f"{smoothing!r}"
             )
+        check_memory(
+            FLOAT64 * (n_points or 2) * (3 * n_segments + degree + 3 * (n_augment + 1)),
+            "representation 'bezier'",
+            "lower representation.n_points, n_segments, degree or n_augment",
+        )
         self.method, self.n_segments, self.continuity, self.degree = (
             method,
             n_segments,

@@ -20,11 +20,12 @@ from __future__ import annotations
 import logging
 import os
 import time
-from collections.abc import Container, Iterable, Sequence
+from collections.abc import Container, Iterable, Sequence, Sized
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from lfdkit.budget import progress
 from lfdkit.errors import ConfigError
 from lfdkit.robots._drawing import PEN_LENGTH, SIMULATION_HZ, time_path
 
@@ -264,7 +265,8 @@ class Ur5eSim:
         executed = []
         frames = []
         tilt = 0.0
-        for k, (setpoint, goal) in enumerate(setpoints):
+        total = len(setpoints) if isinstance(setpoints, Sized) else None
+        for k, (setpoint, goal) in enumerate(progress(setpoints, total, "ur5e", "step")):
             position, rotation = self.pen_pose()
             executed.append(position)
             tilt = max(tilt, _angle_deg(rotation[:, 2], axis))
