@@ -596,7 +596,8 @@ class GanLearner(Learner):
         positions = self._forward(index, z)
         if n_points != positions.shape[1]:  # the rows sum to 1: input space in, input space out
             resampling = self._resampling_matrix(n_points)
-            # One trajectory: (n_dims, internal) @ (internal, n_points), BLAS's faster shape.
+            # One trajectory: (n_dims, internal) @ (internal, n_points), a matrix product BLAS
+            # runs on the calling thread (unlike its matrix-vector products, see networks.py).
             single = (positions[0].T @ resampling.T).T[None] if n == 1 else None
             positions = resampling @ positions if single is None else single
         return positions

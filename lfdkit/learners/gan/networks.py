@@ -115,5 +115,15 @@ class NumpyGenerator:
             hidden + z @ self.latent_columns if self.latent_dim else np.tile(hidden, (len(z), 1))
         )
         for weight, bias in zip(self.weights, self.biases[1:], strict=True):
-            hidden = np.where(hidden > 0, hidden, SLOPE * hidden) @ weight + bias
+            activated = np.where(hidden > 0, hidden, SLOPE * hidden)
+            hidden = _product(activated, weight) + bias
         return (hidden + self.template[index]).reshape(len(z), self.n_points, self.n_dims)
+
+
+def _product(rows: np.ndarray, matrix: np.ndarray) -> np.ndarray:
+    """``rows @ matrix``; for one row by einsum, which runs on the calling thread: BLAS's
+    threaded matrix-vector product waits a whole scheduler slice (8 ms) for its second thread
+    when other processes keep the cores busy, einsum takes the same 0.01 ms either way."""
+    if len(rows) == 1:
+        return np.einsum("ri,io->ro", rows, matrix)
+    return rows @ matrix
