@@ -219,16 +219,15 @@ _VALUE_FLAGS = (
 def _check_words(argv: list[str]) -> None:
     """A word that is neither a sub-command, an override, a flag nor a flag's value is a typo
     (Hydra would answer with its override grammar)."""
-    from lfdkit.registry import closest
+    from lfdkit.registry import did_you_mean
 
     for index, word in enumerate(argv):
         if "=" in word or word.startswith(("-", "~", "+")):
             continue
         if index and argv[index - 1] in _VALUE_FLAGS:
             continue
-        close = closest(word, COMMANDS)
-        if close or index == 0:
-            hint = f" Did you mean 'lfdkit {close}'?" if close else ""
+        hint = did_you_mean(word, COMMANDS, "lfdkit ")
+        if hint or index == 0:
             raise ConfigError(
                 f"unknown command '{word}'.{hint} Commands: {', '.join(COMMANDS)} (the first "
                 "word); a run takes overrides KEY=VALUE (lfdkit --help)"
@@ -239,7 +238,7 @@ def _check_words(argv: list[str]) -> None:
 def _check_group_sweep(key: str, values: list[str]) -> None:
     """Every option a sweep over the config group ``key`` names exists (``learner=gan,meen``)."""
     from lfdkit.config import config_dir
-    from lfdkit.registry import closest
+    from lfdkit.registry import did_you_mean
 
     folder = config_dir() / key
     if not folder.is_dir():
@@ -247,8 +246,7 @@ def _check_group_sweep(key: str, values: list[str]) -> None:
     options = sorted(p.stem for p in folder.glob("*.yaml"))
     for value in values:
         if value not in options:
-            close = closest(value, options)
-            hint = f" Did you mean '{close}'?" if close else ""
+            hint = did_you_mean(value, options)
             raise ConfigError(
                 f"Could not find '{key}/{value}' in the sweep {key}={','.join(values)}.{hint} "
                 f"Available options: {options}"

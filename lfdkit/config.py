@@ -82,7 +82,7 @@ def compose_checked(overrides: Sequence[str] = (), config_name: str = "config") 
     from hydra.errors import HydraException, MissingConfigException
     from omegaconf.errors import OmegaConfBaseException
 
-    from lfdkit.registry import closest
+    from lfdkit.registry import did_you_mean
 
     try:
         return compose(overrides, config_name)
@@ -90,8 +90,7 @@ def compose_checked(overrides: Sequence[str] = (), config_name: str = "config") 
         message = str(err).splitlines()[0]
         options = list(getattr(err, "options", None) or [])
         missing = str(getattr(err, "missing_cfg_file", "") or "").rsplit("/", 1)[-1]
-        close = closest(missing, options) if missing else None
-        hint = f" Did you mean '{close}'?" if close else ""
+        hint = did_you_mean(missing, options) if missing else ""
         raise ConfigError(f"{message}.{hint} Available options: {options}") from err
     except (HydraException, OmegaConfBaseException) as err:
         message = " ".join(str(err).split())
@@ -113,7 +112,7 @@ def _unknown_key_message(key: str, overrides: Sequence[str], config_name: str) -
     """``dataset has no key 'shap'. Did you mean 'dataset.shape'? Its keys: [...]``."""
     from omegaconf import DictConfig
 
-    from lfdkit.registry import closest
+    from lfdkit.registry import did_you_mean
 
     rest = [o for o in overrides if not o.split("=", 1)[0].lstrip("~+").startswith(key)]
     parent_key, _, leaf = key.rpartition(".")
@@ -125,8 +124,7 @@ def _unknown_key_message(key: str, overrides: Sequence[str], config_name: str) -
         return f"Could not override '{key}': no such key in the config"
     keys = sorted(str(k) for k in node) if isinstance(node, DictConfig) else []
     where = f"'{parent_key}'" if parent_key else "the config"
-    close = closest(leaf, keys)
-    hint = f" Did you mean '{parent_key + '.' if parent_key else ''}{close}'?" if close else ""
+    hint = did_you_mean(leaf, keys, f"{parent_key}." if parent_key else "")
     return (
         f"{where} has no key '{leaf}'.{hint} Its keys: {keys} (a new key needs a leading '+': "
         f"+{key}=...)"

@@ -320,7 +320,7 @@ class Pipeline:
         demos = self._demos_in_units()
         if demos is not None:
             label = self.label
-            demos = demos.replace(list(demos.with_label(label))) if label is not None else demos
+            demos = demos.with_label(label) if label is not None else demos
         return resolve_task(node, n_dims, demos)
 
     def _demos_in_units(self) -> DemoSet | None:

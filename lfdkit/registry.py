@@ -55,6 +55,12 @@ def closest(name: str, options: cabc.Iterable[str]) -> str | None:
     return lowered[match[0]] if match else None
 
 
+def did_you_mean(name: str, options: cabc.Iterable[str], prefix: str = "") -> str:
+    """`` Did you mean '<prefix><closest option>'?``, or ``""`` when no option is close."""
+    close = closest(name, options)
+    return f" Did you mean '{prefix}{close}'?" if close else ""
+
+
 def _where(obj: object) -> str:
     try:
         path = inspect.getsourcefile(obj)  # type: ignore[arg-type]
@@ -106,8 +112,7 @@ class Registry(Generic[T]):
 
     def _unknown_message(self, name: str) -> str:
         names = sorted(self._entries)
-        close = closest(name, names)
-        hint = f" Did you mean '{close}'?" if close else ""
+        hint = did_you_mean(name, names)
         return (
             f"unknown {self.kind} '{name}'.{hint} Available {self.kind}s: {names}. "
             f"To add one, register a class with @{self.kind.upper()}S.register('{name}') in a "
@@ -224,8 +229,7 @@ def check_params(cls: type, name: str, kind: str, params: dict[str, Any]) -> dic
     out: dict[str, Any] = {}
     for key, value in params.items():
         if key not in accepted and not takes_kwargs:
-            close = closest(key, accepted)
-            hint = f" Did you mean '{close}'?" if close else ""
+            hint = did_you_mean(key, accepted)
             raise ConfigError(
                 f"{kind} '{name}' has no parameter '{key}'.{hint} "
                 f"Its parameters: {sorted(accepted)}"

@@ -80,10 +80,9 @@ def task_settings(node: Any) -> dict[str, Any]:
         )
     unknown = sorted(set(node) - set(DEFAULTS))
     if unknown:
-        from lfdkit.registry import closest
+        from lfdkit.registry import did_you_mean
 
-        close = closest(unknown[0], DEFAULTS)
-        hint = f" Did you mean 'task.{close}'?" if close else ""
+        hint = did_you_mean(unknown[0], DEFAULTS, "task.")
         raise ConfigError(f"task has no key '{unknown[0]}'.{hint} Its keys: {sorted(DEFAULTS)}")
     settings = {**DEFAULTS, **{k: v for k, v in node.items()}}
     if (settings["start"] is None) != (settings["goal"] is None):

@@ -16,7 +16,7 @@ import numpy as np
 
 from lfdkit.datasets.base import Dataset
 from lfdkit.errors import ConfigError, DataError
-from lfdkit.registry import DATASETS, closest
+from lfdkit.registry import DATASETS, did_you_mean
 from lfdkit.types import Demonstration, DemoSet
 
 #: The 30 shapes of the LASA handwriting dataset.
@@ -100,8 +100,7 @@ class LasaDataset(Dataset):
         shapes = [str(s) for s in (shape if isinstance(shape, (list, tuple)) else [shape])]
         for s in shapes:
             if s not in SHAPES:
-                close = closest(s, SHAPES)
-                hint = f" Did you mean '{close}'?" if close else ""
+                hint = did_you_mean(s, SHAPES)
                 raise ConfigError(
                     f"dataset 'lasa': unknown shape {s!r}.{hint} The 30 shapes: {list(SHAPES)}"
                 )
