@@ -3,11 +3,19 @@
 Each interface (``Dataset``, ``Filter``, ``Representation``, ``Learner``, ``Generaliser``,
 ``Robot``) derives from :class:`Plugin`, so the pipeline calls the optional hooks below on any
 plugin without looking them up; a plugin overrides those it needs.
+
+A plugin's parameters are its config dataclass (:mod:`lfdkit.schema`), registered with it:
+``Plugin(config)`` or ``Plugin(**params)`` (checked against the dataclass) both work, and the
+plugin reads them from ``self.config``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, ClassVar
+
+from lfdkit.schema import Config
 
 
 class Plugin:
@@ -15,11 +23,60 @@ class Plugin:
 
     Attributes:
         registry_name: the name it was registered under (set by ``Registry.register``).
+        Config: its config dataclass (set by ``Registry.register``; none: no parameters).
+        config: its parameters, an instance of ``Config``.
     """
 
     registry_name: str = ""
+    #: The interface's name in messages (``"filter"``; set by ``Registry.register``).
+    registry_kind: str = "plugin"
+    Config: ClassVar[type[Config]] = Config
+    #: Whether ``Config`` was made from a constructor's signature (a plugin that declares none).
+    signature_config: ClassVar[bool] = False
+
+    def __init__(self, *args: Any, **params: Any) -> None:
+        """``Plugin(config)`` takes an instance of the plugin's ``Config``; ``Plugin(**params)``
+        (or positional values, in the order of the config's fields) builds it: unknown keys,
+        wrong types and out-of-range values raise ConfigError."""
+        wanted = type(self).Config
+        if len(args) == 1 and isinstance(args[0], Config) and not params:
+            if not isinstance(args[0], wanted):
+                raise TypeError(
+                    f"{type(self).__name__} takes a {wanted.__name__}, got {type(args[0]).__name__}"
+                )
+            self.config = args[0]
+            return
+        names = [f.name for f in dataclasses.fields(wanted) if f.init]
+        if len(args) > len(names):
+            raise TypeError(
+                f"{type(self).__name__} takes at most {len(names)} positional parameters "
+                f"({names}), got {len(args)}"
+            )
+        for name, value in zip(names, args, strict=False):
+            if name in params:
+                raise TypeError(f"{type(self).__name__} got two values for '{name}'")
+            params[name] = value
+        self.config = wanted.from_params(params, f"{self.registry_kind} '{self.registry_name}'")
+
+    if not TYPE_CHECKING:  # for the type checker, parameters are read from self.config
+
+        def __getattr__(self, name: str) -> Any:
+            """A parameter reads as an attribute too (``filter.window``): the config's value."""
+            config = self.__dict__.get("config")
+            if config is not None and name in _field_names(type(config)):
+                return getattr(config, name)
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def set_output_dir(self, folder: Path) -> None:
         """The run's output dir, for a plugin that writes files of its own there (the GAN's
         training log and checkpoint). Called before fitting; the default writes nothing."""
         return None
+
+
+_NAMES: dict[type, frozenset[str]] = {}
+
+
+def _field_names(cls: type) -> frozenset[str]:
+    if cls not in _NAMES:
+        _NAMES[cls] = frozenset(f.name for f in dataclasses.fields(cls))
+    return _NAMES[cls]

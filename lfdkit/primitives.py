@@ -8,11 +8,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from lfdkit.errors import ConfigError
+from lfdkit.schema import Config, param
 
 LIBRARY = "movement_primitives"
 
@@ -30,26 +32,28 @@ def import_library(module: str) -> Any:
         ) from err
 
 
-def check_dmp_params(
-    kind: str,
-    name: str,
-    n_weights_per_dim: int,
-    alpha_y: float,
-    beta_y: float,
-    regularization: float,
-) -> None:
-    """Range checks of the DMP parameters shared by the learner and the generaliser."""
-    if n_weights_per_dim < 2:
-        raise ConfigError(
-            f"{kind} '{name}': n_weights_per_dim must be >= 2, got {n_weights_per_dim}"
-        )
-    if alpha_y <= 0 or beta_y <= 0:
-        raise ConfigError(
-            f"{kind} '{name}': alpha_y and beta_y must be > 0 (critical damping: "
-            f"beta_y = alpha_y / 4), got {alpha_y}, {beta_y}"
-        )
-    if regularization < 0:
-        raise ConfigError(f"{kind} '{name}': regularization must be >= 0, got {regularization}")
+@dataclass(frozen=True)
+class DmpConfig(Config):
+    """The DMP's parameters, shared by the ``dmp`` learner and generaliser."""
+
+    n_weights_per_dim: int = param(
+        30, "radial basis functions of the forcing term per dimension", ge=2
+    )
+    alpha_y: float = param(25.0, "gain of the transformation system", gt=0)
+    beta_y: float = param(6.25, "second gain; alpha_y / 4 is critically damped", gt=0)
+    regularization: float = param(
+        0.0, "ridge coefficient of the weight regression (0: least squares)", ge=0
+    )
+
+
+@dataclass(frozen=True)
+class PrompConfig(Config):
+    """The ProMP's parameters, shared by the ``promp`` learner and generaliser."""
+
+    n_weights_per_dim: int = param(30, "radial basis functions per dimension", ge=2)
+    regularization: float = param(
+        1e-8, "ridge coefficient of the per-demonstration weight regressions", ge=0
+    )
 
 
 def dmp_weights(

@@ -1,19 +1,18 @@
 """Name -> class registries, one per pipeline interface.
 
-Register an implementation with a decorator::
+Register an implementation with its config dataclass (:mod:`lfdkit.schema`)::
 
     from lfdkit.registry import FILTERS
 
-    @FILTERS.register("savgol")
+    @FILTERS.register("savgol", SavgolConfig)
     class SavgolFilter(Filter):
-        def __init__(self, window: int = 11, order: int = 3): ...
+        config: SavgolConfig
 
-``FILTERS.build("savgol", {"window": 21})`` checks the keys and simple types of the parameters
-against the constructor's signature before calling it, so a typo or a wrong type names the key,
-the plugin and what was expected. The same check holds every value to what numpy and torch can
-take, whatever the plugin: numbers (also inside lists) must be finite, integers must fit in 64
-bits, and a ``seed`` (or ``*_seed``) must lie in ``[0, 2**32 - 1]``. Ranges that depend on the
-plugin (``width >= 1``) are the constructor's to check.
+``FILTERS.build("savgol", {"window": 21})`` builds the config from the parameters (keys, types
+and ranges checked there, so a typo or a bad value names the key, the plugin and what was
+expected) and the plugin from the config. A class registered without a config (a plugin written
+as ``def __init__(self, window: int = 11)``) gets one made from its constructor's signature,
+checked the same way.
 """
 
 from __future__ import annotations
@@ -21,13 +20,12 @@ from __future__ import annotations
 import collections.abc as cabc
 import difflib
 import inspect
-import math
-import types
 import typing
 from collections.abc import Callable, Iterator, Mapping
 from typing import Any, Generic, TypeVar
 
 from lfdkit.errors import ConfigError, PluginError
+from lfdkit.schema import MAX_INT, MAX_SEED, Config, from_signature, value_problem
 
 if typing.TYPE_CHECKING:  # for the annotations only: importing lfdkit.registry stays light
     from lfdkit.datasets.base import Dataset
@@ -42,10 +40,15 @@ T = TypeVar("T")
 
 #: Keys of a config node that describe the plugin, not its parameters.
 RESERVED_KEYS = ("name", "plugins")
-#: The largest integer numpy's default integers (int64) hold.
-MAX_INT = 2**63 - 1
-#: The largest seed every random generator lfdkit uses accepts (numpy's legacy ``seed``).
-MAX_SEED = 2**32 - 1
+__all__ = [
+    "MAX_INT",
+    "MAX_SEED",
+    "Registry",
+    "closest",
+    "config_of",
+    "did_you_mean",
+    "value_problem",
+]
 
 
 def closest(name: str, options: cabc.Iterable[str]) -> str | None:
@@ -78,8 +81,12 @@ class Registry(Generic[T]):
         self.group = group  # config group, e.g. "preprocess" or "learner"
         self._entries: dict[str, type[T]] = {}
 
-    def register(self, name: str) -> Callable[[type[T]], type[T]]:
-        """Class decorator adding ``cls`` under ``name``; a name already taken raises."""
+    def register(
+        self, name: str, config: type[Config] | None = None
+    ) -> Callable[[type[T]], type[T]]:
+        """Class decorator adding ``cls`` under ``name`` with its ``config`` dataclass (without
+        one: the class's inherited config if it adds no constructor of its own, else one made
+        from its constructor's signature); a name already taken raises."""
         if not name or not name.replace("_", "").replace("-", "").isalnum():
             raise PluginError(f"{self.kind} name {name!r} must be letters, digits, '_' or '-'")
 
@@ -99,6 +106,16 @@ class Registry(Generic[T]):
                 )
             self._entries[name] = cls
             cls.registry_name = name  # type: ignore[attr-defined]
+            cls.registry_kind = self.kind  # type: ignore[attr-defined]
+            owner = f"{self.kind} '{name}'"
+            if config is not None:
+                cls.Config = config  # type: ignore[attr-defined]
+                cls.signature_config = False  # type: ignore[attr-defined]
+                if "owner" not in vars(config):
+                    config.owner = owner
+            elif _own_constructor(cls) or not hasattr(cls, "Config"):
+                cls.Config = from_signature(cls, owner)  # type: ignore[attr-defined]
+                cls.signature_config = True  # type: ignore[attr-defined]
             return cls
 
         return decorator
@@ -120,11 +137,16 @@ class Registry(Generic[T]):
         )
 
     def build(self, name: str, params: Mapping[str, Any] | None = None) -> T:
-        """Instantiate ``name`` with ``params`` after checking them against its signature."""
+        """Instantiate ``name`` with ``params``, checked by its config dataclass first."""
         cls = self.get(name)
-        checked = check_params(cls, name, self.kind, dict(params or {}))
+        config = config_of(cls).from_params(dict(params or {}), f"{self.kind} '{name}'")
         try:
-            return cls(**checked)
+            if not getattr(cls, "signature_config", True):
+                return cls(config)  # type: ignore[call-arg]
+            plugin = cls(**config.to_dict())
+            if not hasattr(plugin, "config"):
+                plugin.config = config  # type: ignore[attr-defined]
+            return plugin
         except ConfigError:
             raise
         except (TypeError, ValueError) as err:
@@ -146,113 +168,30 @@ class Registry(Generic[T]):
         return f"Registry({self.kind!r}, {self.names()})"
 
 
-def _type_name(annotation: Any) -> str:
-    """What a type hint asks for, in words: ``one of ['time', 'arc_length']``, ``float or None``."""
-    origin, args = typing.get_origin(annotation), typing.get_args(annotation)
-    if origin is typing.Literal:
-        return f"one of {list(args)}"
-    if origin in (typing.Union, types.UnionType):
-        return " or ".join(_type_name(arg) for arg in args)
-    if origin in (list, tuple, cabc.Sequence):
-        return f"a list of {_type_name(args[0])}" if args else "a list"
-    if annotation is type(None):
-        return "None"
-    return getattr(annotation, "__name__", None) or str(annotation).replace("typing.", "")
-
-
-def _matches(value: Any, annotation: Any) -> bool:
-    """Loose runtime check of a config value against a type hint (simple types only)."""
-    if annotation is inspect.Parameter.empty or annotation is Any:
-        return True
-    origin = typing.get_origin(annotation)
-    if origin in (typing.Union, types.UnionType):
-        return any(_matches(value, arg) for arg in typing.get_args(annotation))
-    if origin is typing.Literal:
-        return value in typing.get_args(annotation)
-    if annotation is type(None):
-        return value is None
-    if annotation is float:
-        return isinstance(value, (int, float)) and not isinstance(value, bool)
-    if annotation is int:
-        return isinstance(value, int) and not isinstance(value, bool)
-    if annotation is bool:
-        return isinstance(value, bool)
-    if annotation is str:
-        return isinstance(value, str)
-    if origin in (list, tuple, cabc.Sequence):
-        if not isinstance(value, (list, tuple)):
+def _own_constructor(cls: type) -> bool:
+    """Whether ``cls`` defines a constructor with parameters of its own rather than taking a
+    config (a constructor of ``*args, **params`` only passes them on to a config-taking base)."""
+    for klass in cls.__mro__:
+        if "Config" in vars(klass) and not vars(klass).get("signature_config", False):
+            return False  # a config-taking base comes first
+        init = vars(klass).get("__init__")
+        if init is None:
+            continue
+        if klass is object or klass.__module__ == "lfdkit.plugin":
             return False
-        args = typing.get_args(annotation)
-        return not args or all(_matches(v, args[0]) for v in value)
-    if origin in (dict, cabc.Mapping):
-        return isinstance(value, dict)
-    return True
+        parameters = list(inspect.signature(init).parameters.values())[1:]
+        if all(p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD) for p in parameters):
+            continue
+        return True
+    return False
 
 
-def value_problem(key: str, value: Any) -> str | None:
-    """Why ``value`` cannot be given to numpy or torch as config key ``key`` (``None``: it
-    can): a NaN or infinite number, an integer beyond 64 bits, a seed outside
-    ``[0, 2**32 - 1]``; list and mapping elements are checked one by one."""
-    if isinstance(value, (list, tuple, dict)):
-        items = value.items() if isinstance(value, dict) else enumerate(value)
-        for index, element in items:
-            problem = value_problem(key, element)
-            if problem:
-                return f"(element {index!r}) {problem}"
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        return None
-    if isinstance(value, float) and not math.isfinite(value):
-        return "is not a finite number; give a real value"
-    if key == "seed" or key.endswith("_seed"):
-        if not 0 <= value <= MAX_SEED or not float(value).is_integer():
-            return f"should be an integer in [0, {MAX_SEED}]"
-    elif isinstance(value, int) and abs(value) > MAX_INT:
-        return f"does not fit in 64 bits; give an integer within +-{MAX_INT}"
-    return None
-
-
-def check_params(cls: type, name: str, kind: str, params: dict[str, Any]) -> dict[str, Any]:
-    """Validate ``params`` against ``cls.__init__``; return them with ints widened to floats."""
-    init = cls.__init__  # type: ignore[misc]
-    signature = inspect.signature(init)
-    try:
-        hints = typing.get_type_hints(init)
-    except Exception:  # unresolvable forward references: skip type checks
-        hints = {}
-    accepted = {
-        key: p
-        for key, p in signature.parameters.items()
-        if key != "self" and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)
-    }
-    takes_kwargs = any(p.kind is p.VAR_KEYWORD for p in signature.parameters.values())
-    out: dict[str, Any] = {}
-    for key, value in params.items():
-        if key not in accepted and not takes_kwargs:
-            hint = did_you_mean(key, accepted)
-            raise ConfigError(
-                f"{kind} '{name}' has no parameter '{key}'.{hint} "
-                f"Its parameters: {sorted(accepted)}"
-            )
-        hint_type = hints.get(key, inspect.Parameter.empty)
-        if key in accepted and not _matches(value, hint_type):
-            raise ConfigError(
-                f"{kind} '{name}': parameter '{key}' = {value!r} should be {_type_name(hint_type)}"
-            )
-        problem = value_problem(key, value)
-        if problem:
-            raise ConfigError(f"{kind} '{name}': parameter '{key}' = {value!r} {problem}")
-        if hint_type is float and isinstance(value, int):
-            value = float(value)
-        out[key] = value
-    missing = [
-        key
-        for key, p in accepted.items()
-        if p.default is inspect.Parameter.empty and key not in out
-    ]
-    if missing:
-        raise ConfigError(f"{kind} '{name}' needs parameter(s) {missing}; set them in the config")
-    return out
+def config_of(cls: type) -> type[Config]:
+    """The config dataclass a registered class is built from."""
+    config = getattr(cls, "Config", None)
+    if config is None:
+        raise PluginError(f"{cls.__qualname__} has no config; register it with a registry")
+    return config  # type: ignore[no-any-return]
 
 
 DATASETS: Registry[Dataset] = Registry("dataset", "dataset")

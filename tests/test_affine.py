@@ -57,7 +57,7 @@ def test_rigid_motion_is_recovered_in_both_modes(sshape: Demonstration, off_chor
 def test_similarity_mode_recovers_a_similarity_and_keeps_the_shape(sshape: Demonstration) -> None:
     linear, offset = 2.5 * rotation(-110.0), np.array([-300.0, 80.0])
     expected = sshape.positions @ linear.T + offset
-    result = AffineGeneraliser("scaled").generalise(sshape, expected[0], expected[-1])
+    result = AffineGeneraliser(off_chord="scaled").generalise(sshape, expected[0], expected[-1])
     np.testing.assert_allclose(result.positions, expected, atol=1e-9)
     assert procrustes(result.positions, sshape.positions) < 1e-12
     assert dca(result.positions[::10], sshape.positions[::10]) == pytest.approx(1.0, abs=1e-12)
@@ -65,7 +65,7 @@ def test_similarity_mode_recovers_a_similarity_and_keeps_the_shape(sshape: Demon
 
 def test_kept_mode_keeps_eq21_distances(shapes: dict[str, Demonstration]) -> None:
     """c' is as far from the new chord and bisector as c from the old ones, same sides."""
-    generaliser = AffineGeneraliser("kept")
+    generaliser = AffineGeneraliser(off_chord="kept")
     for trajectory in shapes.values():
         points = trajectory.positions
         start, goal = np.array([10.0, 40.0]), np.array([-90.0, -25.0])
@@ -88,8 +88,8 @@ def test_kept_mode_stretches_only_along_the_chord(sshape: Demonstration) -> None
     """Doubling the chord length is not a similarity: the shape is sheared/stretched."""
     points = sshape.positions
     goal = points[0] + 2.0 * (points[-1] - points[0])
-    result = AffineGeneraliser("kept").generalise(sshape, points[0], goal).positions
-    scaled = AffineGeneraliser("scaled").generalise(sshape, points[0], goal).positions
+    result = AffineGeneraliser(off_chord="kept").generalise(sshape, points[0], goal).positions
+    scaled = AffineGeneraliser(off_chord="scaled").generalise(sshape, points[0], goal).positions
     assert procrustes(result, points) > 0.1
     assert procrustes(scaled, points) < 1e-12
     np.testing.assert_allclose(scaled, points[0] + 2.0 * (points - points[0]), atol=1e-9)
@@ -134,7 +134,9 @@ def test_no_reflection_for_any_start_and_goal(sshape: Demonstration) -> None:
         assert np.sign(signed_area(result)) == np.sign(original_area)
     # Swapping start and goal is a half turn, not a mirror image.
     points = sshape.positions
-    swapped = AffineGeneraliser("kept").generalise(sshape, points[-1], points[0]).positions
+    swapped = (
+        AffineGeneraliser(off_chord="kept").generalise(sshape, points[-1], points[0]).positions
+    )
     centre = (points[0] + points[-1]) / 2
     np.testing.assert_allclose(swapped, 2 * centre - points, atol=1e-9)
 
@@ -142,7 +144,7 @@ def test_no_reflection_for_any_start_and_goal(sshape: Demonstration) -> None:
 def test_via_points_are_hit_in_order_and_pieces_join(sshape: Demonstration) -> None:
     start, goal = np.array([0.0, 0.0]), np.array([100.0, 20.0])
     via = [np.array([30.0, 45.0]), np.array([70.0, -10.0])]
-    generaliser = AffineGeneraliser("kept")
+    generaliser = AffineGeneraliser(off_chord="kept")
     result = generaliser.generalise(sshape, start, goal, via).positions
     assert generaliser.report()["n_pieces"] == 3
     hits = [int(np.argmin(np.linalg.norm(result - v, axis=1))) for v in via]
@@ -217,7 +219,9 @@ def test_planar_3d_trajectory_generalises_to_3d_start_and_goal(sshape: Demonstra
     # A rigid motion of the plane is recovered exactly in 3D as in 2D.
     motion = frame @ np.c_[np.r_[rotation(25.0), [[0, 0]]], [0, 0, 1]] @ frame.T
     moved = lifted @ motion.T + np.array([0.3, 0.0, -0.1])
-    result = AffineGeneraliser("kept").generalise(trajectory, moved[0], moved[-1]).positions
+    result = (
+        AffineGeneraliser(off_chord="kept").generalise(trajectory, moved[0], moved[-1]).positions
+    )
     np.testing.assert_allclose(result, moved, atol=1e-12)
 
 
@@ -226,7 +230,7 @@ def test_3d_chord_along_the_old_normal(sshape: Demonstration) -> None:
     trajectory = Demonstration(lifted, sshape.times, units="m")
     start = np.array([0.2, 0.2, 0.2])
     goal = start + 0.5 * frame[:, 2]  # along the plane's normal
-    result = AffineGeneraliser("scaled").generalise(trajectory, start, goal).positions
+    result = AffineGeneraliser(off_chord="scaled").generalise(trajectory, start, goal).positions
     np.testing.assert_allclose(result[[0, -1]], [start, goal], atol=1e-12)
     assert procrustes(result, lifted) < 1e-10
 
@@ -264,7 +268,7 @@ def test_closed_curve_cannot_be_opened_without_via_points(sshape: Demonstration)
 def test_straight_line_uses_the_virtual_third_point() -> None:
     line = Demonstration.from_positions(np.linspace([0.0, 0.0], [10.0, 5.0], 200))
     start, goal = np.array([3.0, 3.0]), np.array([3.0, -7.0])
-    generaliser = AffineGeneraliser("kept")
+    generaliser = AffineGeneraliser(off_chord="kept")
     result = generaliser.generalise(line, start, goal).positions
     assert generaliser.report()["virtual_third_points"] == 1
     np.testing.assert_allclose(result, np.linspace(start, goal, 200), atol=1e-12)

@@ -151,7 +151,7 @@ def test_dmp_generaliser_moves_start_and_goal(sshape: DemoSet) -> None:
     np.testing.assert_allclose(moved[0], start, atol=1e-12)
     assert np.linalg.norm(moved[-1] - goal) < 0.01 * np.linalg.norm(goal - start)
     # The paper's point (Table 2): a DMP bends the shape where the affine map keeps it.
-    affine = AffineGeneraliser("scaled").generalise(trajectory, start, goal).positions
+    affine = AffineGeneraliser(off_chord="scaled").generalise(trajectory, start, goal).positions
     assert procrustes(moved, trajectory.positions) > 0.3
     assert procrustes(affine, trajectory.positions) < 1e-9
     with pytest.raises(ConfigError, match="cannot pass through via-points"):

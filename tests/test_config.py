@@ -76,26 +76,26 @@ def test_every_experiment_composes(cfg, option: str) -> None:
 @pytest.mark.parametrize(
     "group,name", [(g, n) for g in PLUGIN_GROUPS for n in REGISTRY_OF_GROUP[g].names()]
 )
-def test_plugin_yaml_equals_its_constructor(cfg, group: str, name: str) -> None:
-    """``conf/<group>/<name>.yaml`` lists exactly the constructor's parameters, with its
-    defaults: the two can never drift apart (values the YAML must leave to the user, ``???``,
-    are exempt)."""
-    import inspect
+def test_plugin_yaml_equals_its_config_dataclass(cfg, group: str, name: str) -> None:
+    """``conf/<group>/<name>.yaml`` lists exactly the fields of the plugin's config dataclass,
+    with its defaults: the two can never drift apart (values the YAML must leave to the user,
+    ``???``, are exempt), and every built-in plugin declares a dataclass with a doc per field."""
+    import dataclasses
 
     from omegaconf import OmegaConf
+
+    from lfdkit import schema
 
     node = OmegaConf.to_container(cfg(f"{group}={name}")[group], throw_on_missing=False)
     assert isinstance(node, dict)
     params = {k: v for k, v in node.items() if k not in ("name", "plugins", "checkpoint", "resume")}
     cls = REGISTRY_OF_GROUP[group].get(name)
-    signature = inspect.signature(cls.__init__).parameters
-    if any(p.kind is p.VAR_KEYWORD for p in signature.values()):  # takes another's: robot=auto
-        return
-    accepted = {k: p for k, p in signature.items() if k != "self"}
-    assert set(params) == set(accepted), f"conf/{group}/{name}.yaml vs {cls.__name__}.__init__"
-    for key, parameter in accepted.items():
-        if parameter.default is inspect.Parameter.empty or params[key] == "???":
+    assert not cls.signature_config, f"{cls.__name__} declares no config dataclass"
+    defaults = schema.defaults(cls.Config)
+    assert set(params) == set(defaults), f"conf/{group}/{name}.yaml vs {cls.Config.__name__}"
+    for key, default in defaults.items():
+        if default is dataclasses.MISSING or params[key] == "???":
             continue
-        default = parameter.default
-        default = list(default) if isinstance(default, tuple) else default
         assert params[key] == default, f"{group}.{key}: YAML {params[key]!r}, code {default!r}"
+    for field in dataclasses.fields(cls.Config):
+        assert field.metadata.get("doc"), f"{cls.Config.__name__}.{field.name} has no doc"

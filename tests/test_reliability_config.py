@@ -7,7 +7,7 @@ numpy's or torch's own errors).
 from __future__ import annotations
 
 import copy
-import inspect
+import dataclasses
 import math
 from typing import Any
 
@@ -19,17 +19,16 @@ from lfdkit import Pipeline, compose
 from lfdkit.config import to_plain
 from lfdkit.discovery import load_plugins
 from lfdkit.errors import ConfigError, LfdError
-from lfdkit.registry import ALL, MAX_SEED
+from lfdkit.registry import ALL, MAX_SEED, config_of
 
 load_plugins()
 
-#: (kind, plugin name, parameter) for every constructor parameter of every registered plugin.
+#: (kind, plugin name, parameter) for every config field of every registered plugin.
 FIELDS = [
-    (kind, name, key)
+    (kind, name, field.name)
     for kind, registry in ALL.items()
     for name in registry.names()
-    for key, parameter in inspect.signature(registry.get(name).__init__).parameters.items()
-    if key != "self" and parameter.kind in (parameter.POSITIONAL_OR_KEYWORD, parameter.KEYWORD_ONLY)
+    for field in dataclasses.fields(config_of(registry.get(name)))
 ]
 
 NUMBERS = st.one_of(

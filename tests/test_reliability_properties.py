@@ -839,7 +839,7 @@ def test_configuration_errors_name_the_key() -> None:
         lambda: MadFilter(window=4),
         lambda: ResampleFilter(n_points=1),
         lambda: REPRESENTATIONS.build("bezier", {"n_segments": 0}),
-        lambda: AffineGeneraliser("sideways"),  # type: ignore[arg-type]
+        lambda: AffineGeneraliser(off_chord="sideways"),  # type: ignore[arg-type]
     ):
         with pytest.raises(ConfigError) as error:
             build()

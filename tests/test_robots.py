@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import inspect
 import subprocess
 import sys
 from pathlib import Path
@@ -12,6 +11,7 @@ import pytest
 import yaml
 from PIL import Image
 
+from lfdkit import schema
 from lfdkit.datasets.handwriting import template
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.registry import ROBOTS
@@ -186,12 +186,10 @@ def test_plot_writes_the_figure_the_frame_strip_and_a_gif(tmp_path: Path) -> Non
 def test_config_file_holds_the_defaults(name: str) -> None:
     node = yaml.safe_load((ROOT / "conf" / "robot" / f"{name}.yaml").read_text())
     assert node.pop("name") == name
-    parameters = inspect.signature(ROBOTS.get(name).__init__).parameters
-    defaults = {key: p.default for key, p in parameters.items() if key != "self"}
+    defaults = schema.defaults(ROBOTS.get(name).Config)
     assert set(node) == set(defaults)
     for key, value in node.items():
-        default = defaults[key]
-        assert value == (list(default) if isinstance(default, tuple) else default), key
+        assert value == defaults[key], key
 
 
 def test_robot_modules_do_not_import_the_simulator() -> None:

@@ -32,6 +32,7 @@ import os
 import stat
 from collections import Counter
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
@@ -41,6 +42,7 @@ from lfdkit.archive import NUMPY_READ_ERRORS
 from lfdkit.datasets.base import Dataset
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.registry import DATASETS
+from lfdkit.schema import Config, param
 from lfdkit.types import Demonstration, DemoSet, magnitude_problem
 
 log = logging.getLogger(__name__)
@@ -391,44 +393,34 @@ def _check_regular(path: Path) -> None:
         )
 
 
-@DATASETS.register("files")
-class FilesDataset(Dataset):
-    """Demonstrations read from ``path`` (see the module docstring for the formats).
+@dataclass(frozen=True)
+class FilesConfig(Config):
+    path: str = param("", "the folder of demonstration files (searched recursively)")
+    units: str = param("unit", "unit of the positions, carried into the report")
+    rate_hz: float = param(100.0, "sample rate of files without time stamps", gt=0)
+    label: str | None = param(None, "label of files that give none")
+    on_error: Literal["raise", "skip"] = param(
+        "raise",
+        "raise: a file that cannot be used stops the load naming it; skip: such files (and "
+        "files whose number of coordinates differs from most files') are left out with a "
+        "warning each and counted in the report",
+    )
 
-    Args:
-        path: the folder (searched recursively).
-        units: unit of the positions, carried into the report.
-        rate_hz: sample rate for files without time stamps.
-        label: label of files that give none.
-        on_error: ``raise`` (default): a file that cannot be used stops the load with a
-            :class:`DataError` naming it. ``skip``: such files are left out, each with a logged
-            warning, and counted in :meth:`report`; files whose number of coordinates differs
-            from most files' are skipped too.
-    """
-
-    def __init__(
-        self,
-        path: str = "",
-        units: str = "unit",
-        rate_hz: float = 100.0,
-        label: str | None = None,
-        on_error: Literal["raise", "skip"] = "raise",
-    ) -> None:
-        if not path:
+    def check(self) -> None:
+        if not self.path:
             raise ConfigError("dataset 'files' needs dataset.path=FOLDER")
-        if rate_hz <= 0:
-            raise ConfigError(f"dataset 'files': rate_hz must be > 0, got {rate_hz}")
-        if on_error not in ("raise", "skip"):
-            raise ConfigError(
-                f"dataset 'files': on_error must be 'raise' or 'skip', got {on_error!r}"
-            )
-        self.path, self.units, self.rate_hz, self.label = (
-            Path(path).expanduser(),
-            units,
-            rate_hz,
-            label,
-        )
-        self.on_error = on_error
+
+
+@DATASETS.register("files", FilesConfig)
+class FilesDataset(Dataset):
+    """Demonstrations read from ``path`` (see the module docstring for the formats); parameters:
+    :class:`FilesConfig`."""
+
+    config: FilesConfig
+
+    def __init__(self, *args: Any, **params: Any) -> None:
+        super().__init__(*args, **params)
+        self.path = Path(self.config.path).expanduser()
         self._report: dict[str, Any] = {}
 
     def _files(self) -> tuple[list[Path], list[tuple[Path, str]]]:
@@ -469,14 +461,14 @@ class FilesDataset(Dataset):
         skipped: list[dict[str, str]] = []
         for folder, reason in folders:
             error = f"dataset 'files': sub-folder {folder} {reason}"
-            if self.on_error == "raise":
+            if self.config.on_error == "raise":
                 raise DataError(f"{error}; fix it, or set dataset.on_error=skip to leave it out")
             skipped.append(self._skip(folder, error))
         for path in files:
             try:
                 demos.append(self._read(path, root))
             except DataError as err:
-                if self.on_error == "raise":
+                if self.config.on_error == "raise":
                     raise
                 skipped.append(self._skip(path, str(err)))
         demos = self._same_dims(demos, skipped)
@@ -515,7 +507,7 @@ class FilesDataset(Dataset):
         kept = max(counts, key=counts.__getitem__)
         first = next(d for d in demos if d.n_dims == kept)
         odd = [d for d in demos if d.n_dims != kept]
-        if self.on_error == "raise":
+        if self.config.on_error == "raise":
             raise DataError(
                 f"dataset 'files' mixes dimensions: {odd[0].source} has {odd[0].n_dims} "
                 f"coordinates but {first.source} has {kept} ({counts[kept]} of {len(demos)} "
@@ -533,13 +525,13 @@ class FilesDataset(Dataset):
 
     def _read(self, path: Path, root: Path) -> Demonstration:
         _check_regular(path)
-        label = _label_from_name(path, root) or self.label
+        label = _label_from_name(path, root) or self.config.label
         suffix = path.suffix.lower()
         if suffix == ".csv":
-            positions, times = _read_csv(path, self.rate_hz)
+            positions, times = _read_csv(path, self.config.rate_hz)
         elif suffix == ".npy":
-            positions, times = _read_npy(path, self.rate_hz)
+            positions, times = _read_npy(path, self.config.rate_hz)
         else:
-            positions, times, stored = _read_npz(path, self.rate_hz)
+            positions, times, stored = _read_npz(path, self.config.rate_hz)
             label = stored if stored is not None else label
-        return Demonstration(positions, times, label, self.units, source=str(path))
+        return Demonstration(positions, times, label, self.config.units, source=str(path))

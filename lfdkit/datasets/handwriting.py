@@ -11,7 +11,8 @@ real to clean. Nothing is downloaded. Units: millimetres.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -19,6 +20,7 @@ from lfdkit.budget import check_memory, trajectory_bytes
 from lfdkit.datasets.base import Dataset
 from lfdkit.errors import ConfigError
 from lfdkit.registry import DATASETS
+from lfdkit.schema import Config, param
 from lfdkit.types import Demonstration, DemoSet
 
 
@@ -216,114 +218,101 @@ def vary(
     return positions + tremor, times
 
 
-@DATASETS.register("handwriting")
-class HandwritingDataset(Dataset):
-    """Synthetic handwriting demonstrations of one or several characters.
+@dataclass(frozen=True)
+class HandwritingConfig(Config):
+    shape: str | int | list[str | int] = param(
+        "7", "a character ('7', 'A') or a list of them (several classes)"
+    )
+    n_demos: int = param(7, "demonstrations per character", ge=1)
+    n_points: int = param(1000, "samples per demonstration", ge=10)
+    size_mm: float = param(40.0, "character height", ge=1e-6, le=1e9, expected="in [1e-6, 1e9]")
+    duration_s: float = param(2.0, "mean duration of one demonstration", gt=0)
+    variation: float = param(1.0, "scale of the human-like variation (0: identical copies)", ge=0)
+    as_3d: bool = param(False, "3D recordings in a tilted plane, with sensor noise and spikes")
+    plane_tilt_deg: list[float] = param(
+        (25.0, -15.0), "rotation of the drawing plane about x and about y"
+    )
+    plane_origin_mm: list[float] = param(
+        (450.0, 0.0, 150.0), "where the character's origin lies in 3D"
+    )
+    sensor_noise_mm: float = param(0.15, "standard deviation of the sensor noise (3D only)", ge=0)
+    spike_rate: float = param(0.005, "fraction of 3D samples replaced by a spike", ge=0, lt=0.5)
+    spike_mm: float = param(12.0, "size of the spikes", ge=0)
+    seed: int = param(0, "random seed; the same seed gives the same demonstrations")
 
-    Args:
-        shape: a character (``"7"``, ``"A"``) or a list of them (several classes).
-        n_demos: demonstrations per character.
-        n_points: samples per demonstration.
-        size_mm: character height.
-        duration_s: mean duration of one demonstration.
-        variation: scale of the human-like variation (0 gives identical copies).
-        as_3d: emit 3D recordings in a tilted plane, with sensor noise and spikes.
-        plane_tilt_deg: rotation of the drawing plane about x and about y.
-        plane_origin_mm: where the character's origin lies in 3D.
-        sensor_noise_mm: standard deviation of the white sensor noise (3D only).
-        spike_rate: fraction of 3D samples replaced by a spike outlier.
-        spike_mm: size of the spikes.
-        seed: random seed; the same seed gives the same demonstrations.
-    """
+    @property
+    def shapes(self) -> list[str]:
+        """The characters, one per class."""
+        shape = self.shape
+        return [str(s) for s in (shape if isinstance(shape, (list, tuple)) else [shape])]
 
-    def __init__(
-        self,
-        shape: str | int | list[str | int] = "7",
-        n_demos: int = 7,
-        n_points: int = 1000,
-        size_mm: float = 40.0,
-        duration_s: float = 2.0,
-        variation: float = 1.0,
-        as_3d: bool = False,
-        plane_tilt_deg: Sequence[float] = (25.0, -15.0),
-        plane_origin_mm: Sequence[float] = (450.0, 0.0, 150.0),
-        sensor_noise_mm: float = 0.15,
-        spike_rate: float = 0.005,
-        spike_mm: float = 12.0,
-        seed: int = 0,
-    ) -> None:
-        shapes = [str(s) for s in (shape if isinstance(shape, (list, tuple)) else [shape])]
-        for s in shapes:
+    def check(self) -> None:
+        for s in self.shapes:
             if s not in TEMPLATES:
                 from lfdkit.datasets.lasa import SHAPES
 
                 hint = f" {s!r} is a LASA shape: add dataset=lasa." if s in SHAPES else ""
-                raise ConfigError(
-                    f"dataset 'handwriting': shape {s!r} is not a built-in character; "
-                    f"available: {sorted(TEMPLATES)}.{hint}"
+                self.fail(
+                    f"shape {s!r} is not a built-in character; available: "
+                    f"{sorted(TEMPLATES)}.{hint}"
                 )
-        if n_demos < 1 or n_points < 10:
-            raise ConfigError("dataset 'handwriting': need n_demos >= 1 and n_points >= 10")
         check_memory(
-            trajectory_bytes(n_points * n_demos * len(shapes)),
+            trajectory_bytes(self.n_points * self.n_demos * len(self.shapes)),
             "dataset 'handwriting'",
             "lower dataset.n_points or dataset.n_demos",
         )
-        if not 0.0 <= spike_rate < 0.5 or variation < 0 or sensor_noise_mm < 0:
-            raise ConfigError(
-                "dataset 'handwriting': spike_rate must be in [0, 0.5), variation and "
-                "sensor_noise_mm must be >= 0"
-            )
-        if not 1e-6 <= size_mm <= 1e9 or not duration_s > 0 or spike_mm < 0:
-            raise ConfigError(
-                f"dataset 'handwriting': size_mm must be in [1e-6, 1e9], duration_s > 0 and "
-                f"spike_mm >= 0; got size_mm={size_mm}, duration_s={duration_s}, "
-                f"spike_mm={spike_mm}"
-            )
-        if len(plane_tilt_deg) != 2 or len(plane_origin_mm) != 3:
-            raise ConfigError(
-                "dataset 'handwriting': plane_tilt_deg needs 2 angles, plane_origin_mm 3 numbers"
-            )
-        self.shapes = shapes
-        self.n_demos, self.n_points, self.size_mm = n_demos, n_points, size_mm
-        self.duration_s, self.variation, self.seed = duration_s, variation, seed
-        self.as_3d = as_3d
-        self.plane_tilt_deg = tuple(float(a) for a in plane_tilt_deg)
-        self.plane_origin_mm = np.asarray(plane_origin_mm, dtype=float)
-        self.sensor_noise_mm, self.spike_rate, self.spike_mm = sensor_noise_mm, spike_rate, spike_mm
+        if len(self.plane_tilt_deg) != 2 or len(self.plane_origin_mm) != 3:
+            self.fail("plane_tilt_deg needs 2 angles, plane_origin_mm 3 numbers")
+
+
+@DATASETS.register("handwriting", HandwritingConfig)
+class HandwritingDataset(Dataset):
+    """Synthetic handwriting demonstrations of one or several characters (parameters:
+    :class:`HandwritingConfig`)."""
+
+    config: HandwritingConfig
+
+    def __init__(self, *args: Any, **params: Any) -> None:
+        super().__init__(*args, **params)
+        self.shapes = self.config.shapes
+        self.plane_origin_mm = np.asarray(self.config.plane_origin_mm, dtype=float)
 
     def plane_rotation(self) -> np.ndarray:
         """``(3, 3)`` rotation taking the drawing plane's (x, y, normal) axes to the world."""
         from scipy.spatial.transform import Rotation
 
-        return Rotation.from_euler("xy", self.plane_tilt_deg, degrees=True).as_matrix()
+        return Rotation.from_euler("xy", self.config.plane_tilt_deg, degrees=True).as_matrix()
 
     def load(self) -> DemoSet:
-        rng = np.random.default_rng(self.seed)
+        rng = np.random.default_rng(self.config.seed)
         # Separate stream for sensor noise: the same seed gives the same motions with or
         # without noise, so clean and noisy recordings can be compared point by point.
-        noise_rng = np.random.default_rng([self.seed, 1])
+        noise_rng = np.random.default_rng([self.config.seed, 1])
         demos = []
         for shape in self.shapes:
-            path = template(shape, 2000, self.size_mm)
-            for index in range(self.n_demos):
-                positions, times = vary(path, rng, self.n_points, self.duration_s, self.variation)
-                if self.as_3d:
+            path = template(shape, 2000, self.config.size_mm)
+            for index in range(self.config.n_demos):
+                positions, times = vary(
+                    path, rng, self.config.n_points, self.config.duration_s, self.config.variation
+                )
+                if self.config.as_3d:
                     positions = self._record_3d(positions, noise_rng)
                 demos.append(
                     Demonstration(
                         positions, times, shape, "mm", source=f"handwriting:{shape}#{index}"
                     )
                 )
-        meta = {"dataset": "handwriting", "shapes": self.shapes, "as_3d": self.as_3d}
-        if self.as_3d:
+        meta = {"dataset": "handwriting", "shapes": self.shapes, "as_3d": self.config.as_3d}
+        if self.config.as_3d:
             meta["plane_normal"] = self.plane_rotation()[:, 2].tolist()
         return DemoSet(tuple(demos), "handwriting", meta)
 
     def _record_3d(self, positions: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         flat = np.column_stack([positions, np.zeros(len(positions))])
         world = flat @ self.plane_rotation().T + self.plane_origin_mm
-        return corrupt(world, rng, self.sensor_noise_mm, self.spike_rate, self.spike_mm)
+        return corrupt(
+            world, rng, self.config.sensor_noise_mm, self.config.spike_rate, self.config.spike_mm
+        )
 
 
 def corrupt(

@@ -9,14 +9,17 @@ from __future__ import annotations
 
 import importlib.util
 import zlib
+from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from lfdkit.datasets.base import Dataset
-from lfdkit.errors import ConfigError, DataError
+from lfdkit.errors import DataError
 from lfdkit.registry import DATASETS, did_you_mean
+from lfdkit.schema import Config, param
 from lfdkit.types import Demonstration, DemoSet
 
 #: The 30 shapes of the LASA handwriting dataset.
@@ -87,26 +90,37 @@ def _read_shape(shape: str) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
     return tuple(out)
 
 
-@DATASETS.register("lasa")
-class LasaDataset(Dataset):
-    """LASA shapes in the dataset's own units (``"lasa"``, roughly millimetres on a tablet).
+@dataclass(frozen=True)
+class LasaConfig(Config):
+    shape: str | list[str] = param("Sshape", "one of the 30 LASA shapes, or a list of them")
+    demos: list[int] | None = param(
+        None, "indices of the demonstrations to keep (null: all 7)", ge=0, le=6, each=True
+    )
 
-    Args:
-        shape: one of :data:`SHAPES`, or a list of them (several classes).
-        demos: indices of the demonstrations to keep (default: all 7).
-    """
+    @property
+    def shapes(self) -> list[str]:
+        shape = self.shape
+        return [str(s) for s in (shape if isinstance(shape, (list, tuple)) else [shape])]
 
-    def __init__(self, shape: str | list[str] = "Sshape", demos: list[int] | None = None) -> None:
-        shapes = [str(s) for s in (shape if isinstance(shape, (list, tuple)) else [shape])]
-        for s in shapes:
+    def check(self) -> None:
+        for s in self.shapes:
             if s not in SHAPES:
-                hint = did_you_mean(s, SHAPES)
-                raise ConfigError(
-                    f"dataset 'lasa': unknown shape {s!r}.{hint} The 30 shapes: {list(SHAPES)}"
+                self.fail(
+                    f"unknown shape {s!r}.{did_you_mean(s, SHAPES)} The 30 shapes: {list(SHAPES)}"
                 )
-        if demos is not None and not all(0 <= i < 7 for i in demos):
-            raise ConfigError(f"dataset 'lasa': demos must be indices in 0..6, got {demos}")
-        self.shapes, self.demo_indices = shapes, demos
+
+
+@DATASETS.register("lasa", LasaConfig)
+class LasaDataset(Dataset):
+    """LASA shapes in the dataset's own units (``"lasa"``, roughly millimetres on a tablet);
+    parameters: :class:`LasaConfig`."""
+
+    config: LasaConfig
+
+    def __init__(self, *args: Any, **params: Any) -> None:
+        super().__init__(*args, **params)
+        self.shapes = self.config.shapes
+        self.demo_indices = None if self.config.demos is None else list(self.config.demos)
 
     def load(self) -> DemoSet:
         out = []

@@ -9,13 +9,15 @@ coordinate; ``window: null`` is the paper's global form.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from lfdkit.errors import ConfigError, DataError
+from lfdkit.errors import DataError
 from lfdkit.filters.base import Filter
 from lfdkit.registry import FILTERS
+from lfdkit.schema import Config, param
 from lfdkit.types import DemoSet
 
 
@@ -38,32 +40,36 @@ def mad_bounds(
     return median - half_width, median + half_width
 
 
-@FILTERS.register("mad")
+@dataclass(frozen=True)
+class MadConfig(Config):
+    a: float = param(1.4826, "consistency constant: a * MAD estimates a Gaussian's sigma", gt=0)
+    b: float = param(3.0, "tolerance, in those sigmas", gt=0)
+    window: int | None = param(None, "odd sliding-window length (local bounds); null: global", ge=3)
+
+    def check(self) -> None:
+        if self.window is not None and self.window % 2 == 0:
+            self.fail(f"window must be an odd integer >= 3, got {self.window}")
+
+
+@FILTERS.register("mad", MadConfig)
 class MadFilter(Filter):
-    """Clip outliers to the MAD bounds.
+    """Clip outliers to the MAD bounds (parameters: :class:`MadConfig`)."""
 
-    Args:
-        a: consistency constant (1.4826 makes ``a * MAD`` estimate a Gaussian's sigma).
-        b: tolerance in those sigmas.
-        window: odd sliding-window length for local bounds, or ``None`` for global bounds.
-    """
+    config: MadConfig
 
-    def __init__(self, a: float = 1.4826, b: float = 3.0, window: int | None = None) -> None:
-        if a <= 0 or b <= 0:
-            raise ConfigError(f"filter 'mad': a and b must be > 0, got a={a}, b={b}")
-        if window is not None and (window < 3 or window % 2 == 0):
-            raise ConfigError(f"filter 'mad': window must be an odd integer >= 3, got {window}")
-        self.a, self.b, self.window = a, b, window
+    def __init__(self, *args: Any, **params: Any) -> None:
+        super().__init__(*args, **params)
         self.clipped_masks: list[np.ndarray] = []
         self._n_points = 0
 
     def _clip(self, positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        if self.window is not None and len(positions) < self.window:
+        window = self.config.window
+        if window is not None and len(positions) < window:
             raise DataError(
                 f"filter 'mad': a demonstration has {len(positions)} points, fewer than the "
-                f"window of {self.window}; lower preprocess.filters.mad.window"
+                f"window of {window}; lower preprocess.filters.mad.window"
             )
-        low, high = mad_bounds(positions, self.a, self.b, self.window)
+        low, high = mad_bounds(positions, self.config.a, self.config.b, window)
         clipped = np.clip(positions, low, high)
         return clipped, np.any(clipped != positions, axis=1)
 

@@ -9,43 +9,44 @@ positions (``normalize``) so that ``sigma`` is in the dataset's own units, and a
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from lfdkit.errors import ConfigError
 from lfdkit.filters.base import Filter
 from lfdkit.registry import FILTERS
+from lfdkit.schema import Config, param
 from lfdkit.types import DemoSet
 
 
-@FILTERS.register("noise")
-class NoiseFilter(Filter):
-    """Add i.i.d. Gaussian noise of standard deviation ``sigma`` to every coordinate.
+@dataclass(frozen=True)
+class NoiseConfig(Config):
+    sigma: float = param(
+        1.0, "standard deviation, in the units of the positions it receives; 0: no noise", ge=0
+    )
+    seed: int = param(0, "seed of the noise (the same seed gives the same noise on every call)")
 
-    Args:
-        sigma: standard deviation, in the units of the positions it receives (dataset units
-            when first in the chain); 0 leaves the demonstrations unchanged.
-        seed: seed of the noise; the same seed gives the same noise on every call.
-    """
+
+@FILTERS.register("noise", NoiseConfig)
+class NoiseFilter(Filter):
+    """Add i.i.d. Gaussian noise of standard deviation ``sigma`` to every coordinate
+    (parameters: :class:`NoiseConfig`)."""
+
+    config: NoiseConfig
 
     #: The pipeline applies this step to training demonstrations only.
     train_only: bool = True
 
-    def __init__(self, sigma: float = 1.0, seed: int = 0) -> None:
-        if not np.isfinite(sigma) or sigma < 0:
-            raise ConfigError(f"filter 'noise': sigma must be a finite number >= 0, got {sigma}")
-        self.sigma, self.seed = sigma, seed
-
     def transform(self, demos: DemoSet) -> DemoSet:
-        if self.sigma == 0:
+        sigma, seed = self.config.sigma, self.config.seed
+        if sigma == 0:
             return demos
-        rng = np.random.default_rng(self.seed)
+        rng = np.random.default_rng(seed)
         noisy = [
-            d.with_positions(d.positions + rng.normal(0.0, self.sigma, d.positions.shape))
-            for d in demos
+            d.with_positions(d.positions + rng.normal(0.0, sigma, d.positions.shape)) for d in demos
         ]
-        return demos.replace(noisy, noise_sigma=self.sigma)
+        return demos.replace(noisy, noise_sigma=sigma)
 
     def report(self) -> dict[str, Any]:
-        return {"sigma": self.sigma, "seed": self.seed}
+        return self.config.to_dict()

@@ -2,32 +2,40 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 
 from lfdkit.filters.base import Filter
 from lfdkit.registry import FILTERS
+from lfdkit.schema import Config, param
 from lfdkit.types import DemoSet
 
 
-@FILTERS.register("normalize")
+@dataclass(frozen=True)
+class NormalizeConfig(Config):
+    mode: Literal["minmax", "zscore"] = param(
+        "minmax",
+        "minmax: one scale for all axes (the largest half-range becomes 1, shapes keep their "
+        "aspect ratio); zscore: per-axis mean 0 and standard deviation 1",
+    )
+
+
+@FILTERS.register("normalize", NormalizeConfig)
 class NormalizeFilter(Filter):
-    """Centre and scale positions.
+    """Centre and scale positions (parameters: :class:`NormalizeConfig`)."""
 
-    Args:
-        mode: ``minmax`` (one scale for all axes: the largest half-range becomes 1, so shapes
-            keep their aspect ratio) or ``zscore`` (per-axis mean 0 and standard deviation 1).
-    """
+    config: NormalizeConfig
 
-    def __init__(self, mode: Literal["minmax", "zscore"] = "minmax") -> None:
-        self.mode = mode
+    def __init__(self, *args: Any, **params: Any) -> None:
+        super().__init__(*args, **params)
         self.centre = np.zeros(1)
         self.scale = np.ones(1)
 
     def fit(self, demos: DemoSet) -> NormalizeFilter:
         points = np.concatenate([d.positions for d in demos])
-        if self.mode == "minmax":
+        if self.config.mode == "minmax":
             low, high = points.min(axis=0), points.max(axis=0)
             self.centre = 0.5 * (low + high)
             self.scale = np.full(points.shape[1], max(0.5 * float(np.max(high - low)), 1e-12))

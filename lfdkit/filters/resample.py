@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 
 from lfdkit.budget import check_memory, trajectory_bytes
-from lfdkit.errors import ConfigError
 from lfdkit.filters.base import Filter
 from lfdkit.registry import FILTERS
+from lfdkit.schema import Config, param
 from lfdkit.types import Demonstration, DemoSet
 
 
@@ -36,19 +37,26 @@ def resample_demo(demo: Demonstration, n_points: int, by: str = "time") -> Demon
     return demo.with_positions(positions, times)
 
 
-@FILTERS.register("resample")
-class ResampleFilter(Filter):
-    """Args: n_points: samples per demonstration; by: ``time`` or ``arc_length``."""
+@dataclass(frozen=True)
+class ResampleConfig(Config):
+    n_points: int = param(200, "samples per demonstration", ge=2)
+    by: Literal["time", "arc_length"] = param("time", "evenly spaced in time or in arc length")
 
-    def __init__(self, n_points: int = 200, by: Literal["time", "arc_length"] = "time") -> None:
-        if n_points < 2:
-            raise ConfigError(f"filter 'resample': n_points must be >= 2, got {n_points}")
+    def check(self) -> None:
         check_memory(
-            trajectory_bytes(n_points),
+            trajectory_bytes(self.n_points),
             "filter 'resample'",
             "lower preprocess.filters.resample.n_points",
         )
-        self.n_points, self.by = n_points, by
+
+
+@FILTERS.register("resample", ResampleConfig)
+class ResampleFilter(Filter):
+    """Resample every demonstration (parameters: :class:`ResampleConfig`)."""
+
+    config: ResampleConfig
 
     def transform(self, demos: DemoSet) -> DemoSet:
-        return demos.replace([resample_demo(d, self.n_points, self.by) for d in demos])
+        return demos.replace(
+            [resample_demo(d, self.config.n_points, self.config.by) for d in demos]
+        )

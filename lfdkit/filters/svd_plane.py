@@ -45,7 +45,8 @@ def fit_plane(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, f
 class SvdPlaneFilter(Filter):
     """Project 3D demonstrations onto their common plane, as 2D plane coordinates."""
 
-    def __init__(self) -> None:
+    def __init__(self, *args: Any, **params: Any) -> None:
+        super().__init__(*args, **params)
         self.centre = np.zeros(3)
         self.basis = np.eye(3)[:, :2]
         self.normal = np.array([0.0, 0.0, 1.0])

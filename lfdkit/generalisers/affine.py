@@ -56,6 +56,7 @@ from lfdkit.errors import ConfigError, DataError
 from lfdkit.generalisers._points import check_point, check_via_points, via_point_indices
 from lfdkit.generalisers.base import Generaliser
 from lfdkit.registry import GENERALISERS
+from lfdkit.schema import Config, param
 from lfdkit.types import Demonstration, DemoSet
 
 #: Relative size (of the trajectory's extent) under which a length counts as zero.
@@ -203,23 +204,24 @@ def fit_affine(
     return AffineMap(linear, a, start + new_basis @ matrix[:, 2], third, determinant)
 
 
-@GENERALISERS.register("affine")
+@dataclass(frozen=True)
+class AffineConfig(Config):
+    off_chord: Literal["kept", "scaled"] = param(
+        "scaled",
+        "how the third point's distance from the chord follows the chord's length: scaled "
+        "with it (a similarity map: the shape is kept at any size), or kept as eq. 21 reads",
+    )
+
+
+@GENERALISERS.register("affine", AffineConfig)
 class AffineGeneraliser(Generaliser):
-    """Generalise by an affine map of the whole trajectory, piecewise between via-points.
+    """Generalise by an affine map of the whole trajectory, piecewise between via-points
+    (parameters: :class:`AffineConfig`)."""
 
-    Args:
-        off_chord: how the distance of the third point from the chord follows a change of
-            chord length: ``"scaled"`` with the chord (the default: a similarity map, the shape
-            is preserved at any size, DCA 1 and Procrustes error 0), or ``"kept"`` as eq. 21
-            reads literally (the shape stretches along the chord only).
-    """
+    config: AffineConfig
 
-    def __init__(self, off_chord: Literal["kept", "scaled"] = "scaled") -> None:
-        if off_chord not in ("kept", "scaled"):
-            raise ConfigError(
-                f"generaliser 'affine': off_chord = {off_chord!r} should be 'kept' or 'scaled'"
-            )
-        self.off_chord = off_chord
+    def __init__(self, *args: Any, **params: Any) -> None:
+        super().__init__(*args, **params)
         #: The last call's maps, one per piece between start, via-points and goal.
         self.maps: list[AffineMap] = []
 
@@ -253,7 +255,7 @@ class AffineGeneraliser(Generaliser):
         via = check_via_points("affine", via_points, n_dims, start, goal)
         normal = plane_normal(positions) if n_dims == 3 else None
         try:
-            whole = fit_affine(positions, start, goal, self.off_chord, normal)
+            whole = fit_affine(positions, start, goal, self.config.off_chord, normal)
         except DataError:
             if not via:
                 raise
@@ -268,7 +270,9 @@ class AffineGeneraliser(Generaliser):
             maps = []
             for j in range(len(anchors) - 1):
                 piece = positions[bounds[j] : bounds[j + 1] + 1]
-                piece_map = fit_affine(piece, anchors[j], anchors[j + 1], self.off_chord, normal)
+                piece_map = fit_affine(
+                    piece, anchors[j], anchors[j + 1], self.config.off_chord, normal
+                )
                 generalised[bounds[j] : bounds[j + 1] + 1] = piece_map.apply(piece)
                 maps.append(piece_map)
         self.maps = maps
@@ -277,9 +281,9 @@ class AffineGeneraliser(Generaliser):
     def report(self) -> dict[str, Any]:
         """The last call's pieces, first third-point index, virtual points and smallest det."""
         if not self.maps:
-            return {"off_chord": self.off_chord}
+            return {"off_chord": self.config.off_chord}
         return {
-            "off_chord": self.off_chord,
+            "off_chord": self.config.off_chord,
             "n_pieces": len(self.maps),
             "third_point_index": self.maps[0].third_point,
             "virtual_third_points": sum(m.third_point == -1 for m in self.maps),

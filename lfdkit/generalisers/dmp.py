@@ -11,6 +11,7 @@ trajectories of a few points stay stable.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -19,37 +20,27 @@ from lfdkit.checkpoints import library_version
 from lfdkit.errors import ConfigError
 from lfdkit.generalisers._points import check_point
 from lfdkit.generalisers.base import Generaliser
-from lfdkit.primitives import LIBRARY, check_dmp_params, dmp_rollout, dmp_weights
+from lfdkit.primitives import LIBRARY, DmpConfig, dmp_rollout, dmp_weights
 from lfdkit.registry import GENERALISERS
+from lfdkit.schema import param
 from lfdkit.types import Demonstration, DemoSet
 
 
-@GENERALISERS.register("dmp")
+@dataclass(frozen=True)
+class DmpGeneraliserConfig(DmpConfig):
+    smooth_scaling: bool = param(
+        False,
+        "the library's variant that scales the trajectory smoothly towards a moved goal "
+        "(Pastor et al. 2009) instead of the plain eq. 1",
+    )
+
+
+@GENERALISERS.register("dmp", DmpGeneraliserConfig)
 class DmpGeneraliser(Generaliser):
-    """Fit a DMP to the trajectory and roll it out to the new start and goal.
+    """Fit a DMP to the trajectory and roll it out to the new start and goal (parameters:
+    :class:`DmpGeneraliserConfig`)."""
 
-    Args:
-        n_weights_per_dim: radial basis functions of the forcing term per dimension.
-        alpha_y, beta_y: gains of the transformation system (``beta_y = alpha_y / 4``:
-            critically damped).
-        regularization: ridge coefficient of the weight regression.
-        smooth_scaling: the library's variant that scales the trajectory smoothly towards a
-            moved goal (Pastor et al. 2009) instead of the plain eq. 1.
-    """
-
-    def __init__(
-        self,
-        n_weights_per_dim: int = 30,
-        alpha_y: float = 25.0,
-        beta_y: float = 6.25,
-        regularization: float = 0.0,
-        smooth_scaling: bool = False,
-    ) -> None:
-        check_dmp_params("generaliser", "dmp", n_weights_per_dim, alpha_y, beta_y, regularization)
-        self.n_weights_per_dim = n_weights_per_dim
-        self.alpha_y, self.beta_y = alpha_y, beta_y
-        self.regularization = regularization
-        self.smooth_scaling = smooth_scaling
+    config: DmpGeneraliserConfig
 
     def generalise(
         self,
@@ -77,22 +68,25 @@ class DmpGeneraliser(Generaliser):
         weights = dmp_weights(
             trajectory.times,
             trajectory.positions,
-            self.n_weights_per_dim,
-            self.alpha_y,
-            self.beta_y,
-            self.regularization,
-            self.smooth_scaling,
+            self.config.n_weights_per_dim,
+            self.config.alpha_y,
+            self.config.beta_y,
+            self.config.regularization,
+            self.config.smooth_scaling,
         )
         positions = dmp_rollout(
             weights,
             start,
             goal,
             trajectory.times,
-            self.alpha_y,
-            self.beta_y,
-            self.smooth_scaling,
+            self.config.alpha_y,
+            self.config.beta_y,
+            self.config.smooth_scaling,
         )
         return trajectory.with_positions(positions)
 
     def report(self) -> dict[str, Any]:
-        return {"library": library_version(LIBRARY), "n_weights_per_dim": self.n_weights_per_dim}
+        return {
+            "library": library_version(LIBRARY),
+            "n_weights_per_dim": self.config.n_weights_per_dim,
+        }

@@ -19,16 +19,18 @@ order).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from lfdkit.checkpoints import library_version
-from lfdkit.errors import ConfigError, DataError
+from lfdkit.errors import DataError
 from lfdkit.generalisers._points import check_point, check_via_points, via_point_indices
 from lfdkit.generalisers.base import Generaliser
 from lfdkit.primitives import (
     LIBRARY,
+    PrompConfig,
     phases,
     promp_condition,
     promp_mean,
@@ -36,6 +38,7 @@ from lfdkit.primitives import (
     promp_weights,
 )
 from lfdkit.registry import GENERALISERS
+from lfdkit.schema import param
 from lfdkit.types import Demonstration, DemoSet
 
 #: Smallest isotropic prior variance, relative to the largest variance of the demonstrations'
@@ -43,33 +46,25 @@ from lfdkit.types import Demonstration, DemoSet
 _MIN_ISOTROPIC = 1e-4
 
 
-@GENERALISERS.register("promp")
+@dataclass(frozen=True)
+class PrompGeneraliserConfig(PrompConfig):
+    prior_std: float = param(
+        0.1,
+        "isotropic prior standard deviation of the weights, a fraction of the trajectory's "
+        "RMS radius",
+        gt=0,
+    )
+
+
+@GENERALISERS.register("promp", PrompGeneraliserConfig)
 class PrompGeneraliser(Generaliser):
-    """Condition a ProMP centred on the trajectory on the new start, goal and via-points.
+    """Condition a ProMP centred on the trajectory on the new start, goal and via-points
+    (parameters: :class:`PrompGeneraliserConfig`)."""
 
-    Args:
-        n_weights_per_dim: radial basis functions per dimension.
-        regularization: ridge coefficient of the weight regressions.
-        prior_std: isotropic prior standard deviation of the weights, as a fraction of the
-            trajectory's RMS radius (> 0).
-    """
+    config: PrompGeneraliserConfig
 
-    def __init__(
-        self, n_weights_per_dim: int = 30, regularization: float = 1e-8, prior_std: float = 0.1
-    ) -> None:
-        if n_weights_per_dim < 2:
-            raise ConfigError(
-                f"generaliser 'promp': n_weights_per_dim must be >= 2, got {n_weights_per_dim}"
-            )
-        if regularization < 0:
-            raise ConfigError(
-                f"generaliser 'promp': regularization must be >= 0, got {regularization}"
-            )
-        if prior_std <= 0:
-            raise ConfigError(f"generaliser 'promp': prior_std must be > 0, got {prior_std}")
-        self.n_weights_per_dim = n_weights_per_dim
-        self.regularization = regularization
-        self.prior_std = prior_std
+    def __init__(self, *args: Any, **params: Any) -> None:
+        super().__init__(*args, **params)
         self._n_demos = 0
 
     def _prior(
@@ -77,10 +72,10 @@ class PrompGeneraliser(Generaliser):
     ) -> tuple[np.ndarray, np.ndarray]:
         positions = trajectory.positions
         mean = promp_weights(
-            trajectory.times, positions, self.n_weights_per_dim, self.regularization
+            trajectory.times, positions, self.config.n_weights_per_dim, self.config.regularization
         )
         radius = float(np.sqrt(np.mean(np.sum((positions - positions.mean(0)) ** 2, axis=1))))
-        variance = (self.prior_std * max(radius, 1e-12)) ** 2
+        variance = (self.config.prior_std * max(radius, 1e-12)) ** 2
         self._n_demos = 0 if demos is None else len(demos)
         spread = np.zeros((len(mean), len(mean)))
         if demos is not None and len(demos) > 1:
@@ -91,8 +86,8 @@ class PrompGeneraliser(Generaliser):
                 )
             spread = promp_weight_distribution(
                 [(d.times, d.positions) for d in demos],
-                self.n_weights_per_dim,
-                self.regularization,
+                self.config.n_weights_per_dim,
+                self.config.regularization,
             )[1]
             variance = max(variance, _MIN_ISOTROPIC * float(np.linalg.norm(spread, 2)))
         cov = variance * np.eye(len(mean)) + spread
@@ -132,6 +127,6 @@ class PrompGeneraliser(Generaliser):
     def report(self) -> dict[str, Any]:
         return {
             "library": library_version(LIBRARY),
-            "n_weights_per_dim": self.n_weights_per_dim,
+            "n_weights_per_dim": self.config.n_weights_per_dim,
             "n_demos": self._n_demos,
         }

@@ -12,6 +12,7 @@ against 7 ms for 1000 points). Both therefore run under
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -19,6 +20,7 @@ import numpy as np
 from lfdkit.errors import ConfigError
 from lfdkit.learners.per_label import PerLabelLearner
 from lfdkit.registry import LEARNERS
+from lfdkit.schema import Config, param
 from lfdkit.types import DemoSet
 
 
@@ -30,60 +32,37 @@ def _gmm_class() -> Any:
     return GMM
 
 
-@LEARNERS.register("gmr")
-class GmrLearner(PerLabelLearner):
-    """Gaussian mixture regression of position on phase.
+@dataclass(frozen=True)
+class GmrConfig(Config):
+    n_components: int = param(15, "Gaussians in the mixture", ge=1)
+    max_samples_per_demo: int = param(
+        250,
+        "each demonstration is subsampled evenly to at most this many points before EM (its "
+        "cost grows linearly with the samples)",
+        ge=2,
+    )
+    n_iter: int = param(100, "EM iterations at most", ge=1)
+    seed: int = param(0, "seed of the k-means++ initialisation")
+    blas_threads: int = param(1, "BLAS threads during EM (see the module docstring)", ge=1)
 
-    Args:
-        n_components: Gaussians in the mixture.
-        max_samples_per_demo: each demonstration is subsampled evenly to at most this many
-            points before EM (EM cost grows linearly with the samples).
-        n_iter: EM iterations at most.
-        seed: seed of the k-means++ initialisation.
-        blas_threads: BLAS threads during EM (see the module docstring).
-    """
+
+@LEARNERS.register("gmr", GmrConfig)
+class GmrLearner(PerLabelLearner):
+    """Gaussian mixture regression of position on phase (parameters: :class:`GmrConfig`)."""
+
+    config: GmrConfig
 
     library = "gmr"
     state_keys = ("priors", "means", "covariances")
     architecture = ("n_components",)
 
-    def __init__(
-        self,
-        n_components: int = 15,
-        max_samples_per_demo: int = 250,
-        n_iter: int = 100,
-        seed: int = 0,
-        blas_threads: int = 1,
-    ) -> None:
-        super().__init__()
-        for key, value, low in (
-            ("n_components", n_components, 1),
-            ("max_samples_per_demo", max_samples_per_demo, 2),
-            ("n_iter", n_iter, 1),
-            ("blas_threads", blas_threads, 1),
-        ):
-            if value < low:
-                raise ConfigError(f"learner 'gmr': {key} must be >= {low}, got {value}")
-        self.n_components = n_components
-        self.max_samples_per_demo = max_samples_per_demo
-        self.n_iter = n_iter
-        self.seed = seed
-        self.blas_threads = blas_threads
-
-    def params(self) -> dict[str, Any]:
-        return {
-            "n_components": self.n_components,
-            "max_samples_per_demo": self.max_samples_per_demo,
-            "n_iter": self.n_iter,
-            "seed": self.seed,
-            "blas_threads": self.blas_threads,
-        }
-
     def _samples(self, demos: DemoSet) -> np.ndarray:
         """``(n_samples, 1 + n_dims)`` rows ``[phase, position]`` from every demonstration."""
         rows = []
         for demo in demos:
-            keep = np.unique(np.linspace(0, demo.n_points - 1, self.max_samples_per_demo).round())
+            keep = np.unique(
+                np.linspace(0, demo.n_points - 1, self.config.max_samples_per_demo).round()
+            )
             keep = keep.astype(int)
             phase = (demo.times[keep] - demo.times[0]) / (demo.times[-1] - demo.times[0])
             rows.append(np.c_[phase, demo.positions[keep]])
@@ -92,18 +71,18 @@ class GmrLearner(PerLabelLearner):
     def _blas_limit(self) -> Any:
         from threadpoolctl import threadpool_limits
 
-        return threadpool_limits(limits=self.blas_threads)
+        return threadpool_limits(limits=self.config.blas_threads)
 
     def _fit_label(self, demos: DemoSet) -> dict[str, np.ndarray]:
         samples = self._samples(demos)
-        if len(samples) < self.n_components:
+        if len(samples) < self.config.n_components:
             raise ConfigError(
-                f"learner 'gmr': {self.n_components} components need at least as many samples, "
+                f"learner 'gmr': {self.config.n_components} components need at least as many samples, "
                 f"got {len(samples)}; lower n_components"
             )
-        gmm = _gmm_class()(self.n_components, random_state=self.seed)
+        gmm = _gmm_class()(self.config.n_components, random_state=self.config.seed)
         with self._blas_limit():
-            gmm.from_samples(samples, n_iter=self.n_iter, init_params="kmeans++")
+            gmm.from_samples(samples, n_iter=self.config.n_iter, init_params="kmeans++")
         return {"priors": gmm.priors, "means": gmm.means, "covariances": gmm.covariances}
 
     def _generate_label(self, state: dict[str, np.ndarray], n_points: int) -> np.ndarray:
@@ -112,10 +91,10 @@ class GmrLearner(PerLabelLearner):
             priors=state["priors"],
             means=state["means"],
             covariances=state["covariances"],
-            random_state=self.seed,
+            random_state=self.config.seed,
         )
         with self._blas_limit():
             return gmm.predict(np.array([0]), np.linspace(0.0, 1.0, n_points)[:, None])
 
     def report(self) -> dict[str, Any]:
-        return {**super().report(), "n_components": self.n_components}
+        return {**super().report(), "n_components": self.config.n_components}

@@ -7,38 +7,41 @@ those of every per-label learner (:class:`~lfdkit.learners.per_label.PerLabelLea
 
 from __future__ import annotations
 
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 
 from lfdkit.budget import check_memory, trajectory_bytes
-from lfdkit.errors import ConfigError
 from lfdkit.filters.resample import resample_demo
 from lfdkit.learners.per_label import PerLabelLearner
 from lfdkit.metrics.trajectory import resample_to
 from lfdkit.registry import LEARNERS
+from lfdkit.schema import Config, param
 from lfdkit.types import DemoSet
 
 
-@LEARNERS.register("mean")
-class MeanLearner(PerLabelLearner):
-    """Args: n_points: samples of the learnt mean (``None``: those of each class's first demo)."""
+@dataclass(frozen=True)
+class MeanConfig(Config):
+    n_points: int | None = param(
+        None, "samples of the learnt mean (null: those of each class's first demo)", ge=2
+    )
 
+    def check(self) -> None:
+        check_memory(
+            trajectory_bytes(self.n_points or 2), "learner 'mean'", "lower learner.n_points"
+        )
+
+
+@LEARNERS.register("mean", MeanConfig)
+class MeanLearner(PerLabelLearner):
+    """The pointwise mean of each class (parameters: :class:`MeanConfig`)."""
+
+    config: MeanConfig
     state_keys = ("mean",)
     architecture = ("n_points",)
 
-    def __init__(self, n_points: int | None = None) -> None:
-        super().__init__()
-        if n_points is not None and n_points < 2:
-            raise ConfigError(f"learner 'mean': n_points must be >= 2, got {n_points}")
-        check_memory(trajectory_bytes(n_points or 2), "learner 'mean'", "lower learner.n_points")
-        self.n_points = n_points
-
-    def params(self) -> dict[str, Any]:
-        return {"n_points": self.n_points}
-
     def _fit_label(self, demos: DemoSet) -> dict[str, np.ndarray]:
-        n_points = self.n_points or demos[0].n_points
+        n_points = self.config.n_points or demos[0].n_points
         aligned = np.stack([resample_demo(d, n_points).positions for d in demos])
         return {"mean": aligned.mean(axis=0), "n_points": np.array(n_points)}
 

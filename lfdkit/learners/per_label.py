@@ -40,14 +40,15 @@ class PerLabelLearner(Learner):
     #: Parameters that shape the model, which a config loading a checkpoint must not change.
     architecture: tuple[str, ...] = ()
 
-    def __init__(self) -> None:
+    def __init__(self, *args: Any, **params: Any) -> None:
+        super().__init__(*args, **params)
         self._states: dict[str | None, dict[str, np.ndarray]] = {}
         self._units = "unit"
         self._fit_time_s: float | None = None  # None when loaded from a checkpoint
 
-    @abstractmethod
     def params(self) -> dict[str, Any]:
-        """Constructor keyword arguments, written to the checkpoint."""
+        """The parameters (the config's fields), written to the checkpoint."""
+        return self.config.to_dict()
 
     @abstractmethod
     def _fit_label(self, demos: DemoSet) -> dict[str, np.ndarray]:

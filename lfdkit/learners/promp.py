@@ -8,47 +8,38 @@ returns the mean trajectory.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from lfdkit.errors import ConfigError
 from lfdkit.learners.per_label import PerLabelLearner
-from lfdkit.primitives import LIBRARY, promp_mean, promp_weight_distribution
+from lfdkit.primitives import LIBRARY, PrompConfig, promp_mean, promp_weight_distribution
 from lfdkit.registry import LEARNERS
 from lfdkit.types import DemoSet
 
 
-@LEARNERS.register("promp")
-class PrompLearner(PerLabelLearner):
-    """Probabilistic movement primitive; generates the mean of the weight distribution.
+@dataclass(frozen=True)
+class PrompLearnerConfig(PrompConfig):
+    pass
 
-    Args:
-        n_weights_per_dim: radial basis functions per dimension.
-        regularization: ridge coefficient of the per-demonstration weight regression.
-    """
+
+@LEARNERS.register("promp", PrompLearnerConfig)
+class PrompLearner(PerLabelLearner):
+    """Probabilistic movement primitive; generates the mean of the weight distribution
+    (parameters: :class:`PrompLearnerConfig`)."""
+
+    config: PrompLearnerConfig
 
     library = LIBRARY
     state_keys = ("weight_mean", "weight_cov", "n_dims")
     architecture = ("n_weights_per_dim",)
 
-    def __init__(self, n_weights_per_dim: int = 30, regularization: float = 1e-8) -> None:
-        super().__init__()
-        if n_weights_per_dim < 2:
-            raise ConfigError(
-                f"learner 'promp': n_weights_per_dim must be >= 2, got {n_weights_per_dim}"
-            )
-        if regularization < 0:
-            raise ConfigError(f"learner 'promp': regularization must be >= 0, got {regularization}")
-        self.n_weights_per_dim = n_weights_per_dim
-        self.regularization = regularization
-
-    def params(self) -> dict[str, Any]:
-        return {"n_weights_per_dim": self.n_weights_per_dim, "regularization": self.regularization}
-
     def _fit_label(self, demos: DemoSet) -> dict[str, np.ndarray]:
         mean, cov = promp_weight_distribution(
-            [(d.times, d.positions) for d in demos], self.n_weights_per_dim, self.regularization
+            [(d.times, d.positions) for d in demos],
+            self.config.n_weights_per_dim,
+            self.config.regularization,
         )
         return {"weight_mean": mean, "weight_cov": cov, "n_dims": np.array(demos.n_dims)}
 
@@ -56,4 +47,4 @@ class PrompLearner(PerLabelLearner):
         return promp_mean(state["weight_mean"], int(state["n_dims"]), np.linspace(0, 1, n_points))
 
     def report(self) -> dict[str, Any]:
-        return {**super().report(), "n_weights_per_dim": self.n_weights_per_dim}
+        return {**super().report(), "n_weights_per_dim": self.config.n_weights_per_dim}

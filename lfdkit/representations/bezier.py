@@ -27,14 +27,16 @@ without moving the class's mean shape or timing.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 
 from lfdkit.budget import FLOAT64, check_memory
-from lfdkit.errors import ConfigError, DataError
+from lfdkit.errors import DataError
 from lfdkit.registry import REPRESENTATIONS
 from lfdkit.representations.base import Representation
+from lfdkit.schema import Config, param
 from lfdkit.types import Demonstration, DemoSet
 
 #: Penalties tried by ``smoothing: gcv``, relative to ``trace(B'B) / trace(D'D)``.
@@ -82,63 +84,49 @@ def _c1_constraints(n_segments: int) -> np.ndarray:
     return rows
 
 
-@REPRESENTATIONS.register("bezier")
-class BezierRepresentation(Representation):
-    """Least-squares Bézier fit of every demonstration.
+@dataclass(frozen=True)
+class BezierConfig(Config):
+    method: Literal["quadratic", "bernstein"] = param(
+        "quadratic", "quadratic: a composite of quadratic segments; bernstein: one curve"
+    )
+    n_segments: int = param(24, "segments of the composite curve", ge=1)
+    continuity: Literal[0, 1] = param(1, "1: C1 joins (tangent-continuous); 0: C0")
+    degree: int = param(15, "degree of the single Bernstein curve", ge=1)
+    n_points: int | None = param(
+        None, "samples of the reconstructed demonstrations (null: as the input)", ge=2
+    )
+    n_augment: int = param(9, "augmented copies per demonstration in the training set", ge=0)
+    time_warp: float = param(
+        0.05, "strength of the random time warp of augmented copies", ge=0, lt=0.5
+    )
+    mix: bool = param(True, "augmented copies mix the control points of two demos of a class")
+    jitter: float = param(0.0, "standard deviation of control-point noise, in input units", ge=0)
+    smoothing: Literal["gcv"] | float = param(
+        "gcv",
+        "gcv: the penalty chosen per class by generalised cross-validation; or a fixed "
+        "relative penalty lambda >= 0 (0: plain least squares)",
+        ge=0,
+        expected="'gcv' or a number >= 0",
+    )
 
-    Args:
-        method: ``quadratic`` (composite of quadratic segments) or ``bernstein`` (one curve).
-        n_segments: segments of the composite curve.
-        continuity: 1 for C1 joins (tangent-continuous), 0 for C0.
-        degree: degree of the single Bernstein curve.
-        n_points: samples of the reconstructed demonstrations (``None``: as the input).
-        n_augment: augmented copies per demonstration in :meth:`training_set`.
-        time_warp: strength of the random time warp of augmented copies (0..0.5).
-        mix: mix control points of two random demonstrations of the same class.
-        jitter: standard deviation of control-point noise, in input units.
-        smoothing: ``gcv`` (the penalty chosen per class by generalised cross-validation) or
-            a fixed relative penalty ``lambda >= 0`` (0: plain least squares).
-    """
-
-    def __init__(
-        self,
-        method: Literal["quadratic", "bernstein"] = "quadratic",
-        n_segments: int = 24,
-        continuity: Literal[0, 1] = 1,
-        degree: int = 15,
-        n_points: int | None = None,
-        n_augment: int = 9,
-        time_warp: float = 0.05,
-        mix: bool = True,
-        jitter: float = 0.0,
-        smoothing: Literal["gcv"] | float = "gcv",
-    ) -> None:
-        if n_segments < 1 or degree < 1:
-            raise ConfigError("representation 'bezier': n_segments and degree must be >= 1")
-        if not 0.0 <= time_warp < 0.5:
-            raise ConfigError(
-                f"representation 'bezier': time_warp must be in [0, 0.5), got {time_warp}"
-            )
-        if n_augment < 0 or jitter < 0:
-            raise ConfigError("representation 'bezier': n_augment and jitter must be >= 0")
-        if smoothing != "gcv" and not (isinstance(smoothing, float) and 0 <= smoothing < np.inf):
-            raise ConfigError(
-                f"representation 'bezier': smoothing must be 'gcv' or a number >= 0, got "
-                f"{smoothing!r}"
-            )
+    def check(self) -> None:
         check_memory(
-            FLOAT64 * (n_points or 2) * (3 * n_segments + degree + 3 * (n_augment + 1)),
+            FLOAT64
+            * (self.n_points or 2)
+            * (3 * self.n_segments + self.degree + 3 * (self.n_augment + 1)),
             "representation 'bezier'",
             "lower representation.n_points, n_segments, degree or n_augment",
         )
-        self.method, self.n_segments, self.continuity, self.degree = (
-            method,
-            n_segments,
-            continuity,
-            degree,
-        )
-        self.n_points, self.n_augment, self.time_warp = n_points, n_augment, time_warp
-        self.mix, self.jitter, self.smoothing = mix, jitter, smoothing
+
+
+@REPRESENTATIONS.register("bezier", BezierConfig)
+class BezierRepresentation(Representation):
+    """Least-squares Bézier fit of every demonstration (parameters: :class:`BezierConfig`)."""
+
+    config: BezierConfig
+
+    def __init__(self, *args: Any, **params: Any) -> None:
+        super().__init__(*args, **params)
         self.controls: list[np.ndarray] = []  # per demo: (n_controls, n_dims)
         self.demos: DemoSet | None = None
         self.fit_rmse: list[float] = []
@@ -147,12 +135,16 @@ class BezierRepresentation(Representation):
 
     @property
     def n_controls(self) -> int:
-        return 2 * self.n_segments + 1 if self.method == "quadratic" else self.degree + 1
+        return (
+            2 * self.config.n_segments + 1
+            if self.config.method == "quadratic"
+            else self.config.degree + 1
+        )
 
     def basis(self, t: np.ndarray) -> np.ndarray:
-        if self.method == "quadratic":
-            return quadratic_basis(t, self.n_segments)
-        return bernstein_basis(t, self.degree)
+        if self.config.method == "quadratic":
+            return quadratic_basis(t, self.config.n_segments)
+        return bernstein_basis(t, self.config.degree)
 
     def fit(self, demos: DemoSet) -> BezierRepresentation:
         self.demos, self.penalties = demos, {}
@@ -178,10 +170,14 @@ class BezierRepresentation(Representation):
     def _free_controls(self) -> np.ndarray:
         """``(n_controls, n_free)`` map from free parameters to control points: the null space
         of the C1 joins' constraints (the identity when there are none)."""
-        if self.method == "quadratic" and self.continuity == 1 and self.n_segments > 1:
+        if (
+            self.config.method == "quadratic"
+            and self.config.continuity == 1
+            and self.config.n_segments > 1
+        ):
             from scipy.linalg import null_space
 
-            return null_space(_c1_constraints(self.n_segments))
+            return null_space(_c1_constraints(self.config.n_segments))
         return np.eye(self.n_controls)
 
     def _system(self, demo: Demonstration) -> _PenalisedFit:
@@ -215,8 +211,8 @@ class BezierRepresentation(Representation):
 
     def _choose_penalty(self, systems: list[_PenalisedFit]) -> float:
         """The fixed ``smoothing``, or the GCV choice pooled over one class's ``systems``."""
-        if self.smoothing != "gcv":
-            return float(self.smoothing)
+        if self.config.smoothing != "gcv":
+            return float(self.config.smoothing)
         n_samples = sum(s.n_observations for s in systems)
         if n_samples <= sum(s.n_parameters for s in systems) + 2:
             return 0.0  # no residual degrees of freedom to judge the noise by
@@ -241,7 +237,7 @@ class BezierRepresentation(Representation):
             raise RuntimeError("call fit() before reconstruct()")
         out = []
         for i, demo in enumerate(self.demos):
-            n = n_points or self.n_points or demo.n_points
+            n = n_points or self.config.n_points or demo.n_points
             out.append(self._sample(i, np.linspace(0.0, 1.0, n)))
         return self.demos.replace(out)
 
@@ -264,15 +260,17 @@ class BezierRepresentation(Representation):
         for i, demo in enumerate(base):
             peers = [j for j, label in enumerate(labels) if label == demo.label]
             rank = peers.index(i)
-            for pair in range((self.n_augment + 1) // 2):
+            for pair in range((self.config.n_augment + 1) // 2):
                 partner = self.controls[peers[(rank + 1 + pair) % len(peers)]]
-                whole = 2 * pair + 1 < self.n_augment  # the last copy of an odd count is alone
+                whole = (
+                    2 * pair + 1 < self.config.n_augment
+                )  # the last copy of an odd count is alone
                 weight = rng.uniform(0.0, 1.0) if whole else 0.5
-                amplitudes = self.time_warp * rng.uniform(-1.0, 1.0, 2) * whole
-                noise = self.jitter * rng.standard_normal(partner.shape) * whole
+                amplitudes = self.config.time_warp * rng.uniform(-1.0, 1.0, 2) * whole
+                noise = self.config.jitter * rng.standard_normal(partner.shape) * whole
                 for sign in (1.0, -1.0)[: 1 + whole]:
                     controls = self.controls[i]
-                    if self.mix:
+                    if self.config.mix:
                         w = weight if sign > 0 else 1.0 - weight
                         controls = w * controls + (1.0 - w) * partner
                     controls = controls + sign * noise
@@ -285,11 +283,11 @@ class BezierRepresentation(Representation):
         if not self.fit_rmse:
             return {}
         return {
-            "method": self.method,
+            "method": self.config.method,
             "n_controls": self.n_controls,
             "fit_rmse_mean": float(np.mean(self.fit_rmse)),
             "fit_rmse_max": float(np.max(self.fit_rmse)),
-            "smoothing": self.smoothing,
+            "smoothing": self.config.smoothing,
             "penalties": dict(self.penalties),
         }
 

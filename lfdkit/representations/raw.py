@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from lfdkit.filters.resample import resample_demo
@@ -14,7 +16,8 @@ from lfdkit.types import DemoSet
 class RawRepresentation(Representation):
     """Keeps the demonstrations; ``reconstruct`` resamples them uniformly in time."""
 
-    def __init__(self) -> None:
+    def __init__(self, *args: Any, **params: Any) -> None:
+        super().__init__(*args, **params)
         self.demos: DemoSet | None = None
 
     def fit(self, demos: DemoSet) -> RawRepresentation:

@@ -23,8 +23,9 @@ import numpy as np
 
 from lfdkit.atomic import atomic_path
 from lfdkit.budget import check_simulated_time
-from lfdkit.errors import ConfigError, DataError
+from lfdkit.errors import DataError
 from lfdkit.robots.base import Execution, Robot
+from lfdkit.schema import Config, param
 from lfdkit.types import Demonstration
 
 Timing = Literal["max_speed", "demonstration"]
@@ -289,64 +290,60 @@ def compare_paths(commanded: np.ndarray, executed: np.ndarray) -> dict[str, floa
     }
 
 
+@dataclass(frozen=True)
+class DrawingConfig(Config):
+    """The parameters every drawing robot (``kinematic``, ``ur5e``) shares."""
+
+    origin: list[float] = param(
+        (0.0, 0.0, 0.805), "world position (m) of the dataset origin on the plane"
+    )
+    orientation_deg: list[float] = param(
+        (0.0, 0.0, 90.0), "roll, pitch, yaw (degrees, extrinsic x-y-z) of the plane frame"
+    )
+    scale: float = param(0.002, "metres per dataset unit", gt=0)
+    max_speed: float = param(0.08, "largest pen speed, m/s", gt=0)
+    max_acceleration: float = param(
+        0.5, "largest tangential and centripetal pen acceleration, m/s^2", gt=0
+    )
+    timing: Timing = param(
+        "max_speed",
+        "max_speed: as fast as the limits allow (slower in bends); demonstration: the "
+        "trajectory's own time stamps, slowed where they exceed max_speed",
+    )
+    control_freq: int = param(50, "waypoints per second; must divide the simulator's 500 Hz", ge=1)
+
+    def check(self) -> None:
+        if len(self.origin) != 3 or len(self.orientation_deg) != 3:
+            self.fail(
+                "origin needs [x, y, z] metres and orientation_deg [roll, pitch, yaw] degrees; "
+                f"got {list(self.origin)} and {list(self.orientation_deg)}"
+            )
+        if SIMULATION_HZ % self.control_freq:
+            divisors = [f for f in range(1, SIMULATION_HZ + 1) if SIMULATION_HZ % f == 0]
+            self.fail(
+                f"control_freq must divide the simulator's {SIMULATION_HZ} Hz, one of "
+                f"{divisors}; got {self.control_freq}"
+            )
+
+
 class DrawingRobot(Robot):
     """A robot that draws a trajectory on a plane and records the pen's path.
 
     Subclasses implement :meth:`_track`; everything before it (mapping, reach check, timing) and
     after it (scores, figures) is shared, so the ``kinematic`` robot tests the same code path as
-    the simulated ``ur5e``.
-
-    Args:
-        origin: world position (m) of the dataset origin on the plane.
-        orientation_deg: roll, pitch, yaw (degrees, extrinsic x-y-z) of the plane frame.
-        scale: metres per dataset unit.
-        max_speed: largest pen speed, m/s.
-        max_acceleration: largest tangential and centripetal pen acceleration, m/s^2.
-        timing: ``max_speed`` (as fast as the limits allow, slower in bends) or
-            ``demonstration`` (the trajectory's own time stamps, slowed where they exceed
-            ``max_speed``).
-        control_freq: waypoints per second; must divide the simulator's 500 Hz.
+    the simulated ``ur5e``. Parameters: :class:`DrawingConfig`.
     """
 
     workspace: Workspace = UR5E_CELL
+    config: DrawingConfig
 
-    def __init__(
-        self,
-        origin: Sequence[float],
-        orientation_deg: Sequence[float],
-        scale: float,
-        max_speed: float,
-        max_acceleration: float,
-        timing: Timing,
-        control_freq: int,
-    ) -> None:
-        name = self.registry_name
-        if len(origin) != 3 or len(orientation_deg) != 3:
-            raise ConfigError(
-                f"robot '{name}': origin needs [x, y, z] metres and orientation_deg "
-                f"[roll, pitch, yaw] degrees; got {list(origin)} and {list(orientation_deg)}"
-            )
-        for key, value in (
-            ("scale", scale),
-            ("max_speed", max_speed),
-            ("max_acceleration", max_acceleration),
-        ):
-            if not value > 0:
-                raise ConfigError(f"robot '{name}': {key} must be > 0, got {value}")
-        if timing not in ("max_speed", "demonstration"):
-            raise ConfigError(
-                f"robot '{name}': timing must be 'max_speed' or 'demonstration', got {timing!r}"
-            )
-        if control_freq < 1 or SIMULATION_HZ % control_freq:
-            divisors = [f for f in range(1, SIMULATION_HZ + 1) if SIMULATION_HZ % f == 0]
-            raise ConfigError(
-                f"robot '{name}': control_freq must divide the simulator's {SIMULATION_HZ} Hz, "
-                f"one of {divisors}; got {control_freq}"
-            )
-        self.plane = DrawingPlane.from_config(origin, orientation_deg, scale)
-        self.max_speed, self.max_acceleration = float(max_speed), float(max_acceleration)
-        self.timing: Timing = timing
-        self.control_freq = int(control_freq)
+    def __init__(self, *args: Any, **params: Any) -> None:
+        super().__init__(*args, **params)
+        c = self.config
+        self.plane = DrawingPlane.from_config(c.origin, c.orientation_deg, c.scale)
+        self.max_speed, self.max_acceleration = c.max_speed, c.max_acceleration
+        self.timing: Timing = c.timing
+        self.control_freq = c.control_freq
 
     def in_dataset_units(self, world: np.ndarray) -> np.ndarray:
         """World positions ``(n, 3)`` m in plane coordinates, dataset units."""

@@ -7,9 +7,10 @@ in one log line which robot ran. It takes the ``ur5e`` robot's parameters
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
-import inspect
 import logging
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -17,6 +18,8 @@ import numpy as np
 
 from lfdkit.registry import ROBOTS
 from lfdkit.robots.base import Execution, Robot
+from lfdkit.robots.kinematic import KinematicConfig
+from lfdkit.robots.ur5e import Ur5eConfig
 from lfdkit.types import Demonstration
 
 if TYPE_CHECKING:
@@ -30,7 +33,12 @@ def simulator_available() -> bool:
     return all(importlib.util.find_spec(name) is not None for name in ("robosuite", "mujoco"))
 
 
-@ROBOTS.register("auto")
+@dataclass(frozen=True)
+class AutoConfig(Ur5eConfig):
+    """The ``ur5e`` robot's parameters (the ``kinematic`` robot takes those it shares)."""
+
+
+@ROBOTS.register("auto", AutoConfig)
 class AutoRobot(Robot):
     """The ``ur5e`` robot if the simulator is installed, else ``kinematic``; same parameters.
 
@@ -38,13 +46,17 @@ class AutoRobot(Robot):
     (``plane``, ...); ``registry_name`` is the chosen robot's name, so reports say which ran.
     """
 
-    def __init__(self, **params: Any) -> None:
+    config: AutoConfig
+
+    def __init__(self, *args: Any, **params: Any) -> None:
+        super().__init__(*args, **params)
+        chosen = self.config.to_dict()
         if simulator_available():
-            self.robot: Robot = ROBOTS.build("ur5e", params)
+            self.robot: Robot = ROBOTS.build("ur5e", chosen)
             log.info("robot: the simulated UR5e (robosuite, MuJoCo)")
         else:
-            shared = inspect.signature(ROBOTS.get("kinematic").__init__).parameters
-            self.robot = ROBOTS.build("kinematic", {k: v for k, v in params.items() if k in shared})
+            shared = {f.name for f in dataclasses.fields(KinematicConfig)}
+            self.robot = ROBOTS.build("kinematic", {k: v for k, v in chosen.items() if k in shared})
             log.warning(
                 "robot: robosuite is not installed, so the kinematic robot (perfect tracking, no "
                 "simulator) draws instead of the UR5e; pip install -c constraints.txt -e '.[sim]'"

@@ -9,7 +9,8 @@ against the arm's reach before it is sent, and scores the run (``robot.online.*`
 from __future__ import annotations
 
 from abc import abstractmethod
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
@@ -17,7 +18,7 @@ import numpy as np
 
 from lfdkit.atomic import atomic_path
 from lfdkit.errors import ConfigError
-from lfdkit.robots._drawing import DrawingRobot, compare_paths
+from lfdkit.robots._drawing import DrawingConfig, DrawingRobot, compare_paths
 from lfdkit.robots.base import Execution
 from lfdkit.robots.replan import (
     DmpReplanner,
@@ -29,6 +30,7 @@ from lfdkit.robots.replan import (
     SimilarityReplanner,
     Tick,
 )
+from lfdkit.schema import param
 from lfdkit.types import Demonstration
 
 Method = Literal["none", "affine", "dmp"]
@@ -65,47 +67,67 @@ def summarise(record: OnlineRecord, rate_hz: float, max_speed: float) -> dict[st
     }
 
 
+@dataclass(frozen=True)
+class OnlineConfig(DrawingConfig):
+    """A drawing robot's parameters with those of the online mode (``replan``, ``goal_*``)."""
+
+    replan: str = param(
+        "none",
+        "none: execute the plan as it is; affine: re-map the rest of the path by a similarity "
+        "every tick; dmp: the peer",
+    )
+    goal_motion: str = param("none", "scripted goal motion: none, drift, jump or circle")
+    goal_velocity: list[float] = param((0.0, 0.0), "drift velocity, dataset units/s (plane frame)")
+    goal_jump_s: float = param(1.0, "time of the jump, s", ge=0)
+    goal_offset: list[float] = param((0.0, 0.0), "the jump, dataset units (plane frame)")
+    goal_radius: float = param(0.0, "radius of the circle, dataset units", ge=0)
+    goal_period_s: float = param(2.0, "one turn of the circle takes this long, s", gt=0)
+    predict_goal: bool = param(False, "aim at the goal extrapolated from its recent motion")
+
+    @property
+    def motion(self) -> GoalMotion:
+        """The scripted goal motion the ``goal_*`` keys describe (checked there)."""
+        return GoalMotion(
+            self.goal_motion,  # type: ignore[arg-type]
+            tuple(self.goal_velocity),
+            self.goal_jump_s,
+            tuple(self.goal_offset),
+            self.goal_radius,
+            self.goal_period_s,
+        )
+
+    def check(self) -> None:
+        super().check()
+        replan = check_method(self._owner(), self.replan)
+        motion = self.motion
+        if replan != "none" and self.timing != "max_speed":
+            self.fail(
+                f"robot.replan={replan} re-times the path at every tick as fast as the limits "
+                "allow; set robot.timing=max_speed"
+            )
+        if replan == "none" and motion.motion != "none":
+            self.fail(
+                f"goal_motion={motion.motion} needs robot.replan=affine (or dmp, the peer) to "
+                "follow the moving goal"
+            )
+
+
 class ReplanningRobot(DrawingRobot):
     """A drawing robot with an online mode: ``replan`` ``affine`` or ``dmp`` re-plans every
     control tick for a goal that moves (scripted by the ``goal_*`` keys, or any Python
-    :data:`GoalSource` given to :meth:`set_goal_source`).
+    :data:`GoalSource` given to :meth:`set_goal_source`). Parameters: :class:`OnlineConfig`.
 
-    Subclasses call :meth:`_configure_online` and implement :meth:`_track_online`.
+    Subclasses implement :meth:`_track_online`.
     """
 
-    replan: Method = "none"
-    predict_goal: bool = False
-    motion: GoalMotion = GoalMotion()
-    _goal_source: GoalSource | None = None
+    config: OnlineConfig
 
-    def _configure_online(
-        self,
-        replan: str,
-        goal_motion: str,
-        goal_velocity: Sequence[float],
-        goal_jump_s: float,
-        goal_offset: Sequence[float],
-        goal_radius: float,
-        goal_period_s: float,
-        predict_goal: bool,
-    ) -> None:
-        """Check and keep the online settings (the robot's ``replan``, ``goal_*`` and
-        ``predict_goal`` keys)."""
-        self.replan = check_method(self.registry_name, replan)
-        self.predict_goal = bool(predict_goal)
-        self.motion = motion_from_config(
-            goal_motion, goal_velocity, goal_jump_s, goal_offset, goal_radius, goal_period_s
-        )
-        if self.replan != "none" and self.timing != "max_speed":
-            raise ConfigError(
-                f"robot '{self.registry_name}': robot.replan={self.replan} re-times the path at "
-                "every tick as fast as the limits allow; set robot.timing=max_speed"
-            )
-        if self.replan == "none" and self.motion.motion != "none":
-            raise ConfigError(
-                f"robot '{self.registry_name}': goal_motion={self.motion.motion} needs "
-                "robot.replan=affine (or dmp, the peer) to follow the moving goal"
-            )
+    def __init__(self, *args: Any, **params: Any) -> None:
+        super().__init__(*args, **params)
+        self.replan: Method = self.config.replan  # type: ignore[assignment]
+        self.predict_goal = self.config.predict_goal
+        self.motion = self.config.motion
+        self._goal_source: GoalSource | None = None
 
     def set_goal_source(self, source: GoalSource | None) -> None:
         """Follow ``source`` (``time_s -> (3,)`` world metres, or None to keep the goal) in
@@ -259,30 +281,11 @@ def plot_online(robot: DrawingRobot, execution: Execution, path: Path) -> Path:
     return path
 
 
-def check_method(name: str, method: object) -> Method:
-    """``robot.replan`` checked where it enters."""
+def check_method(owner: str, method: object) -> Method:
+    """``robot.replan`` checked where it enters (``owner``: ``"robot 'ur5e'"``)."""
     if method not in ("none", "affine", "dmp"):
         raise ConfigError(
-            f"robot '{name}': replan = {method!r} should be none (execute the plan as it is), "
+            f"{owner}: replan = {method!r} should be none (execute the plan as it is), "
             "affine (re-map the rest of the path by a similarity every tick) or dmp (the peer)"
         )
     return method  # type: ignore[return-value]
-
-
-def motion_from_config(
-    motion: str,
-    velocity: Sequence[float],
-    jump_s: float,
-    offset: Sequence[float],
-    radius: float,
-    period_s: float,
-) -> GoalMotion:
-    """A :class:`GoalMotion` from the robot's ``goal_*`` keys (checked there)."""
-    return GoalMotion(
-        motion,  # type: ignore[arg-type]
-        tuple(float(v) for v in velocity),
-        float(jump_s),
-        tuple(float(v) for v in offset),
-        float(radius),
-        float(period_s),
-    )

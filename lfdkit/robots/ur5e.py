@@ -16,94 +16,60 @@ from __future__ import annotations
 
 import itertools
 import time
-from collections.abc import Container, Iterable, Iterator, Sequence
+from collections.abc import Container, Iterable, Iterator
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from lfdkit.errors import ConfigError
 from lfdkit.registry import ROBOTS
-from lfdkit.robots._drawing import Timing
-from lfdkit.robots.online import ReplanningRobot
+from lfdkit.robots.online import OnlineConfig, ReplanningRobot
 from lfdkit.robots.replan import PREVIEW_TICKS, Tick
+from lfdkit.schema import param
 
 
-@ROBOTS.register("ur5e")
+@dataclass(frozen=True)
+class Ur5eConfig(OnlineConfig):
+    kp: float = param(2000.0, "OSC stiffness (position and orientation), 1/s^2", gt=0, le=5000)
+    damping_ratio: float = param(
+        1.5, "OSC damping ratio; above 1 because the simulated loop rings at 1", gt=0, le=5
+    )
+    feedforward: bool = param(
+        True, "lead the set-point by the controller's lag (see the module docstring)"
+    )
+    settle_s: float = param(
+        0.5, "seconds the pen holds the start before drawing (and, online, the last command)", ge=0
+    )
+    camera_frames: int = param(
+        16, "offscreen frames over the drawing (0: no rendering, no OpenGL needed)", ge=0
+    )
+    frame_size: list[int] = param(
+        (320, 240), "[width, height] of a frame, pixels", ge=16, each=True
+    )
+    camera_view: list[float] = param(
+        (140.0, -25.0, 1.7),
+        "[azimuth, elevation, distance] (deg, deg, m) of the camera, which looks between the "
+        "drawn path's middle and the arm's shoulder from at least 3 times the path's size",
+    )
+
+    def check(self) -> None:
+        super().check()
+        if len(self.frame_size) != 2 or len(self.camera_view) != 3:
+            self.fail(
+                "frame_size needs [width, height] >= 16 pixels and camera_view "
+                f"[azimuth, elevation, distance]; got {list(self.frame_size)} and "
+                f"{list(self.camera_view)}"
+            )
+
+
+@ROBOTS.register("ur5e", Ur5eConfig)
 class Ur5eRobot(ReplanningRobot):
-    """A UR5e in robosuite drawing on a plane above its table.
+    """A UR5e in robosuite drawing on a plane above its table (parameters: :class:`Ur5eConfig`)."""
 
-    Args (and those of :class:`lfdkit.robots._drawing.DrawingRobot`):
-        kp: OSC stiffness (position and orientation), 1/s^2.
-        damping_ratio: OSC damping ratio; above 1 because the simulated loop rings at 1.
-        feedforward: lead the set-point by the controller's lag (see the module docstring).
-        settle_s: seconds the pen holds the start before drawing.
-        camera_frames: offscreen frames over the drawing (0: no rendering, no OpenGL needed).
-        frame_size: ``[width, height]`` of a frame, pixels.
-        camera_view: ``[azimuth, elevation, distance]`` (degrees, degrees, m) of the camera,
-            which looks between the middle of the drawn path and the arm's shoulder (so the
-            frames show the arm writing) from at least 3 times the path's size.
-        replan, goal_*: the online mode, see :class:`lfdkit.robots.online.ReplanningRobot`;
-            online, the pen holds the last command for ``settle_s`` before its final position
-            is read.
-    """
+    config: Ur5eConfig
 
-    def __init__(
-        self,
-        origin: Sequence[float] = (0.0, 0.0, 0.805),
-        orientation_deg: Sequence[float] = (0.0, 0.0, 90.0),
-        scale: float = 0.002,
-        max_speed: float = 0.08,
-        max_acceleration: float = 0.5,
-        timing: Timing = "max_speed",
-        control_freq: int = 50,
-        kp: float = 2000.0,
-        damping_ratio: float = 1.5,
-        feedforward: bool = True,
-        settle_s: float = 0.5,
-        camera_frames: int = 16,
-        frame_size: Sequence[int] = (320, 240),
-        camera_view: Sequence[float] = (140.0, -25.0, 1.7),
-        replan: str = "none",
-        goal_motion: str = "none",
-        goal_velocity: Sequence[float] = (0.0, 0.0),
-        goal_jump_s: float = 1.0,
-        goal_offset: Sequence[float] = (0.0, 0.0),
-        goal_radius: float = 0.0,
-        goal_period_s: float = 2.0,
-        predict_goal: bool = False,
-    ) -> None:
-        super().__init__(
-            origin, orientation_deg, scale, max_speed, max_acceleration, timing, control_freq
-        )
-        self._configure_online(
-            replan,
-            goal_motion,
-            goal_velocity,
-            goal_jump_s,
-            goal_offset,
-            goal_radius,
-            goal_period_s,
-            predict_goal,
-        )
-        if not 0 < kp <= 5000 or not 0 < damping_ratio <= 5:
-            raise ConfigError(
-                f"robot 'ur5e': kp must be in (0, 5000] and damping_ratio in (0, 5]; got "
-                f"{kp} and {damping_ratio}"
-            )
-        if settle_s < 0 or camera_frames < 0:
-            raise ConfigError(
-                f"robot 'ur5e': settle_s and camera_frames must be >= 0, got {settle_s} "
-                f"and {camera_frames}"
-            )
-        if len(frame_size) != 2 or min(frame_size) < 16 or len(camera_view) != 3:
-            raise ConfigError(
-                "robot 'ur5e': frame_size needs [width, height] >= 16 pixels and camera_view "
-                f"[azimuth, elevation, distance]; got {list(frame_size)} and {list(camera_view)}"
-            )
-        self.kp, self.damping_ratio = float(kp), float(damping_ratio)
-        self.feedforward, self.settle_s = feedforward, float(settle_s)
-        self.camera_frames = int(camera_frames)
-        self.frame_size, self.camera_view = tuple(frame_size), tuple(camera_view)
+    def __init__(self, *args: Any, **params: Any) -> None:
+        super().__init__(*args, **params)
         self._sim: Any = None  # built on first use: importing robosuite takes seconds
 
     @property
@@ -112,7 +78,7 @@ class Ur5eRobot(ReplanningRobot):
         if self._sim is None:
             from lfdkit.robots._ur5e_sim import Ur5eSim
 
-            self._sim = Ur5eSim(self.control_freq, self.kp, self.damping_ratio)
+            self._sim = Ur5eSim(self.control_freq, self.config.kp, self.config.damping_ratio)
         return self._sim
 
     def setpoints(self, times: np.ndarray, commanded: np.ndarray) -> np.ndarray:
@@ -123,28 +89,28 @@ class Ur5eRobot(ReplanningRobot):
         ``p(t)`` exactly, taken half a control step ahead because each set-point is held for a
         step.
         """
-        if not self.feedforward:
+        if not self.config.feedforward:
             return commanded
         step = 1.0 / self.control_freq
         velocity = np.gradient(commanded, step, axis=0)
         acceleration = np.gradient(velocity, step, axis=0)
-        lag_s = 2.0 * self.damping_ratio / np.sqrt(self.kp)
-        ideal = commanded + lag_s * velocity + acceleration / self.kp
+        lag_s = 2.0 * self.config.damping_ratio / np.sqrt(self.config.kp)
+        ideal = commanded + lag_s * velocity + acceleration / self.config.kp
         ahead = np.minimum(times + 0.5 * step, times[-1])
         return np.stack([np.interp(ahead, times, ideal[:, d]) for d in range(3)], axis=1)
 
     def _camera(self, path: np.ndarray) -> Any:
         """A :class:`~lfdkit.robots._ur5e_sim.Camera` looking at ``path`` ``(m, 3)`` m, or None
         without frames."""
-        if not self.camera_frames:
+        if not self.config.camera_frames:
             return None
         from lfdkit.robots._ur5e_sim import Camera
 
         low, high = path.min(axis=0), path.max(axis=0)
-        azimuth, elevation, distance = self.camera_view
+        azimuth, elevation, distance = self.config.camera_view
         view = (azimuth, elevation, max(distance, 3.0 * float(np.max(high - low))))
         lookat = 0.6 * (0.5 * (low + high)) + 0.4 * np.asarray(self.workspace.shoulder)
-        return Camera(self.sim.model, self.frame_size, lookat, view)
+        return Camera(self.sim.model, self.config.frame_size, lookat, view)
 
     def _draw(
         self,
@@ -163,7 +129,9 @@ class Ur5eRobot(ReplanningRobot):
         started = time.perf_counter()
         sim = self.sim
         self._rotvec = pen_rotvec(sim.home_rotation, self.plane.normal)
-        sim.move_to(start, self._rotvec, self.max_speed, self.max_acceleration, self.settle_s)
+        sim.move_to(
+            start, self._rotvec, self.max_speed, self.max_acceleration, self.config.settle_s
+        )
         camera = self._camera(path)
         substeps_before = sim.n_substeps
         drawing_started = time.perf_counter()
@@ -190,7 +158,7 @@ class Ur5eRobot(ReplanningRobot):
     def _track(
         self, times: np.ndarray, commanded: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray | None, dict[str, Any]]:
-        frame_steps = np.linspace(0, len(times) - 1, self.camera_frames).round().astype(int)
+        frame_steps = np.linspace(0, len(times) - 1, self.config.camera_frames).round().astype(int)
         setpoints = zip(self.setpoints(times, commanded), itertools.repeat(None))
         return self._draw(setpoints, commanded[0], commanded, set(frame_steps.tolist()))
 
@@ -199,7 +167,11 @@ class Ur5eRobot(ReplanningRobot):
     ) -> tuple[np.ndarray, np.ndarray | None, dict[str, Any], np.ndarray]:
         ticks = iter(ticks)
         first = next(ticks)
-        every = max(1, len(static_path) // self.camera_frames) if self.camera_frames else 1
+        every = (
+            max(1, len(static_path) // self.config.camera_frames)
+            if self.config.camera_frames
+            else 1
+        )
         history = [first.command, first.command]  # the pen rests at the start before tick 0
         window_times = np.arange(3 + PREVIEW_TICKS) / self.control_freq
 
@@ -212,6 +184,6 @@ class Ur5eRobot(ReplanningRobot):
         executed, frames, info = self._draw(
             setpoints(), first.command, static_path, range(0, 2**62, every)
         )
-        for _ in range(int(round(self.settle_s * self.control_freq))):
+        for _ in range(int(round(self.config.settle_s * self.control_freq))):
             self.sim.command(history[-1], self._rotvec)
         return executed, frames, info, self.sim.pen_pose()[0]

@@ -15,7 +15,7 @@ their moving average, both Adam optimisers, the loss history and torch's random 
 
 from __future__ import annotations
 
-import inspect
+import dataclasses
 import math
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -98,14 +98,13 @@ def mapping(value: Any) -> str | None:
 
 
 def gan_params(value: Any) -> str | None:
-    """Every constructor parameter of the GAN learner, each valid (as the registry checks a
-    config's)."""
-    from lfdkit.learners.gan.learner import GanLearner
+    """Every field of the GAN learner's config, each valid (as the registry checks a config's)."""
+    from lfdkit.learners.gan.config import GanConfig
     from lfdkit.registry import LEARNERS
 
     if not isinstance(value, dict):
         return f"should be a mapping, got {type(value).__name__}"
-    expected = [k for k in inspect.signature(GanLearner.__init__).parameters if k != "self"]
+    expected = [f.name for f in dataclasses.fields(GanConfig)]
     missing = [k for k in expected if k not in value]
     extra = sorted(set(value) - set(expected))
     if missing or extra:

@@ -24,17 +24,17 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from lfdkit.atomic import atomic_path, write_text
-from lfdkit.budget import check_memory, gan_training_bytes
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.filters.resample import resample_demo
 from lfdkit.interrupt import RunInterrupted, graceful_stop
 from lfdkit.learners.base import Learner
 from lfdkit.learners.gan import checkpoint_schema
+from lfdkit.learners.gan.config import GanConfig
 from lfdkit.registry import LEARNERS
 from lfdkit.rundir import FIGURES_DIR, TRAINING_CHECKPOINT
 from lfdkit.types import Demonstration, DemoSet
@@ -87,174 +87,17 @@ def _unreadable(path: Path, err: Exception) -> str:
     return f"truncated or damaged: {first_line[:120]}"
 
 
-def _check(condition: bool, key: str, expected: str, value: Any) -> None:
-    if not condition:
-        raise ConfigError(f"learner 'gan': {key} must be {expected}, got {value!r}")
-
-
-@LEARNERS.register("gan")
+@LEARNERS.register("gan", GanConfig)
 class GanLearner(Learner):
-    """Conditional GAN over whole trajectories (paper eq. 13-17).
+    """Conditional GAN over whole trajectories (paper eq. 13-17); parameters:
+    :class:`~lfdkit.learners.gan.config.GanConfig`."""
 
-    Args:
-        n_points: samples of the trajectories the networks see and produce (the demonstrations
-            are resampled to it; generation resamples back to the length asked for).
-        latent_dim: size of the generator's latent noise vector; 0 (the paper: the class is the
-            generator's only input) makes the generator deterministic.
-        width: hidden units per layer of both networks.
-        depth: hidden layers of both networks.
-        epochs: maximum training epochs (one epoch: ``steps_per_epoch`` batches).
-        batch_size: demonstrations per batch (drawn with replacement).
-        steps_per_epoch: batches per epoch (``None``: training-set size / ``batch_size``).
-        lr: Adam learning rate of both networks.
-        alpha_adversarial: weight ``a1`` of the adversarial term of the generator's loss.
-        alpha_dilate: weight ``a2`` of DILATE.
-        alpha_jerk: weight ``a3`` of the mean squared jerk (third derivative in normalised time,
-            positions in the learner's normalised units).
-        alpha_reconstruction: weight ``a4`` of the mean squared pointwise distance between each
-            generated trajectory and the real one it is compared with (not in the paper: it
-            keeps the demonstrations' timing, which DILATE's shape term ignores).
-        instance_noise: standard deviation of the Gaussian noise added to the discriminator's
-            inputs, in units of the demonstrations' RMS spread about their class's mean (per
-            coordinate); 0: none.
-        lr_discriminator: Adam learning rate of the discriminator (``None``: ``lr``).
-        template: the generator adds each class's mean training trajectory to its output (a
-            fixed skip connection: the MLP learns deviations from the mean); false: the
-            paper's plain MLP.
-        beta: DILATE's weight of the shape term against the temporal term, in [0, 1].
-        gamma: soft-DTW smoothing, in squared normalised position units.
-        accuracy_tolerance: training stops early once the discriminator's accuracy has stayed
-            within this of 0.5 for ``patience`` epochs, while the generator's objective (its
-            loss without the adversarial term) has improved by less than the relative
-            ``min_delta`` over those epochs.
-        patience: epochs of the early-stopping window.
-        min_delta: relative improvement of the objective that counts as progress.
-        min_epochs: never stop before this many epochs.
-        divergence_factor: a generator loss this many times the first epoch's counts as
-            diverged (training stops and keeps the last good weights).
-        seed: seed of initialisation, batches and latent noise.
-        device: ``auto`` (CUDA when available), ``cpu`` or ``cuda``.
-        backend: soft-DTW kernels: ``auto`` (numba on CPU, torch on GPU), ``numba`` or ``torch``.
-        threads: CPU threads of torch and numba while training (restored afterwards). The
-            networks and batches are small, and torch's and numba's thread pools spin against
-            each other (and against other processes) when both have several threads on few cores.
-        ema_decay: the generator kept for generation is the exponential moving average of its
-            weights (this decay per step; 0: the last weights), which removes the optimiser's
-            step-to-step jitter from the generated trajectories.
-        checkpoint_every: write the training checkpoint every this many epochs (0: only when
-            training ends or is interrupted). Needs an output dir (the pipeline sets it).
-        progress: show a progress bar while training.
-    """
+    config: GanConfig
 
-    def __init__(
-        self,
-        n_points: int = 32,
-        latent_dim: int = 0,
-        width: int = 512,
-        depth: int = 1,
-        epochs: int = 300,
-        batch_size: int = 64,
-        steps_per_epoch: int | None = 5,
-        lr: float = 1e-4,
-        alpha_adversarial: float = 0.01,
-        alpha_dilate: float = 1.0,
-        alpha_jerk: float = 1e-9,
-        alpha_reconstruction: float = 30.0,
-        instance_noise: float = 6.0,
-        lr_discriminator: float | None = None,
-        template: bool = True,
-        beta: float = 0.9,
-        gamma: float = 0.001,
-        accuracy_tolerance: float = 0.1,
-        patience: int = 20,
-        min_delta: float = 1e-3,
-        min_epochs: int = 20,
-        divergence_factor: float = 1e4,
-        seed: int = 0,
-        device: Literal["auto", "cpu", "cuda"] = "auto",
-        backend: Literal["auto", "numba", "torch"] = "auto",
-        threads: int = 1,
-        ema_decay: float = 0.99,
-        checkpoint_every: int = 10,
-        progress: bool = True,
-    ) -> None:
-        _check(n_points >= 4, "n_points", "an integer >= 4", n_points)
-        _check(latent_dim >= 0, "latent_dim", "an integer >= 0", latent_dim)
-        _check(width >= 1 and depth >= 1, "width and depth", "integers >= 1", (width, depth))
-        _check(epochs >= 1, "epochs", "an integer >= 1", epochs)
-        _check(batch_size >= 1, "batch_size", "an integer >= 1", batch_size)
-        _check(
-            steps_per_epoch is None or steps_per_epoch >= 1,
-            "steps_per_epoch",
-            "null or an integer >= 1",
-            steps_per_epoch,
-        )
-        _check(lr > 0, "lr", "a number > 0", lr)
-        _check(
-            lr_discriminator is None or lr_discriminator > 0,
-            "lr_discriminator",
-            "null or a number > 0",
-            lr_discriminator,
-        )
-        for key, value in (
-            ("alpha_adversarial", alpha_adversarial),
-            ("alpha_dilate", alpha_dilate),
-            ("alpha_jerk", alpha_jerk),
-            ("alpha_reconstruction", alpha_reconstruction),
-            ("instance_noise", instance_noise),
-        ):
-            _check(value >= 0 and np.isfinite(value), key, "a finite number >= 0", value)
-        _check(0.0 <= beta <= 1.0, "beta", "in [0, 1]", beta)
-        _check(gamma > 0 and np.isfinite(gamma), "gamma", "a finite number > 0", gamma)
-        _check(
-            0.0 <= accuracy_tolerance <= 0.5,
-            "accuracy_tolerance",
-            "in [0, 0.5]",
-            accuracy_tolerance,
-        )
-        _check(patience >= 1, "patience", "an integer >= 1", patience)
-        _check(min_delta >= 0, "min_delta", "a number >= 0", min_delta)
-        _check(min_epochs >= 0, "min_epochs", "an integer >= 0", min_epochs)
-        _check(divergence_factor > 1, "divergence_factor", "a number > 1", divergence_factor)
-        _check(threads >= 1, "threads", "an integer >= 1", threads)
-        _check(0.0 <= ema_decay < 1.0, "ema_decay", "in [0, 1)", ema_decay)
-        _check(checkpoint_every >= 0, "checkpoint_every", "an integer >= 0", checkpoint_every)
-        check_memory(
-            gan_training_bytes(n_points, latent_dim, width, depth, batch_size),
-            "learner 'gan'",
-            "lower learner.width, n_points or batch_size",
-        )
-        self.params: dict[str, Any] = {
-            "n_points": n_points,
-            "latent_dim": latent_dim,
-            "width": width,
-            "depth": depth,
-            "epochs": epochs,
-            "batch_size": batch_size,
-            "steps_per_epoch": steps_per_epoch,
-            "lr": lr,
-            "alpha_adversarial": alpha_adversarial,
-            "alpha_dilate": alpha_dilate,
-            "alpha_jerk": alpha_jerk,
-            "alpha_reconstruction": alpha_reconstruction,
-            "instance_noise": instance_noise,
-            "lr_discriminator": lr_discriminator,
-            "template": template,
-            "beta": beta,
-            "gamma": gamma,
-            "accuracy_tolerance": accuracy_tolerance,
-            "patience": patience,
-            "min_delta": min_delta,
-            "min_epochs": min_epochs,
-            "divergence_factor": divergence_factor,
-            "seed": seed,
-            "device": device,
-            "backend": backend,
-            "threads": threads,
-            "ema_decay": ema_decay,
-            "checkpoint_every": checkpoint_every,
-            "progress": progress,
-        }
+    def __init__(self, *args: Any, **params: Any) -> None:
+        super().__init__(*args, **params)
+        #: The parameters as a plain dict (written to checkpoints, compared on resume).
+        self.params: dict[str, Any] = self.config.to_dict()
         self.output_dir: Path | None = None
         self._labels: list[str | None] = []
         self._generator: Generator | None = None
