@@ -13,6 +13,7 @@ from __future__ import annotations
 import importlib
 import logging
 import math
+import os
 import shlex
 import sys
 from pathlib import Path
@@ -48,7 +49,8 @@ def fail(message: str) -> int:
 
 
 def list_plugins(argv: list[str]) -> int:
-    """Print every registered plugin name per interface.
+    """Print every registered plugin name per interface, or, for each plugin named in
+    ``argv`` (``lfdkit plugins gan``), its parameters: type, default and meaning.
 
     Lists the built-ins, installed entry points, the plugins shipped in the project's
     ``plugins/`` folder, and what the config (with ``argv``'s overrides) lists under
@@ -56,17 +58,40 @@ def list_plugins(argv: list[str]) -> int:
     """
     from lfdkit.config import compose_checked, plugin_entries, project_root
     from lfdkit.discovery import SHIPPED_PREFIX, load_plugins
-    from lfdkit.registry import ALL
+    from lfdkit.registry import ALL, config_of, did_you_mean
+    from lfdkit.schema import describe
 
     if any(arg in ("-h", "--help") for arg in argv):
-        print("usage: lfdkit plugins [OVERRIDES...]  (e.g. lfdkit plugins preprocess=smooth)")
+        print(
+            "usage: lfdkit plugins [NAME...] [OVERRIDES...]  (e.g. lfdkit plugins gan, "
+            "lfdkit plugins preprocess=smooth)"
+        )
         return 0
+    names = [arg for arg in argv if "=" not in arg]
+    overrides = [arg for arg in argv if "=" in arg]
     shipped = [
         f"{SHIPPED_PREFIX}plugins/{p.name}" for p in sorted(project_root().glob("plugins/*.py"))
     ]
-    load_plugins([*shipped, *plugin_entries(compose_checked(argv))])
-    for kind, registry in ALL.items():
-        print(f"{kind + 's':<17}{', '.join(registry.names())}")
+    load_plugins([*shipped, *plugin_entries(compose_checked(overrides))])
+    if not names:
+        for kind, registry in ALL.items():
+            print(f"{kind + 's':<17}{', '.join(registry.names())}")
+        return 0
+    every = sorted({n for registry in ALL.values() for n in registry.names()})
+    for name in names:
+        found = [(kind, registry) for kind, registry in ALL.items() if name in registry]
+        if not found:
+            return fail(f"no plugin is named '{name}'.{did_you_mean(name, every)}")
+        for kind, registry in found:
+            cls = registry.get(name)
+            doc = " ".join((cls.__doc__ or "").split("\n\n")[0].split())
+            doc = doc.split(" (parameters")[0].split("; parameters")[0].rstrip(".") + "."
+            print(f"{kind} '{name}' ({cls.__module__}.{cls.__qualname__}): {doc}")
+            rows = describe(config_of(cls))
+            if not rows:
+                print("  (no parameters)")
+            for key, type_, default, text in rows:
+                print(f"  {key:<22} {type_:<24} {default:<16} {text}")
     return 0
 
 
@@ -191,7 +216,11 @@ def main(argv: list[str] | None = None) -> int | None:
     from lfdkit.interrupt import exit_on_signal
 
     with exit_on_signal(_farewell):
-        return _main(list(sys.argv[1:] if argv is None else argv))
+        try:
+            return _main(list(sys.argv[1:] if argv is None else argv))
+        except BrokenPipeError:  # the reader went away (lfdkit plugins gan | head)
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 0
 
 
 #: Hydra's flags that take no value and leave the overrides to be run.

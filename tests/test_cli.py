@@ -87,6 +87,16 @@ def test_plugins_listing_and_help(tmp_path: Path) -> None:
     assert (
         bad.returncode == 2 and bad.stderr.count("\n") == 1 and "Did you mean 'mean'" in bad.stderr
     )
+    described = run_cli(["plugins", "savgol", "gan"], tmp_path)
+    assert described.returncode == 0, described.stderr
+    lines = described.stdout.splitlines()
+    assert lines[0].startswith("filter 'savgol'") and "Savitzky-Golay" in lines[0]
+    window = next(line.split() for line in lines if line.split()[0] == "window")
+    assert window[1:3] == ["int", "21"] and "(>= 3)" in " ".join(window)
+    gan = {line.split()[0] for line in lines[lines.index(next(x for x in lines if "'gan'" in x)) :]}
+    assert {"alpha_dilate", "latent_dim", "instance_noise"} <= gan
+    unknown = run_cli(["plugins", "gann"], tmp_path)
+    assert unknown.returncode == 2 and "Did you mean 'gan'" in unknown.stderr
     helped = run_cli(["--help"], tmp_path)
     assert helped.returncode == 0 and "lfdkit plugins" in helped.stdout
     assert "dataset: files, handwriting, handwriting_3d, lasa" in helped.stdout
