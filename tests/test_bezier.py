@@ -112,3 +112,18 @@ def test_smoothing_must_be_gcv_or_a_number() -> None:
 
     with pytest.raises(ConfigError, match="smoothing must be 'gcv' or a number"):
         BezierRepresentation(smoothing=-1.0)
+
+
+@pytest.mark.parametrize("method", ["quadratic", "bernstein"])
+def test_the_gcv_grid_in_one_eigendecomposition_equals_one_solve_per_penalty(method: str) -> None:
+    from lfdkit.representations.bezier import GCV_GRID
+
+    demos = LasaDataset(shape="GShape").load()
+    noisy = demos[0].with_positions(
+        demos[0].positions + np.random.default_rng(0).normal(0, 1.0, demos[0].positions.shape)
+    )
+    system = BezierRepresentation(method=method)._system(noisy)
+    one_by_one = np.array([system.rss_and_trace(float(lam)) for lam in GCV_GRID])
+    rss, trace = system.rss_and_trace_grid(GCV_GRID)
+    np.testing.assert_allclose(rss, one_by_one[:, 0], rtol=1e-6)
+    np.testing.assert_allclose(trace, one_by_one[:, 1], rtol=1e-6)

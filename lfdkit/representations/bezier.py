@@ -216,10 +216,9 @@ class BezierRepresentation(Representation):
         n_samples = sum(s.n_observations for s in systems)
         if n_samples <= sum(s.n_parameters for s in systems) + 2:
             return 0.0  # no residual degrees of freedom to judge the noise by
-        scores = []
-        for penalty in GCV_GRID:
-            rss, trace = np.sum([s.rss_and_trace(penalty) for s in systems], axis=0)
-            scores.append(rss / n_samples / (1.0 - trace / n_samples) ** 2)
+        rss, trace = np.sum([s.rss_and_trace_grid(GCV_GRID) for s in systems], axis=0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            scores = rss / n_samples / (1.0 - trace / n_samples) ** 2
         return float(GCV_GRID[int(np.nanargmin(scores))]) if np.any(np.isfinite(scores)) else 0.0
 
     def _sample(
@@ -328,6 +327,29 @@ class _PenalisedFit:
         )
         theta = np.linalg.lstsq(rows, target, rcond=None)[0]
         return self.free @ theta + self.centre
+
+    def rss_and_trace_grid(self, lams: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`rss_and_trace` for every penalty in ``lams`` at once, from one
+        eigendecomposition (Demmler-Reinsch): with ``G = L L^T`` and ``L^-1 P L^-T = U S U^T``,
+        ``(G + lam P)^-1`` is diagonal in that basis, so each penalty costs ``O(p d)``.
+        Falls back to one solve per penalty when the Gram matrix is not numerically positive
+        definite."""
+        try:
+            lower = np.linalg.cholesky(self.gram)
+        except np.linalg.LinAlgError:
+            pairs = np.array([self.rss_and_trace(float(lam)) for lam in lams])
+            return pairs[:, 0], pairs[:, 1]
+        inverse = np.linalg.inv(lower)
+        values, vectors = np.linalg.eigh(inverse @ self.penalty @ inverse.T)
+        values = np.clip(values, 0.0, None)
+        coefficients = vectors.T @ (inverse @ self.rhs)  # (p, d)
+        shrink = 1.0 / (1.0 + np.asarray(lams)[:, None] * values[None, :])  # (k, p)
+        weighted = shrink[:, :, None] * coefficients[None]  # (k, p, d)
+        total = float(np.sum(self.positions**2))
+        rss = total - 2.0 * np.einsum("kpd,pd->k", weighted, coefficients)
+        rss = rss + np.einsum("kpd,kpd->k", weighted, weighted)
+        trace = shrink.sum(axis=1) * self.positions.shape[1]
+        return np.maximum(rss, 0.0), trace
 
     def rss_and_trace(self, lam: float) -> tuple[float, float]:
         """Residual sum of squares and the trace of the hat matrix, over all dims."""
