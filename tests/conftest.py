@@ -15,8 +15,9 @@ from lfdkit.discovery import load_plugins
 ROOT = project_root()
 #: The base of the tests' runs: ``experiment=quick`` (2D handwriting, mean learner, no
 #: generaliser, no robot), so that a test names only what it is about. The default run (the
-#: paper's whole pipeline) is tested on its own, with ``base=()``.
-QUICK = ("experiment=quick",)
+#: paper's whole pipeline) is tested on its own, with ``base=()``. Figures are off (drawing
+#: them is most of a quick run's time): the tests about figures add ``report.figures=true``.
+QUICK = ("experiment=quick", "report.figures=false")
 #: Sub-commands of ``lfdkit``, which take no overrides base.
 COMMANDS = ("plugins", "summary", "record")
 

@@ -15,7 +15,7 @@ from lfdkit.report import read
 
 
 def test_default_run_writes_the_report(cfg, tmp_path: Path) -> None:
-    result = Pipeline.from_config(cfg(), tmp_path).run()
+    result = Pipeline.from_config(cfg("report.figures=true"), tmp_path).run()
     metrics, trajectories = read(tmp_path)
     assert metrics["label"] == "7" and metrics["units"] == "mm"
     for key in ("mse", "rmse", "dtw", "frechet", "dca", "jerk", "start_error", "goal_error"):
@@ -32,7 +32,8 @@ def test_default_run_writes_the_report(cfg, tmp_path: Path) -> None:
 
 
 def test_run_dir_rebuilds_the_pipeline_without_data(cfg, tmp_path: Path) -> None:
-    Pipeline.from_config(cfg("dataset.as_3d=true", "preprocess=robot3d"), tmp_path).run()
+    config = cfg("dataset.as_3d=true", "preprocess=robot3d", "report.figures=true")
+    Pipeline.from_config(config, tmp_path).run()
     _, trajectories = read(tmp_path)
     again = Pipeline.from_run_dir(tmp_path)
     generated = again.generate()
@@ -137,6 +138,7 @@ def test_single_metric_and_mad_after_another_step(cfg, tmp_path: Path) -> None:
         "preprocess=robot3d",
         "~preprocess.filters.mad",
         "+preprocess.filters.mad={window:11}",
+        "report.figures=true",
     )
     done = Pipeline.from_config(moved, tmp_path).run()
     assert "preprocess_3d.png" in done.metrics["figures"]

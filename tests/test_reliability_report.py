@@ -27,7 +27,13 @@ def test_text_with_dollars_is_drawn_as_text(cfg, tmp_path: Path, name: str, unit
     for k in range(2):
         rows = "\n".join(f"{x},{y + k}" for x, y in LINE)
         (demos / name.replace("_0", f"_{k}")).write_text(f"x,y\n{rows}\n")
-    node = cfg(*MEAN_RUN, "dataset=files", f"dataset.path={demos}", "timing_repeats=1")
+    node = cfg(
+        *MEAN_RUN,
+        "dataset=files",
+        f"dataset.path={demos}",
+        "timing_repeats=1",
+        "report.figures=true",
+    )
     node.dataset.units = units  # as a YAML file would give it (Hydra's parser eats backslashes)
     out = tmp_path / "run"
     result = Pipeline.from_config(node, out).run()

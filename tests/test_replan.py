@@ -211,6 +211,7 @@ def test_pipeline_reports_the_online_run(cfg, tmp_path: Path) -> None:
         "robot.goal_motion=jump",
         "robot.goal_offset=[5,5]",
         "timing_repeats=1",
+        "report.figures=true",
     )
     result = Pipeline.from_config(config, tmp_path).run()
     metrics = json.loads((tmp_path / "metrics.json").read_text())

@@ -343,13 +343,20 @@ class _PenalisedFit:
         values, vectors = np.linalg.eigh(inverse @ self.penalty @ inverse.T)
         values = np.clip(values, 0.0, None)
         coefficients = vectors.T @ (inverse @ self.rhs)  # (p, d)
+        to_theta = inverse.T @ vectors  # theta = to_theta @ (shrink * coefficients)
         shrink = 1.0 / (1.0 + np.asarray(lams)[:, None] * values[None, :])  # (k, p)
-        weighted = shrink[:, :, None] * coefficients[None]  # (k, p, d)
-        total = float(np.sum(self.positions**2))
-        rss = total - 2.0 * np.einsum("kpd,pd->k", weighted, coefficients)
-        rss = rss + np.einsum("kpd,kpd->k", weighted, weighted)
+        # Residuals from the fitted curve itself, not ||y||^2 - ..., which cancels to rounding
+        # noise when a curve is fitted almost exactly (and GCV would then pick at random).
+        rss = np.array(
+            [
+                np.sum(
+                    (self.basis @ (to_theta @ (row[:, None] * coefficients)) - self.positions) ** 2
+                )
+                for row in shrink
+            ]
+        )
         trace = shrink.sum(axis=1) * self.positions.shape[1]
-        return np.maximum(rss, 0.0), trace
+        return rss, trace
 
     def rss_and_trace(self, lam: float) -> tuple[float, float]:
         """Residual sum of squares and the trace of the hat matrix, over all dims."""
