@@ -212,10 +212,17 @@ def test_table1_multirun_writes_its_summary(tmp_path: Path) -> None:
     )
     assert done.returncode == 0, done.stderr[-2000:]
     text = read_summary(sweep_dir)
-    assert "| promp |" in text and "| mean |" in text and "MSE (sigma=3.0)" in text
-    assert "4 of 4 jobs finished." in text
-    clean = json.loads((sweep_dir / "0" / "metrics.json").read_text())
-    assert clean["n_demos"] == {"train": 5, "test": 2}
+    rows = [line.split(" |")[0] for line in text.splitlines() if line.startswith("| ")][1:]
+    # the protocol's rows (mean on its Bezier set, promp on the raw demos) come first
+    assert rows[:4] == ["| mean bezier", "| promp raw", "| mean raw", "| promp bezier"]
+    assert "MSE (sigma=3.0)" in text and "8 of 8 jobs finished." in text
+    for job in sweep_dir.glob("[0-9]*"):
+        metrics = json.loads((job / "metrics.json").read_text())
+        assert metrics["n_demos"] == {"train": 5, "test": 2}
+        ran = yaml.safe_load((job / "config.yaml").read_text())
+        # the Bezier fit reports itself; the raw demonstrations pass through unreported
+        fitted = "fit_rmse_mean" in metrics["representation"]
+        assert fitted == (ran["representation"]["name"] == "bezier"), job
 
 
 @pytest.mark.slow

@@ -35,6 +35,7 @@ pytestmark = pytest.mark.slow
 SWEEP = [
     "experiment=table1",
     "learner=mean",
+    "representation=bezier",
     "report.figures=false",
     "plugins=[lfdkit:plugins/savgol.py]",
     "+preprocess.filters.savgol.window=21",

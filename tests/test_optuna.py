@@ -48,7 +48,7 @@ def test_four_trials_improve_on_the_first_and_write_the_best(tmp_path: Path) -> 
     space = search_space()
     for job in [sweep_dir / str(i) for i in range(4)]:
         metrics = json.loads((job / "metrics.json").read_text())
-        assert metrics["n_demos"] == {"train": 5, "test": 2}  # scored on the validation split
+        assert metrics["n_demos"] == {"train": 3, "test": 2}  # scored on the validation split
         objectives.append(metrics["reproduction"]["dtw"])
         overrides = dict(
             o.split("=", 1) for o in yaml.safe_load((job / ".hydra/overrides.yaml").read_text())

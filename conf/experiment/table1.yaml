@@ -2,6 +2,12 @@
 # Table 1 of the paper: reproduction of LASA shapes by every learner, trained on clean and on
 # noisy demonstrations (Gaussian noise sigma in LASA units, training demonstrations only) and
 # scored on held-out clean demonstrations: MSE, DTW and generation time.
+# Every learner runs on both representations, one row each ("promp raw", "promp bezier"):
+#   raw     the noisy resampled demonstrations, the input the baselines' libraries expect;
+#   bezier  lfdkit's Bezier reconstruction (smoothed, with augmented copies), its own input.
+# The protocol's rows are gan bezier and mean bezier against dmp raw, promp raw and gmr raw;
+# the other five say what the representation does for each learner (a baseline on the Bezier
+# set) and what the learner does on its own (the GAN on the raw demonstrations).
 #   lfdkit -m experiment=table1            (summary.md/csv and summary_grid.png in the sweep dir)
 #   lfdkit summary outputs/multirun/table1/<date>/<time-runid>   rebuilds the summary
 defaults:
@@ -25,8 +31,9 @@ metrics: [mse, dtw]
 
 summary:
   title: "Table 1: reproduction of LASA shapes (held-out demonstrations)"
-  rows: learner.name
-  order: [gan, dmp, promp, gmr, mean]
+  rows: [learner.name, representation.name]
+  # The protocol's rows first, each learner on its own input; then the swapped inputs.
+  order: [gan bezier, mean bezier, dmp raw, promp raw, gmr raw, gan raw, mean raw, dmp bezier, promp bezier, gmr bezier]
   columns: preprocess.filters.noise.sigma
   metrics:
     MSE: reproduction.mse
@@ -40,5 +47,6 @@ hydra:
   sweeper:
     params:
       learner: gan,dmp,promp,gmr,mean
+      representation: raw,bezier
       dataset.shape: Angle,CShape,GShape,Sshape
       preprocess.filters.noise.sigma: 0.0,3.0

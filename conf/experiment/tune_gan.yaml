@@ -1,8 +1,11 @@
 # @package _global_
 # Optuna search (hydra-optuna-sweeper, TPE) over the GAN's loss weights a1-a3 (eq. 16),
-# DILATE's beta and gamma (eq. 13-14) and the learning rate. Every trial trains on 5
+# DILATE's beta and gamma (eq. 13-14) and the learning rate. Every trial trains on the first 3
 # demonstrations of one LASA shape and returns `objective`, the DTW of the generated
-# trajectory to the 2 held-out ones (the validation split), which the sweeper minimises.
+# trajectory to demonstrations 3 and 4 (the validation split), which the sweeper minimises.
+# Demonstrations 5 and 6 are never loaded: they are the test split of every benchmark
+# (table1, lasa_benchmark, benchmarks/bench_lasa.py), and parameters chosen on them would
+# score the benchmarks on data the choice has seen (tests/test_protocol.py checks it).
 #   lfdkit -m experiment=tune_gan                       (trials one after another)
 #   lfdkit -m experiment=tune_gan hydra/launcher=joblib hydra.sweeper.n_jobs=2
 # The best parameters and value are written to <sweep dir>/optimization_results.yaml.
@@ -21,6 +24,8 @@ defaults:
 
 dataset:
   shape: Sshape
+  # The benchmarks' training demonstrations only: 0-2 train, 3-4 validate (split.n_test).
+  demos: [0, 1, 2, 3, 4]
 split:
   n_test: 2
 metrics: [dtw, mse]
