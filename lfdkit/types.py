@@ -8,8 +8,9 @@ stage consumes and produces, with free-form metadata (dataset name, units, prove
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -28,8 +29,14 @@ def magnitude_problem(values: np.ndarray, name: str = "positions") -> str | None
     finite = finite[np.isfinite(finite)]
     if finite.size == 0:
         return None
-    largest = float(np.max(np.abs(finite)))
-    spread = float(np.max(finite) - np.min(finite))
+    return _range_problem(float(np.max(finite)), float(np.min(finite)), name)
+
+
+def _range_problem(highest: float, lowest: float, name: str) -> str | None:
+    """:func:`magnitude_problem` of finite values whose largest is ``highest`` and smallest
+    ``lowest``."""
+    largest = max(abs(highest), abs(lowest))
+    spread = highest - lowest
     if largest > MAX_MAGNITUDE or 0 < largest < MIN_MAGNITUDE or 0 < spread < MIN_MAGNITUDE:
         return (
             f"has {name} of magnitude {largest:.3g} spread over {spread:.3g}; lfdkit computes "
@@ -58,37 +65,70 @@ class Demonstration:
     source: str = ""
 
     def __post_init__(self) -> None:
-        where = f" in {self.source}" if self.source else ""
+        # Each check is one pass over the array (a generated trajectory is built on a robot's
+        # control path): NaN turns the maximum into NaN, and strictly increasing time stamps
+        # with finite ends are all finite.
         positions = np.asarray(self.positions, dtype=float)
         if positions.ndim != 2 or positions.shape[0] < 2 or positions.shape[1] < 1:
             raise DataError(
-                f"demonstration{where} has positions of shape {positions.shape}; "
+                f"demonstration{self._where} has positions of shape {positions.shape}; "
                 "expected (n_points, n_dims) with at least 2 points"
             )
-        if not np.all(np.isfinite(positions)):
+        highest, lowest = float(positions.max()), float(positions.min())
+        if not (math.isfinite(highest) and math.isfinite(lowest)):
             bad = int(np.argmax(~np.isfinite(positions).all(axis=1)))
             raise DataError(
-                f"demonstration{where} has NaN or inf at point {bad}; "
+                f"demonstration{self._where} has NaN or inf at point {bad}; "
                 "remove or interpolate missing samples before loading"
             )
-        problem = magnitude_problem(positions)
+        problem = _range_problem(highest, lowest, "positions")
         if problem:
-            raise DataError(f"demonstration{where} {problem}")
+            raise DataError(f"demonstration{self._where} {problem}")
         times = np.asarray(self.times, dtype=float).reshape(-1)
         if times.shape[0] != positions.shape[0]:
             raise DataError(
-                f"demonstration{where} has {times.shape[0]} time stamps for "
+                f"demonstration{self._where} has {times.shape[0]} time stamps for "
                 f"{positions.shape[0]} points; give one time stamp per point"
             )
-        if not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0):
+        increasing = bool((times[1:] > times[:-1]).all())
+        if not (increasing and math.isfinite(times[0]) and math.isfinite(times[-1])):
             raise DataError(
-                f"demonstration{where} has time stamps that are not finite and strictly "
+                f"demonstration{self._where} has time stamps that are not finite and strictly "
                 "increasing; sort the samples or drop duplicated time stamps"
             )
         object.__setattr__(self, "positions", positions)
         object.__setattr__(self, "times", times)
         if self.label is not None:
             object.__setattr__(self, "label", str(self.label))
+
+    @property
+    def _where(self) -> str:
+        return f" in {self.source}" if self.source else ""
+
+    @classmethod
+    def trusted(
+        cls,
+        positions: np.ndarray,
+        times: np.ndarray,
+        label: str | None = None,
+        units: str = "unit",
+        source: str = "",
+    ) -> Demonstration:
+        """A demonstration of arrays that lfdkit's own code computed from checked ones, not
+        checked again: ``positions`` a float64 ``(n_points, n_dims)`` array within the bounds
+        above, ``times`` a float64 ``(n_points,)`` strictly increasing one. The checks cost a
+        1000-point trajectory as much as the mean learner's generation itself; never use this
+        for data from outside lfdkit (files, user code, another library's output)."""
+        demonstration = object.__new__(cls)
+        for name, value in (
+            ("positions", positions),
+            ("times", times),
+            ("label", None if label is None else str(label)),
+            ("units", units),
+            ("source", source),
+        ):
+            object.__setattr__(demonstration, name, value)
+        return demonstration
 
     @classmethod
     def from_positions(
@@ -118,8 +158,9 @@ class Demonstration:
     def with_positions(
         self, positions: np.ndarray, times: np.ndarray | None = None
     ) -> Demonstration:
-        """A copy with new positions (and, if given, new time stamps)."""
-        return replace(self, positions=positions, times=self.times if times is None else times)
+        """A copy with new positions (and, if given, new time stamps), checked like any."""
+        times = self.times if times is None else times
+        return type(self)(positions, times, self.label, self.units, self.source)
 
 
 @dataclass(frozen=True)

@@ -309,3 +309,29 @@ def test_built_from_the_registry_with_a_checked_option() -> None:
     assert GENERALISERS.build("affine", {"off_chord": "scaled"}).off_chord == "scaled"
     with pytest.raises(ConfigError, match="off_chord"):
         GENERALISERS.build("affine", {"off_chord": "stretched"})
+
+
+@pytest.mark.parametrize("off_chord", ["kept", "scaled"])
+def test_closed_form_map_is_the_eq22_solution(off_chord: str, rng) -> None:
+    """fit_affine's chord-frame closed form equals eq. 22 solved for a, b, c and eq. 21's c'."""
+    for _ in range(20):
+        points = np.cumsum(rng.normal(size=(300, 2)), axis=0) + rng.normal(0, 100, 2)
+        start, goal = rng.normal(0, 50, size=(2, 2))
+        fitted = fit_affine(points, start, goal, off_chord)
+        a, b, c = points[0], points[-1], points[fitted.third_point]
+        frames = []
+        for first, last in ((a, b), (start, goal)):
+            chord = last - first
+            along = chord / np.linalg.norm(chord)
+            frames.append(((first + last) / 2, along, np.array([-along[1], along[0]])))
+        (middle, along, side), (new_middle, new_along, new_side) = frames
+        k = np.linalg.norm(goal - start) / np.linalg.norm(b - a) if off_chord == "scaled" else 1.0
+        image = (
+            new_middle
+            + k * ((c - middle) @ along) * new_along
+            + k * ((c - middle) @ side) * new_side
+        )
+        matrix = solve_eq22(np.stack([a, b, c]), np.stack([start, goal, image]))
+        np.testing.assert_allclose(fitted.linear, matrix[:, :2], rtol=1e-9, atol=1e-12)
+        expected = points @ matrix[:, :2].T + matrix[:, 2]
+        np.testing.assert_allclose(fitted.apply(points), expected, rtol=1e-9, atol=1e-8)

@@ -36,3 +36,38 @@ def test_demoset_validates_and_groups() -> None:
         DemoSet(())
     with pytest.raises(DataError, match="resample"):
         DemoSet((a, Demonstration.from_positions(np.zeros((6, 2))))).stack()
+
+
+@pytest.mark.parametrize(
+    "positions,times,message",
+    [
+        ([[0.0, 1.0], [np.inf, 2.0], [3.0, 4.0]], None, "NaN or inf at point 1"),
+        ([[0.0, 1.0], [2.0, 3.0], [4.0, -np.inf]], None, "NaN or inf at point 2"),
+        ([[0.0, 1.0], [2.0, 3e101], [4.0, 5.0]], None, "magnitude 3e\\+101"),
+        ([[1e-101, 0.0], [0.0, 0.0], [0.0, 0.0]], None, "magnitude 1e-101"),
+        ([[1.0, 1.0], [1.0, 1.0 + 2e-16], [1.0, 1.0]], None, None),  # a spread of 2e-16 is fine
+        ([[7.0, 7.0], [7.0, 7.0], [7.0, 7.0]], None, None),  # no spread at all is fine too
+        ([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]], [0.0, np.nan, 1.0], "strictly increasing"),
+        ([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]], [0.0, 0.5, np.inf], "strictly increasing"),
+        ([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]], [-np.inf, 0.5, 1.0], "strictly increasing"),
+        ([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]], [0.0, 1.0, 0.5], "strictly increasing"),
+    ],
+)
+def test_every_check_of_a_demonstration_holds(positions, times, message) -> None:
+    """The one-pass checks (maximum, minimum, ordered time stamps) miss nothing."""
+    times = np.linspace(0.0, 1.0, len(positions)) if times is None else np.array(times)
+    if message is None:
+        Demonstration(np.array(positions), times)
+        return
+    with pytest.raises(DataError, match=message):
+        Demonstration(np.array(positions), times)
+
+
+def test_a_trusted_demonstration_holds_the_arrays_as_given() -> None:
+    positions, times = np.ones((4, 2)), np.linspace(0.0, 2.0, 4)
+    trusted = Demonstration.trusted(positions, times, 7, "mm", "mean:7")
+    checked = Demonstration(positions, times, 7, "mm", "mean:7")
+    assert trusted.positions is positions and trusted.times is times
+    assert (trusted.label, trusted.units, trusted.source) == ("7", "mm", "mean:7")
+    for name in ("positions", "times"):  # the same demonstration, only the checks skipped
+        np.testing.assert_array_equal(getattr(trusted, name), getattr(checked, name))

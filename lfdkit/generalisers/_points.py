@@ -32,7 +32,7 @@ def check_point(name: str, key: str, value: object, n_dims: int) -> np.ndarray:
             f"generaliser '{name}': {key} has {point.size} coordinates but the trajectory is "
             f"{n_dims}D; give [{', '.join(['x', 'y', 'z'][:n_dims])}] in dataset units"
         )
-    if not np.all(np.isfinite(point)):
+    if not np.isfinite(point).all():
         raise ConfigError(
             f"generaliser '{name}': {key} = {point.tolist()} contains NaN or inf; "
             "give finite coordinates in dataset units"

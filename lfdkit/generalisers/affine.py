@@ -13,9 +13,13 @@ chords work alike:
    reflection can happen). With ``off_chord="kept"`` (the paper) ``s' = s`` and ``h' = h``; with
    ``off_chord="scaled"`` both are multiplied by ``|a'b'| / |ab|``, which makes the map a
    similarity: the shape is preserved at any size.
-3. The 6x6 linear system of eq. 22 gives the map ``M``, applied to every point (eq. 18). It is
-   solved in the two chord frames, measured from ``a`` and ``a'``, so that neither the distance
-   of the data from the origin nor rounding can move the start or flip the map's orientation.
+3. The 6x6 linear system of eq. 22 gives the map ``M``, applied to every point (eq. 18). In the
+   two chord frames, measured from ``a`` and ``a'``, its solution has a closed form (no
+   translation, and ``[[k, s (k_h - k) / h], [0, k_h]]`` with ``k = |a'b'| / |ab|`` and ``k_h``
+   the factor of ``h``, 1 or ``k``), which :func:`fit_affine` uses: neither the distance of the
+   data from the origin nor rounding can move the start or flip the map's orientation, and a
+   map costs a few operations on the trajectory (:func:`solve_eq22` is the general system,
+   which the tests check it against).
 
 In 3D the trajectory must lie in a plane (after ``svd_plane``, mapped back to dataset units).
 The new plane contains the new chord and is tilted as little as possible from the old one; the
@@ -89,7 +93,9 @@ class AffineMap:
 
     def apply(self, positions: np.ndarray) -> np.ndarray:
         """Map ``(n_points, n_dims)`` positions."""
-        return self.image + (positions - self.anchor) @ self.linear.T
+        mapped = (positions - self.anchor) @ self.linear.T
+        mapped += self.image
+        return mapped
 
 
 def solve_eq22(source: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -152,10 +158,11 @@ def fit_affine(
         off_chord: ``"kept"`` (paper) or ``"scaled"`` (similarity), see the module docstring.
         normal: for 3D, the unit normal of the trajectory's plane (:func:`plane_normal`).
     """
-    a, b = points[0], points[-1]
-    chord, new_chord = b - a, goal - start
-    length, new_length = math.sqrt(chord @ chord), math.sqrt(new_chord @ new_chord)
-    extent = max(float(np.abs(points - a).max()), 1e-300)  # size of the trajectory
+    a = points[0]
+    relative = points - a  # every length below is measured from the start: no offset left
+    chord, new_chord = relative[-1], goal - start
+    length, new_length = math.hypot(*chord), math.hypot(*new_chord)
+    extent = max(float(relative.max()), -float(relative.min()), 1e-300)  # the trajectory's size
     if length <= _TOLERANCE * extent:
         if new_length <= _TOLERANCE * extent:
             return AffineMap(np.eye(points.shape[1]), a, start, -2, 1.0)
@@ -180,27 +187,27 @@ def fit_affine(
         normal = normal / np.linalg.norm(normal)
         new_normal = _tilted_normal(normal, direction, new_direction)
         side, new_side = np.cross(normal, direction), np.cross(new_normal, new_direction)
-    relative = points - a  # every length below is measured from the start: no offset left
-    along = relative @ direction - length / 2  # signed distance from the perpendicular bisector
+    along = relative @ direction
+    along -= length / 2  # signed distance from the perpendicular bisector
     third = int(np.argmin(np.abs(along)))  # eq. 20: nearest the perpendicular bisector
-    s, h = along[third], relative[third] @ side
+    s, h = float(along[third]), float(relative[third] @ side)
     if abs(h) <= _TOLERANCE * extent:
         third, s, h = -1, 0.0, length / 2
-    scale = 1.0 if off_chord == "kept" else new_length / length
-    # a, b, c in the chord frame (direction, side) from a; a', b', c' (eq. 21) in the new chord's
-    # frame from a'. As |s| <= length / 2 (a and b are that far from the bisector), the system's
-    # condition number is about max(length / |h|, |h| / length) <= 1 / _TOLERANCE. Its solution
-    # is upper triangular, diag(new_length / length, scale): the map never reflects.
-    source = np.array([[0.0, 0.0], [length, 0.0], [length / 2 + s, h]])
-    target = np.array([[0.0, 0.0], [new_length, 0.0], [new_length / 2 + scale * s, scale * h]])
-    matrix = solve_eq22(source, target)
-    basis, new_basis = np.stack([direction, side], 1), np.stack([new_direction, new_side], 1)
-    linear = new_basis @ matrix[:, :2] @ basis.T
-    determinant = new_length / length * scale
+    ratio = new_length / length
+    scale = 1.0 if off_chord == "kept" else ratio
+    # a, b, c = (0, 0), (length, 0), (length / 2 + s, h) in the chord frame (direction, side)
+    # from a go to a', b', c' = (0, 0), (new_length, 0), (new_length / 2 + scale s, scale h)
+    # (eq. 21) in the new chord's frame from a': eq. 22's solution there is the upper
+    # triangular [[ratio, shear], [0, scale]] and no translation. As |s| <= length / 2, the
+    # shear is at most |h| / length or length / |h| <= 1 / _TOLERANCE; the map never reflects.
+    shear = s * (scale - ratio) / h
+    linear = np.outer(new_direction, ratio * direction + shear * side)
+    linear += np.outer(new_side, scale * side)
+    determinant = ratio * scale
     if normal is not None:
-        linear = linear + scale * np.outer(new_normal, normal)
+        linear += np.outer(new_normal, scale * normal)
         determinant *= scale
-    return AffineMap(linear, a, start + new_basis @ matrix[:, 2], third, determinant)
+    return AffineMap(linear, a, start, third, determinant)
 
 
 @GENERALISERS.register("affine")

@@ -7,6 +7,7 @@ those of every per-label learner (:class:`~lfdkit.learners.per_label.PerLabelLea
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import numpy as np
@@ -15,9 +16,26 @@ from lfdkit.budget import check_memory, trajectory_bytes
 from lfdkit.errors import ConfigError
 from lfdkit.filters.resample import resample_demo
 from lfdkit.learners.per_label import PerLabelLearner
-from lfdkit.metrics.trajectory import resample_to
 from lfdkit.registry import LEARNERS
 from lfdkit.types import DemoSet
+
+
+@functools.lru_cache(maxsize=64)
+def linear_weights(
+    n_from: int, n_to: int, n_dims: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(below, above, weight)`` of linear interpolation from ``n_from`` to ``n_to`` samples
+    uniform in index (``np.interp``'s): sample ``i`` is ``p[below[i]] + weight[i] * (p[above[i]]
+    - p[below[i]])``, with ``weight`` ``(n_to, n_dims)``. Read-only and kept, so that resampling
+    is two ``np.take`` and three element-wise operations (numpy's fancy indexing and
+    broadcasting would take 4 times as long for a 1000-point trajectory)."""
+    position = np.linspace(0.0, n_from - 1.0, n_to)
+    below = np.minimum(position.astype(np.intp), n_from - 2)
+    above = below + 1
+    weight = np.repeat((position - below)[:, None], n_dims, axis=1)
+    for array in (below, above, weight):
+        array.flags.writeable = False
+    return below, above, weight
 
 
 @LEARNERS.register("mean")
@@ -26,6 +44,7 @@ class MeanLearner(PerLabelLearner):
 
     state_keys = ("mean",)
     architecture = ("n_points",)
+    own_positions = True  # linear interpolation of the mean of checked demonstrations
 
     def __init__(self, n_points: int | None = None) -> None:
         super().__init__()
@@ -43,4 +62,13 @@ class MeanLearner(PerLabelLearner):
         return {"mean": aligned.mean(axis=0), "n_points": np.array(n_points)}
 
     def _generate_label(self, state: dict[str, np.ndarray], n_points: int) -> np.ndarray:
-        return resample_to(state["mean"], n_points)
+        mean = state["mean"]
+        if len(mean) == n_points:
+            return mean.copy()
+        below, above, weight = linear_weights(len(mean), n_points, mean.shape[1])
+        positions = np.take(mean, below, axis=0)
+        step = np.take(mean, above, axis=0)
+        step -= positions
+        step *= weight
+        positions += step
+        return positions

@@ -8,6 +8,7 @@ report.
 
 from __future__ import annotations
 
+import functools
 import json
 import time
 from abc import abstractmethod
@@ -30,6 +31,15 @@ from lfdkit.learners.base import Learner
 from lfdkit.types import Demonstration, DemoSet
 
 
+@functools.lru_cache(maxsize=64)
+def uniform_times(duration: float, n_points: int) -> np.ndarray:
+    """``(n_points,)`` time stamps from 0 to ``duration`` seconds, read-only and kept: making
+    them costs a generate() call on a control loop as much as the rest of it."""
+    times = np.linspace(0.0, duration, n_points)
+    times.flags.writeable = False
+    return times
+
+
 class PerLabelLearner(Learner):
     """Fits each label's demonstrations separately; ``generate`` draws from one label's model."""
 
@@ -39,6 +49,10 @@ class PerLabelLearner(Learner):
     state_keys: tuple[str, ...] = ()
     #: Parameters that shape the model, which a config loading a checkpoint must not change.
     architecture: tuple[str, ...] = ()
+    #: True where lfdkit's own code computes :meth:`_generate_label`'s positions from checked
+    #: arrays (finite float64, within the bounds of :class:`Demonstration`), so that
+    #: :meth:`generate` need not check them again; a library's output is checked.
+    own_positions: bool = False
 
     def __init__(self) -> None:
         self._states: dict[str | None, dict[str, np.ndarray]] = {}
@@ -86,8 +100,9 @@ class PerLabelLearner(Learner):
         if n_points < 2:
             raise DataError(f"n_points must be at least 2, got {n_points}")
         positions = self._generate_label(state, n_points)
-        times = np.linspace(0.0, float(state["duration"]), n_points)
-        return Demonstration(positions, times, label, self._units, f"{self.registry_name}:{label}")
+        times = uniform_times(float(state["duration"]), n_points)
+        build = Demonstration.trusted if self.own_positions else Demonstration
+        return build(positions, times, label, self._units, f"{self.registry_name}:{label}")
 
     def save(self, path: Path) -> None:
         path = Path(path)
