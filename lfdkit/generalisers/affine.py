@@ -161,7 +161,7 @@ def fit_affine(
     a = points[0]
     relative = points - a  # every length below is measured from the start: no offset left
     chord, new_chord = relative[-1], goal - start
-    length, new_length = math.hypot(*chord), math.hypot(*new_chord)
+    length, new_length = math.hypot(*chord.tolist()), math.hypot(*new_chord.tolist())
     extent = max(float(relative.max()), -float(relative.min()), 1e-300)  # the trajectory's size
     if length <= _TOLERANCE * extent:
         if new_length <= _TOLERANCE * extent:
@@ -189,7 +189,7 @@ def fit_affine(
         side, new_side = np.cross(normal, direction), np.cross(new_normal, new_direction)
     along = relative @ direction
     along -= length / 2  # signed distance from the perpendicular bisector
-    third = int(np.argmin(np.abs(along)))  # eq. 20: nearest the perpendicular bisector
+    third = int(np.abs(along).argmin())  # eq. 20: nearest the perpendicular bisector
     s, h = float(along[third]), float(relative[third] @ side)
     if abs(h) <= _TOLERANCE * extent:
         third, s, h = -1, 0.0, length / 2
@@ -201,13 +201,26 @@ def fit_affine(
     # triangular [[ratio, shear], [0, scale]] and no translation. As |s| <= length / 2, the
     # shear is at most |h| / length or length / |h| <= 1 / _TOLERANCE; the map never reflects.
     shear = s * (scale - ratio) / h
-    linear = np.outer(new_direction, ratio * direction + shear * side)
-    linear += np.outer(new_side, scale * side)
+    terms = [
+        (ratio, new_direction, direction),
+        (shear, new_direction, side),
+        (scale, new_side, side),
+    ]
     determinant = ratio * scale
     if normal is not None:
-        linear += np.outer(new_normal, scale * normal)
+        terms.append((scale, new_normal, normal))
         determinant *= scale
-    return AffineMap(linear, a, start, third, determinant)
+    return AffineMap(_outer_sum(terms), a, start, third, determinant)
+
+
+def _outer_sum(terms: list[tuple[float, np.ndarray, np.ndarray]]) -> np.ndarray:
+    """``sum(weight * np.outer(new, old))`` over ``terms`` of 2- or 3-vectors, in Python floats:
+    numpy's overhead per call on vectors this small would cost more than mapping 1000 points."""
+    lists = [(weight, new.tolist(), old.tolist()) for weight, new, old in terms]
+    size = range(len(lists[0][1]))
+    return np.array(
+        [[sum(w * new[i] * old[j] for w, new, old in lists) for j in size] for i in size]
+    )
 
 
 @GENERALISERS.register("affine")
