@@ -61,10 +61,13 @@ class Timing:
 
 def timed(call: Callable[[], object], calls: int, period_s: float, budget_s: float) -> Timing:
     """``calls`` calls of ``call`` (fewer if they would take over ``budget_s``), one every
-    ``period_s`` seconds (0: back to back), after a warm-up call."""
-    started = time.perf_counter()
-    call()
-    calls = max(10, min(calls, int(budget_s / max(time.perf_counter() - started, period_s))))
+    ``period_s`` seconds (0: back to back), after 3 warm-up calls (the fastest sizes the run)."""
+    warm_up = []
+    for _ in range(3):
+        started = time.perf_counter()
+        call()
+        warm_up.append(time.perf_counter() - started)
+    calls = max(10, min(calls, int(budget_s / max(min(warm_up), period_s))))
     durations = np.empty(calls)
     tick = time.perf_counter()
     for i in range(calls):
