@@ -1,7 +1,8 @@
 """Issue 12's protocol: every learner on LASA shapes, noisy training demos, clean references.
 
     OMP_NUM_THREADS=1 python benchmarks/bench_lasa.py [--shapes Sshape GShape] [--sigmas 0 1 2]
-        [--methods gan mean promp dmp gmr pointwise] [--gan KEY=VALUE ...] [--bezier KEY=VALUE ...]
+        [--methods gan mean promp dmp gmr pointwise] [--swapped] [--gan KEY=VALUE ...]
+        [--bezier KEY=VALUE ...]
 
 For each shape the 7 demonstrations are resampled by time to 200 points (dataset units). The
 first 5 train, with Gaussian noise of standard deviation sigma (dataset units, one seed per
@@ -18,7 +19,9 @@ Methods: ``gan`` and ``mean`` are lfdkit's learners on its Bezier representation
 ``conf/learner/*.yaml`` and ``conf/representation/bezier.yaml`` defaults, the training set with
 its augmented copies); ``promp``, ``dmp`` and ``gmr`` get the noisy resampled demos, as their
 libraries expect, with lfdkit's default configs; ``pointwise`` is the pointwise mean of the
-noisy demos. The table at the end averages over shapes per sigma and gives each method's ratio
+noisy demos. ``--swapped`` adds every learner on the other input (``promp+bezier``, ...,
+``gan+raw``, ``mean+raw``), as table1 does: what the representation contributes, and what the
+learner does without it. The table at the end averages over shapes per sigma and gives each method's ratio
 to the best of the peers (``promp``, ``dmp``, ``gmr``, ``pointwise``) on that metric. For the
 GAN it also prints how often training stopped by the discriminator-balance rule and its final
 accuracy, and the latency of one 1000-point ``generate()``. ``--joint`` adds ``gan-joint``: one
@@ -53,6 +56,9 @@ from lfdkit.types import DemoSet
 N_POINTS, N_TRAIN = 200, 5
 PEERS = ("promp", "dmp", "gmr", "pointwise")
 METHODS = ("gan", "mean", *PEERS)
+#: Every learner on the other input (``--swapped``): the baselines on the Bezier training set,
+#: lfdkit's learners on the noisy resampled demos.
+SWAPPED = ("promp+bezier", "dmp+bezier", "gmr+bezier", "gan+raw", "mean+raw")
 
 
 def overrides(items: list[str]) -> dict[str, Any]:
@@ -67,18 +73,21 @@ def config(group: str, name: str, extra: dict[str, Any] | None = None) -> dict[s
 
 
 def fit(method: str, train: DemoSet, args: argparse.Namespace, seed: int) -> Learner:
-    """``method`` fitted on the noisy training demos ``train``."""
+    """``method`` fitted on the noisy training demos ``train``: on the Bezier training set for
+    lfdkit's learners and ``+bezier``, on ``train`` itself for the baselines and ``+raw``."""
     if method == "pointwise":
         return LEARNERS.build("mean", {}).fit(train)
-    if method not in ("gan", "mean"):
-        return LEARNERS.build(method, config("learner", method)).fit(train)
-    representation = REPRESENTATIONS.build(
-        "bezier", config("representation", "bezier", args.bezier)
-    )
-    representation.fit(train)
-    training = representation.training_set(np.random.default_rng(seed))
-    extra = {"progress": False, **args.gan} if method == "gan" else {}
-    return LEARNERS.build(method, config("learner", method, extra)).fit(training)
+    learner, _, swapped = method.partition("+")
+    bezier = swapped == "bezier" or (learner in ("gan", "mean") and swapped != "raw")
+    training = train
+    if bezier:
+        representation = REPRESENTATIONS.build(
+            "bezier", config("representation", "bezier", args.bezier)
+        )
+        representation.fit(train)
+        training = representation.training_set(np.random.default_rng(seed))
+    extra = {"progress": False, **args.gan} if learner == "gan" else {}
+    return LEARNERS.build(learner, config("learner", learner, extra)).fit(training)
 
 
 def split(shape: str, sigma: float) -> tuple[DemoSet, np.ndarray, list[np.ndarray]]:
@@ -220,7 +229,10 @@ def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--shapes", nargs="*", default=list(SHAPES), choices=SHAPES)
     parser.add_argument("--sigmas", nargs="*", type=float, default=[0.0, 1.0, 2.0])
-    parser.add_argument("--methods", nargs="*", default=list(METHODS), choices=METHODS)
+    parser.add_argument("--methods", nargs="*", default=list(METHODS), choices=METHODS + SWAPPED)
+    parser.add_argument(
+        "--swapped", action="store_true", help=f"also every learner on the other input: {SWAPPED}"
+    )
     parser.add_argument("--gan", nargs="*", default=[], metavar="KEY=VALUE")
     parser.add_argument("--bezier", nargs="*", default=[], metavar="KEY=VALUE")
     parser.add_argument(
@@ -229,6 +241,8 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--json", help="also write every row to this JSON file")
     args = parser.parse_args(argv)
     args.gan, args.bezier = overrides(args.gan), overrides(args.bezier)
+    if args.swapped:
+        args.methods += [m for m in SWAPPED if m not in args.methods]
     load_plugins()
     print(f"machine: {platform.machine()} {platform.processor()}, {os.cpu_count()} CPUs")
     print(f"python {platform.python_version()}; {versions()}")
