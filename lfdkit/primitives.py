@@ -175,6 +175,22 @@ def promp_mean(weight_mean: np.ndarray, n_dims: int, at_phases: np.ndarray) -> n
     return model.trajectory_from_weights(np.array(at_phases, dtype=float), weight_mean)
 
 
+def promp_samples(
+    weight_mean: np.ndarray,
+    weight_cov: np.ndarray,
+    n_dims: int,
+    at_phases: np.ndarray,
+    n: int,
+    seed: int,
+) -> np.ndarray:
+    """``(n, len(at_phases), n_dims)`` trajectories of weights drawn from the distribution."""
+    model = promp(n_dims, len(weight_mean) // n_dims).from_weight_distribution(
+        weight_mean, weight_cov
+    )
+    rng = np.random.RandomState(seed)  # the library's sampler takes a legacy RandomState
+    return model.sample_trajectories(np.array(at_phases, dtype=float), n, rng)
+
+
 def promp_condition(
     weight_mean: np.ndarray,
     weight_cov: np.ndarray,

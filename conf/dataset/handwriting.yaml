@@ -1,4 +1,5 @@
-# Built-in handwriting demonstrations (digits 0-9, letters A C G L N S X Z), in millimetres.
+# Built-in handwriting demonstrations (digits 0-9, letters A C G L N S X Z, A_from_right), in
+# millimetres; A_two_styles: an A begun at either foot, alternating (one class, two paths).
 name: handwriting
 shape: "7"
 n_demos: 7

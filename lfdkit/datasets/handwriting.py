@@ -1,5 +1,8 @@
 """Built-in handwriting demonstrations: digits 0-9 and letters, drawn from stroke templates.
 
+A class of :data:`STYLES` (``A_two_styles``) is drawn in several styles, alternating between
+its demonstrations: one label, several paths (modes).
+
 Each character is one continuous pen path given by key points in a unit box (x right, y up),
 smoothed into a curve. Demonstrations add the variation people show between repetitions:
 a small affine jitter (rotation, scale, shear, offset), time warping (slower through tight
@@ -105,6 +108,8 @@ TEMPLATES: dict[str, tuple[tuple[float, float], ...]] = {
         (0.6, 0.0),
     ),
     "A": ((0.0, 0.0), (0.5, 1.0), (1.0, 0.0), (0.79, 0.42), (0.21, 0.42)),
+    # The same letter begun at the other foot (mirrored pen path).
+    "A_from_right": ((1.0, 0.0), (0.5, 1.0), (0.0, 0.0), (0.21, 0.42), (0.79, 0.42)),
     "C": ((0.9, 0.8), (0.6, 1.0), (0.25, 0.92), (0.05, 0.5), (0.25, 0.08), (0.6, 0.0), (0.9, 0.2)),
     "G": (
         (0.85, 0.8),
@@ -134,6 +139,11 @@ TEMPLATES: dict[str, tuple[tuple[float, float], ...]] = {
     "X": ((0.0, 0.0), (1.0, 1.0), (0.75, 1.12), (0.25, 1.12), (0.0, 1.0), (1.0, 0.0)),
     "Z": ((0.1, 1.0), (0.9, 1.0), (0.1, 0.0), (0.9, 0.0)),
 }
+
+
+#: Classes drawn in several styles: demonstration ``i`` follows style ``i % len(styles)``
+#: (a class with several modes: paths far apart, whose mean nobody draws).
+STYLES: dict[str, tuple[str, ...]] = {"A_two_styles": ("A", "A_from_right")}
 
 
 def template(label: str, n_points: int = 1000, size_mm: float = 40.0) -> np.ndarray:
@@ -221,7 +231,8 @@ class HandwritingDataset(Dataset):
     """Synthetic handwriting demonstrations of one or several characters.
 
     Args:
-        shape: a character (``"7"``, ``"A"``) or a list of them (several classes).
+        shape: a character (``"7"``, ``"A"``), a class of :data:`STYLES`
+            (``"A_two_styles"``), or a list of them (several classes).
         n_demos: demonstrations per character.
         n_points: samples per demonstration.
         size_mm: character height.
@@ -254,13 +265,14 @@ class HandwritingDataset(Dataset):
     ) -> None:
         shapes = [str(s) for s in (shape if isinstance(shape, (list, tuple)) else [shape])]
         for s in shapes:
-            if s not in TEMPLATES:
+            if s not in TEMPLATES and s not in STYLES:
                 from lfdkit.datasets.lasa import SHAPES
 
                 hint = f" {s!r} is a LASA shape: add dataset=lasa." if s in SHAPES else ""
                 raise ConfigError(
                     f"dataset 'handwriting': shape {s!r} is not a built-in character; "
-                    f"available: {sorted(TEMPLATES)}.{hint}"
+                    f"available: {sorted(TEMPLATES)}, and in several styles: "
+                    f"{sorted(STYLES)}.{hint}"
                 )
         if n_demos < 1 or n_points < 10:
             raise ConfigError("dataset 'handwriting': need n_demos >= 1 and n_points >= 10")
@@ -305,8 +317,10 @@ class HandwritingDataset(Dataset):
         noise_rng = np.random.default_rng([self.seed, 1])
         demos = []
         for shape in self.shapes:
-            path = template(shape, 2000, self.size_mm)
+            styles = STYLES.get(shape, (shape,))
+            paths = [template(style, 2000, self.size_mm) for style in styles]
             for index in range(self.n_demos):
+                path = paths[index % len(paths)]
                 positions, times = vary(path, rng, self.n_points, self.duration_s, self.variation)
                 if self.as_3d:
                     positions = self._record_3d(positions, noise_rng)

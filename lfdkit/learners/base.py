@@ -6,6 +6,8 @@ from abc import ABC, abstractmethod
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.plugin import Plugin
 from lfdkit.types import Demonstration, DemoSet
@@ -29,6 +31,18 @@ class Learner(Plugin, ABC):
     @abstractmethod
     def generate(self, label: str | None = None, n_points: int | None = None) -> Demonstration:
         """One trajectory of class ``label`` (``None``: the only or first class learnt)."""
+
+    def sample(
+        self, label: str | None = None, n: int = 1, n_points: int | None = None, seed: int = 0
+    ) -> np.ndarray:
+        """``n`` trajectories ``(n, n_points, n_dims)`` of class ``label`` drawn from what the
+        learner learnt (the same ``seed``, the same draws). Learners with a distribution over
+        trajectories (the GAN with latent noise, ProMP) draw distinct ones; the default, for
+        deterministic learners, repeats :meth:`generate`."""
+        if n < 1:
+            raise DataError(f"learner '{self.registry_name}': sample needs n >= 1, got {n}")
+        positions = self.generate(label, n_points).positions
+        return np.repeat(positions[None], n, axis=0)
 
     @property
     @abstractmethod

@@ -3,7 +3,7 @@
 One ProMP per label: each training demonstration (in normalised time) is regressed onto
 ``n_weights_per_dim`` normalised radial basis functions per dimension; the label's weight
 distribution is the mean and covariance of those weights (Paraschos et al. 2013). ``generate``
-returns the mean trajectory.
+returns the mean trajectory, ``sample`` draws trajectories from the weight distribution.
 """
 
 from __future__ import annotations
@@ -12,9 +12,9 @@ from typing import Any
 
 import numpy as np
 
-from lfdkit.errors import ConfigError
+from lfdkit.errors import ConfigError, DataError
 from lfdkit.learners.per_label import PerLabelLearner
-from lfdkit.primitives import LIBRARY, promp_mean, promp_weight_distribution
+from lfdkit.primitives import LIBRARY, promp_mean, promp_samples, promp_weight_distribution
 from lfdkit.registry import LEARNERS
 from lfdkit.types import DemoSet
 
@@ -54,6 +54,24 @@ class PrompLearner(PerLabelLearner):
 
     def _generate_label(self, state: dict[str, np.ndarray], n_points: int) -> np.ndarray:
         return promp_mean(state["weight_mean"], int(state["n_dims"]), np.linspace(0, 1, n_points))
+
+    def sample(
+        self, label: str | None = None, n: int = 1, n_points: int | None = None, seed: int = 0
+    ) -> np.ndarray:
+        """``n`` trajectories ``(n, n_points, n_dims)`` of the weight distribution of ``label``
+        (``movement_primitives``' ``sample_trajectories``, seeded by ``seed``)."""
+        if n < 1:
+            raise DataError(f"learner 'promp': sample needs n >= 1, got {n}")
+        label, state = self._state(label)
+        n_points = int(state["n_points"]) if n_points is None else int(n_points)
+        return promp_samples(
+            state["weight_mean"],
+            state["weight_cov"],
+            int(state["n_dims"]),
+            np.linspace(0.0, 1.0, n_points),
+            n,
+            seed,
+        )
 
     def report(self) -> dict[str, Any]:
         return {**super().report(), "n_weights_per_dim": self.n_weights_per_dim}
