@@ -65,3 +65,12 @@ checkpoint: null
 # Continue an interrupted training: true (the newest interrupted run of this same config under
 # outputs/), or a run dir / checkpoint .pt file. The resumed run writes its own new run dir.
 resume: false
+# Several modes (a class drawn along several paths; needs latent_dim > 0): pairing nearest
+# compares each demonstration with the nearest of latent_draws samples of its class, and each
+# sample with its nearest demonstration, instead of random pairs (which pull every sample to the
+# class's mean, between the paths). README, "The GAN learner": several modes.
+pairing: random
+latent_draws: 8
+# Latent distribution: gaussian, or mixture (one of latent_dim codes plus a little noise; the
+# generator maps codes to separate paths and leaves nothing between them).
+latent: gaussian

@@ -97,6 +97,11 @@ def mapping(value: Any) -> str | None:
     return None if isinstance(value, dict) else f"should be a mapping, got {type(value).__name__}"
 
 
+#: GAN parameters newer than some checkpoints: absent, they take their defaults (the behaviour
+#: those checkpoints were trained with).
+ADDED_LATER = ("pairing", "latent_draws")
+
+
 def gan_params(value: Any) -> str | None:
     """Every constructor parameter of the GAN learner, each valid (as the registry checks a
     config's)."""
@@ -106,7 +111,7 @@ def gan_params(value: Any) -> str | None:
     if not isinstance(value, dict):
         return f"should be a mapping, got {type(value).__name__}"
     expected = [k for k in inspect.signature(GanLearner.__init__).parameters if k != "self"]
-    missing = [k for k in expected if k not in value]
+    missing = [k for k in expected if k not in value and k not in ADDED_LATER]
     extra = sorted(set(value) - set(expected))
     if missing or extra:
         return f"should hold the GAN's parameters: {missing} missing, {extra} unknown"

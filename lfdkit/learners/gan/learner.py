@@ -144,6 +144,18 @@ class GanLearner(Learner):
         checkpoint_every: write the training checkpoint every this many epochs (0: only when
             training ends or is interrupted). Needs an output dir (the pipeline sets it).
         progress: show a progress bar while training.
+        pairing: what each generated trajectory's DILATE and MSE compare it with: ``random``
+            (the real trajectory of its class it was drawn beside; with latent noise this pulls
+            every sample to the class's mean) or ``nearest`` (for classes drawn along several
+            paths, needs ``latent_dim > 0``): each real trajectory with the nearest of
+            ``latent_draws`` samples of its class, and each sample with the nearest real
+            trajectory of its class (IMLE-style: samples cover every path and stay on one);
+            the generator at latent vector 0, which :meth:`generate` returns, keeps the random
+            pairing, so it learns the class's mean.
+        latent_draws: samples drawn per real trajectory under ``pairing: nearest``.
+        latent: distribution of the latent vectors: ``gaussian`` (standard normal) or
+            ``mixture`` (one of ``latent_dim`` unit vectors plus a little noise: separate
+            clusters that the generator maps onto separate paths, with no latent mass between).
     """
 
     def __init__(
@@ -177,6 +189,9 @@ class GanLearner(Learner):
         ema_decay: float = 0.99,
         checkpoint_every: int = 10,
         progress: bool = True,
+        pairing: Literal["random", "nearest"] = "random",
+        latent_draws: int = 8,
+        latent: Literal["gaussian", "mixture"] = "gaussian",
     ) -> None:
         _check(n_points >= 4, "n_points", "an integer >= 4", n_points)
         _check(latent_dim >= 0, "latent_dim", "an integer >= 0", latent_dim)
@@ -219,6 +234,15 @@ class GanLearner(Learner):
         _check(threads >= 1, "threads", "an integer >= 1", threads)
         _check(0.0 <= ema_decay < 1.0, "ema_decay", "in [0, 1)", ema_decay)
         _check(checkpoint_every >= 0, "checkpoint_every", "an integer >= 0", checkpoint_every)
+        _check(pairing in ("random", "nearest"), "pairing", "'random' or 'nearest'", pairing)
+        _check(
+            pairing == "random" or latent_dim > 0,
+            "pairing",
+            "'random' without latent noise (latent_dim 0: every sample is the same)",
+            pairing,
+        )
+        _check(latent_draws >= 1, "latent_draws", "an integer >= 1", latent_draws)
+        _check(latent in ("gaussian", "mixture"), "latent", "'gaussian' or 'mixture'", latent)
         check_memory(
             gan_training_bytes(n_points, latent_dim, width, depth, batch_size),
             "learner 'gan'",
@@ -254,6 +278,9 @@ class GanLearner(Learner):
             "ema_decay": ema_decay,
             "checkpoint_every": checkpoint_every,
             "progress": progress,
+            "pairing": pairing,
+            "latent_draws": latent_draws,
+            "latent": latent,
         }
         self.output_dir: Path | None = None
         self._labels: list[str | None] = []
@@ -378,6 +405,9 @@ class GanLearner(Learner):
             divergence_factor=p["divergence_factor"],
             ema_decay=p["ema_decay"],
             backend=p["backend"],
+            pairing=p["pairing"],
+            latent_draws=p["latent_draws"],
+            latent=p["latent"],
         )
 
     def fit(self, demos: DemoSet) -> GanLearner:
@@ -592,7 +622,9 @@ class GanLearner(Learner):
         if seed is None or latent == 0:
             z = np.zeros((n, latent))
         else:
-            z = np.random.default_rng(seed).standard_normal((n, latent))
+            from lfdkit.learners.gan.networks import sample_latent
+
+            z = sample_latent(np.random.default_rng(seed), n, latent, self.params["latent"])
         positions = self._forward(index, z)
         if n_points != positions.shape[1]:  # the rows sum to 1: input space in, input space out
             resampling = self._resampling_matrix(n_points)
@@ -603,8 +635,11 @@ class GanLearner(Learner):
         return positions
 
     def generate(self, label: str | None = None, n_points: int | None = None) -> Demonstration:
-        """The trajectory of class ``label`` (latent vector 0: the class's template),
-        ``n_points`` long (default: the length of that class's training demonstrations)."""
+        """The trajectory of class ``label``, ``n_points`` long (default: the length of that
+        class's training demonstrations): the generator at latent vector 0. With
+        ``pairing: nearest`` that output is trained as the class's mean (a class drawn along
+        several paths gives their average, the trajectory nearest all of them; :meth:`sample`
+        draws the paths)."""
         index = self._label_index(label)
         positions = self._generate(index, 1, n_points, None)[0]
         times = self._times.get((index, len(positions)))
@@ -625,11 +660,18 @@ class GanLearner(Learner):
         """``n`` trajectories ``(n, n_points, n_dims)`` of class ``label`` in one call.
 
         With ``latent_dim > 0`` each has its own latent vector drawn with ``seed`` (``None``: all
-        zero, the template); with ``latent_dim = 0`` all are the template.
+        zero, the trajectory of :meth:`generate`); with ``latent_dim = 0`` all are the same.
         """
         if n < 1:
             raise DataError(f"learner 'gan': generate_batch needs n >= 1, got {n}")
         return self._generate(self._label_index(label), n, n_points, seed)
+
+    def sample(
+        self, label: str | None = None, n: int = 1, n_points: int | None = None, seed: int = 0
+    ) -> np.ndarray:
+        """``n`` distinct trajectories ``(n, n_points, n_dims)`` of class ``label``, one per
+        latent vector drawn with ``seed`` (all the same when ``latent_dim`` is 0)."""
+        return self.generate_batch(label, n, n_points, seed)
 
     # -- checkpoints ------------------------------------------------------------------------
 

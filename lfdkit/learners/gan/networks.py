@@ -29,6 +29,33 @@ def mlp(n_in: int, n_out: int, width: int, depth: int, slope: float = SLOPE) -> 
     return nn.Sequential(*layers)
 
 
+#: Standard deviation of the Gaussian about each code of the ``mixture`` latent distribution.
+MIXTURE_NOISE = 0.1
+
+
+def latent_codes(n: int, latent_dim: int, kind: str, device: torch.device) -> torch.Tensor:
+    """``(n, latent_dim)`` latent vectors from torch's global random state.
+
+    ``gaussian``: standard normal. ``mixture``: one of ``latent_dim`` unit vectors, uniformly,
+    plus normal noise of :data:`MIXTURE_NOISE`: a few well separated clusters, which a
+    generator can map onto separate paths with no latent mass left between them (a Gaussian's
+    mass is connected, so some of it always maps between the paths).
+    """
+    z = torch.randn(n, latent_dim, device=device)
+    if kind == "gaussian" or latent_dim == 0:
+        return z
+    codes = torch.randint(latent_dim, (n,), device=device)
+    return torch.nn.functional.one_hot(codes, latent_dim).to(z.dtype) + MIXTURE_NOISE * z
+
+
+def sample_latent(rng: np.random.Generator, n: int, latent_dim: int, kind: str) -> np.ndarray:
+    """:func:`latent_codes` in numpy, from ``rng``."""
+    z = rng.standard_normal((n, latent_dim))
+    if kind == "gaussian" or latent_dim == 0:
+        return z
+    return np.eye(latent_dim)[rng.integers(latent_dim, size=n)] + MIXTURE_NOISE * z
+
+
 #: The generator's output layer starts with weights this much smaller than PyTorch's default:
 #: the first trajectories are then nearly constant, not white noise (whose jerk would swamp
 #: every other term of the loss), and the losses shape them from there.

@@ -42,7 +42,7 @@ import torch.nn.functional as F
 from lfdkit.errors import LfdError
 from lfdkit.interrupt import StopRequest
 from lfdkit.learners.gan.dilate import dilate, jerk
-from lfdkit.learners.gan.networks import Discriminator, Generator
+from lfdkit.learners.gan.networks import Discriminator, Generator, latent_codes
 
 log = logging.getLogger(__name__)
 
@@ -92,6 +92,13 @@ class TrainingConfig:
     divergence_factor: float
     ema_decay: float
     backend: str
+    #: ``"random"``: each generated trajectory is compared (DILATE, MSE) with the real one it
+    #: was drawn beside; ``"nearest"``: min-over-pairs (see :meth:`_Trainer.matched_pairs`).
+    pairing: str = "random"
+    #: Latent vectors drawn per real trajectory under ``pairing="nearest"``.
+    latent_draws: int = 8
+    #: The latent vectors' distribution (see :func:`~lfdkit.learners.gan.networks.latent_codes`).
+    latent: str = "gaussian"
 
 
 @dataclass
@@ -160,9 +167,14 @@ class _Trainer:
         cfg = self.cfg
         index = torch.randint(len(self.data), (cfg.batch_size,), device=self.data.device)
         real, condition = self.data[index], _one_hot(self.labels[index], self.n_classes)
-        z = torch.randn(cfg.batch_size, self.G.latent_dim, device=real.device)
+        z = latent_codes(cfg.batch_size, self.G.latent_dim, cfg.latent, real.device)
 
         fake = self.G(condition, z)
+        compared, targets = fake, real
+        if cfg.pairing == "nearest":
+            centre = self.G(condition, torch.zeros_like(z))
+            matched, nearest = self.matched_pairs(index)
+            compared, targets = torch.cat([centre, matched]), torch.cat([real, nearest])
         logit_real = self.D(self.blur(real), condition)
         logit_fake = self.D(self.blur(fake.detach()), condition)
         loss_d = F.binary_cross_entropy_with_logits(
@@ -175,9 +187,9 @@ class _Trainer:
 
         logit = self.D(self.blur(fake), condition)
         adversarial = F.binary_cross_entropy_with_logits(logit, torch.ones_like(logit))
-        terms = dilate(fake, real, cfg.beta, cfg.gamma, cfg.backend)  # type: ignore[arg-type]
-        dilate_loss, jerk_loss = terms.loss.mean(), jerk(fake).mean()
-        reconstruction = (fake - real).pow(2).sum(dim=-1).mean()
+        terms = dilate(compared, targets, cfg.beta, cfg.gamma, cfg.backend)  # type: ignore[arg-type]
+        dilate_loss, jerk_loss = terms.loss.mean(), jerk(compared).mean()
+        reconstruction = (compared - targets).pow(2).sum(dim=-1).mean()
         objective = (
             cfg.dilate_weight * dilate_loss
             + cfg.jerk_weight * jerk_loss
@@ -201,6 +213,28 @@ class _Trainer:
             "d_accuracy": accuracy,
         }
         return {key: float(value.detach()) for key, value in values.items()}
+
+    def matched_pairs(self, index: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Generated and real trajectories paired by nearness (IMLE-style), ``(2 batch,
+        n_points, n_dims)`` each: every real one ``data[index]`` with the nearest of
+        ``latent_draws`` trajectories generated for its class (some sample follows every
+        demonstration: coverage), then one more generated trajectory per real one with the
+        nearest real trajectory of its class in the whole training set (no sample is left
+        between them: precision). Nearness: mean squared pointwise distance."""
+        cfg, data, labels = self.cfg, self.data, self.labels
+        real, draws = data[index], cfg.latent_draws
+        classes = labels[index].repeat_interleave(draws + 1)
+        z = latent_codes(len(classes), self.G.latent_dim, cfg.latent, data.device)
+        made = self.G(_one_hot(classes, self.n_classes), z)
+        made = made.view(len(index), draws + 1, *real.shape[1:])
+        candidates, free = made[:, :draws], made[:, draws]
+        with torch.no_grad():
+            to_real = (candidates - real[:, None]).pow(2).sum(-1).mean(-1)  # (batch, draws)
+            to_data = (free[:, None] - data[None]).pow(2).sum(-1).mean(-1)  # (batch, n_data)
+            other_class = labels[None, :] != labels[index][:, None]
+            nearest_real = to_data.masked_fill(other_class, math.inf).argmin(dim=1)
+        chosen = candidates[torch.arange(len(index), device=data.device), to_real.argmin(dim=1)]
+        return torch.cat([chosen, free]), torch.cat([real, data[nearest_real]])
 
     def state(self) -> dict[str, Any]:
         return copy.deepcopy(

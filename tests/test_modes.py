@@ -1,0 +1,135 @@
+"""Several modes: coverage and precision, the GAN's nearest pairing and mixture latent, the
+``sample`` API of the learners, and the handwriting class drawn in two styles."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+from lfdkit.datasets.handwriting import HandwritingDataset
+from lfdkit.errors import ConfigError, DataError
+from lfdkit.metrics.modes import coverage, distances, precision, spread
+from lfdkit.registry import LEARNERS
+from lfdkit.types import Demonstration, DemoSet
+
+TIMES = np.linspace(0.0, 1.0, 50)
+
+
+def line(height: float) -> np.ndarray:
+    """A horizontal line at ``height``, 50 samples over x in [0, 1]."""
+    return np.column_stack([TIMES, np.full_like(TIMES, height)])
+
+
+def test_spread_is_the_largest_nearest_neighbour_distance() -> None:
+    demos = [line(0.0), line(1.0), line(10.0), line(12.0)]
+    assert spread(demos) == pytest.approx(2.0)  # 0-1: 1, 10-12: 2; the paths are 9 apart
+    assert distances([line(0.0)], [line(3.0)])[0, 0] == pytest.approx(3.0)
+    with pytest.raises(DataError, match="at least 2"):
+        spread([line(0.0)])
+
+
+def test_coverage_and_precision_on_hand_made_samples() -> None:
+    demos = [line(0.0), line(1.0), line(10.0), line(11.0)]
+    radius = spread(demos)  # 1
+    one_path = [line(0.4), line(0.6)]
+    assert coverage(one_path, demos, radius) == 0.5  # the demos at 0 and 1 only
+    assert precision(one_path, demos, radius) == 1.0
+    between = [line(5.5)]  # the paths' mean: nobody drew it
+    assert coverage(between, demos, radius) == 0.0 and precision(between, demos, radius) == 0.0
+    both = [line(0.5), line(10.5), line(5.0)]
+    assert coverage(both, demos, radius) == 1.0
+    assert precision(both, demos, radius) == pytest.approx(2 / 3)
+    # DTW ignores timing: a line traced at another pace is the same path.
+    slow = np.column_stack([TIMES**2, np.zeros_like(TIMES)])
+    assert coverage([slow], [line(0.0)], 0.5, kind="dtw") == 1.0
+    assert coverage([slow], [line(0.0)], 0.1, kind="pointwise") == 0.0
+    with pytest.raises(DataError, match="at least one sample"):
+        coverage([], demos, radius)
+
+
+def two_arcs(n_demos: int = 8) -> DemoSet:
+    """One class along two well separated paths: arcs bulging up (even demos) and down."""
+    rng = np.random.default_rng(0)
+    demos = []
+    for k in range(n_demos):
+        sign = 1.0 if k % 2 == 0 else -1.0
+        height = sign * (1.0 + 0.15 * rng.standard_normal())
+        y = height * np.sin(np.pi * TIMES) + 0.05 * rng.standard_normal()
+        demos.append(Demonstration(np.column_stack([TIMES, y]), TIMES, "arc", "m"))
+    return DemoSet(tuple(demos), "m")
+
+
+SMALL_GAN = {
+    "n_points": 16,
+    "width": 128,
+    "epochs": 60,
+    "min_epochs": 60,
+    "steps_per_epoch": 5,
+    "batch_size": 32,
+    "progress": False,
+    "latent_dim": 4,
+    "lr": 1e-3,
+}
+
+
+def small_gan(**overrides: Any):
+    return LEARNERS.build("gan", {**SMALL_GAN, **overrides})
+
+
+def test_gan_samples_cover_two_modes_and_none_lies_between() -> None:
+    demos = two_arcs()
+    positions = [d.positions for d in demos]
+    radius = spread(positions)
+    learner = small_gan(pairing="nearest", latent="mixture").fit(demos)
+    samples = list(learner.sample("arc", 40, 50, seed=0))
+    assert coverage(samples, positions, radius) == 1.0  # every demo, on both paths
+    assert precision(samples, positions, radius) >= 0.5
+    # None between the paths (1.27 apart): every sample within a quarter of that of a demo.
+    assert distances(samples, positions).min(axis=1).max() < 0.3
+    mid = np.array(samples)[:, 25, 1]
+    assert (mid > 0.5).sum() >= 10 and (mid < -0.5).sum() >= 10
+    # generate() is the expected trajectory: the two paths' average, near the middle line.
+    assert np.abs(learner.generate("arc", 50).positions[:, 1]).max() < 0.6
+    np.testing.assert_array_equal(np.array(samples), learner.sample("arc", 40, 50, seed=0))
+
+
+def test_random_pairing_puts_the_samples_between_the_modes() -> None:
+    """What nearest pairing fixes: compared with random demos, every sample goes to the mean."""
+    demos = two_arcs()
+    positions = [d.positions for d in demos]
+    samples = list(small_gan().fit(demos).sample("arc", 40, 50, seed=0))
+    assert precision(samples, positions, spread(positions)) == 0.0
+
+
+def test_nearest_pairing_needs_latent_noise() -> None:
+    with pytest.raises(ConfigError, match="learner 'gan': pairing"):
+        LEARNERS.build("gan", {"pairing": "nearest", "latent_dim": 0})
+    with pytest.raises(ConfigError, match="learner 'gan'.*latent"):
+        LEARNERS.build("gan", {"latent": "uniform"})
+
+
+def test_promp_samples_its_weight_distribution_and_mean_repeats() -> None:
+    demos = two_arcs()
+    promp = LEARNERS.build("promp", {}).fit(demos)
+    samples = promp.sample("arc", 200, 50, seed=1)
+    assert samples.shape == (200, 50, 2) and np.std(samples[:, 25, 1]) > 0.5
+    np.testing.assert_array_equal(samples, promp.sample("arc", 200, 50, seed=1))
+    expected = promp.generate("arc", 50).positions
+    assert np.abs(samples.mean(axis=0) - expected).max() < 0.2
+    mean = LEARNERS.build("mean", {}).fit(demos)
+    repeated = mean.sample("arc", 3, 50)
+    assert repeated.shape == (3, 50, 2)
+    np.testing.assert_array_equal(repeated[2], mean.generate("arc", 50).positions)
+    with pytest.raises(DataError, match="n >= 1"):
+        mean.sample("arc", 0)
+
+
+def test_handwriting_a_in_two_styles_alternates_its_paths() -> None:
+    demos = HandwritingDataset(shape="A_two_styles", n_demos=4, n_points=300).load()
+    assert demos.labels == ["A_two_styles"] and len(demos) == 4
+    starts = np.array([d.positions[0, 0] for d in demos])
+    assert starts[1] - starts[0] > 30 and starts[3] - starts[2] > 30  # from either foot (40 mm)
+    same, other = distances([demos[0].positions], [demos[2].positions, demos[1].positions])[0]
+    assert other > 2 * same
