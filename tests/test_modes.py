@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -10,6 +12,7 @@ import pytest
 
 from lfdkit.datasets.handwriting import HandwritingDataset
 from lfdkit.errors import ConfigError, DataError
+from lfdkit.learners.gan import GanLearner
 from lfdkit.metrics.modes import coverage, distances, precision, spread
 from lfdkit.registry import LEARNERS
 from lfdkit.types import Demonstration, DemoSet
@@ -78,11 +81,15 @@ def small_gan(**overrides: Any):
     return LEARNERS.build("gan", {**SMALL_GAN, **overrides})
 
 
-def test_gan_samples_cover_two_modes_and_none_lies_between() -> None:
-    demos = two_arcs()
-    positions = [d.positions for d in demos]
+@pytest.fixture(scope="module")
+def modes_gan():
+    return small_gan(pairing="nearest", latent="mixture").fit(two_arcs())
+
+
+def test_gan_samples_cover_two_modes_and_none_lies_between(modes_gan) -> None:
+    learner = modes_gan
+    positions = [d.positions for d in two_arcs()]
     radius = spread(positions)
-    learner = small_gan(pairing="nearest", latent="mixture").fit(demos)
     samples = list(learner.sample("arc", 40, 50, seed=0))
     assert coverage(samples, positions, radius) == 1.0  # every demo, on both paths
     assert precision(samples, positions, radius) >= 0.5
@@ -93,6 +100,22 @@ def test_gan_samples_cover_two_modes_and_none_lies_between() -> None:
     # generate() is the expected trajectory: the two paths' average, near the middle line.
     assert np.abs(learner.generate("arc", 50).positions[:, 1]).max() < 0.6
     np.testing.assert_array_equal(np.array(samples), learner.sample("arc", 40, 50, seed=0))
+
+
+def test_a_saved_modes_gan_samples_the_same(modes_gan, tmp_path: Path) -> None:
+    modes_gan.save(tmp_path / "learner")
+    loaded = GanLearner.load(tmp_path / "learner")
+    assert loaded.params["pairing"] == "nearest" and loaded.params["latent"] == "mixture"
+    np.testing.assert_allclose(
+        loaded.sample("arc", 5, 50, seed=3), modes_gan.sample("arc", 5, 50, seed=3), atol=1e-9
+    )
+    # A checkpoint written before these parameters existed loads with their defaults.
+    meta = json.loads((tmp_path / "learner" / "learner.json").read_text())
+    for key in ("pairing", "latent_draws", "latent"):
+        del meta["params"][key]
+    (tmp_path / "learner" / "learner.json").write_text(json.dumps(meta))
+    older = GanLearner.load(tmp_path / "learner")
+    assert older.params["pairing"] == "random" and older.params["latent"] == "gaussian"
 
 
 def test_random_pairing_puts_the_samples_between_the_modes() -> None:

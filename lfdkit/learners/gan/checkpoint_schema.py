@@ -99,7 +99,7 @@ def mapping(value: Any) -> str | None:
 
 #: GAN parameters newer than some checkpoints: absent, they take their defaults (the behaviour
 #: those checkpoints were trained with).
-ADDED_LATER = ("pairing", "latent_draws")
+ADDED_LATER = ("pairing", "latent_draws", "latent")
 
 
 def gan_params(value: Any) -> str | None:
