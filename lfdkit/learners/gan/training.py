@@ -19,6 +19,13 @@ loss without the adversarial term: ``a2 DILATE + a3 jerk + a4 MSE``) has not imp
 relative ``min_delta`` for as long. A NaN or exploding loss stops training and restores the
 weights of the last good epoch.
 
+With ``pairing="nearest"`` (classes drawn along several paths) DILATE, jerk and MSE compare
+instead, in one batch mean: the generator at latent vector 0 with the real trajectory drawn
+(random pairs: it learns the class's mean), each real trajectory with the nearest of
+``latent_draws`` samples of its class, and one more sample per real trajectory with the nearest
+real trajectory of its class (:meth:`_Trainer.matched_pairs`). The adversarial term still judges
+the samples drawn beside the real ones.
+
 After every completed epoch :func:`train` can hand a *snapshot* to a callback: the networks,
 their EMA, both optimisers, the history and torch's random state. Training started from a
 snapshot (``resume=``) continues exactly as the uninterrupted run would have. A stop request
