@@ -1,5 +1,8 @@
 """Built-in handwriting demonstrations: digits 0-9 and letters, drawn from stroke templates.
 
+A class of :data:`STYLES` (``A_two_styles``) is drawn in several styles, alternating between
+its demonstrations: one label, several paths (modes).
+
 Each character is one continuous pen path given by key points in a unit box (x right, y up),
 smoothed into a curve. Demonstrations add the variation people show between repetitions:
 a small affine jitter (rotation, scale, shear, offset), time warping (slower through tight
@@ -107,6 +110,8 @@ TEMPLATES: dict[str, tuple[tuple[float, float], ...]] = {
         (0.6, 0.0),
     ),
     "A": ((0.0, 0.0), (0.5, 1.0), (1.0, 0.0), (0.79, 0.42), (0.21, 0.42)),
+    # The same letter begun at the other foot (mirrored pen path).
+    "A_from_right": ((1.0, 0.0), (0.5, 1.0), (0.0, 0.0), (0.21, 0.42), (0.79, 0.42)),
     "C": ((0.9, 0.8), (0.6, 1.0), (0.25, 0.92), (0.05, 0.5), (0.25, 0.08), (0.6, 0.0), (0.9, 0.2)),
     "G": (
         (0.85, 0.8),
@@ -136,6 +141,11 @@ TEMPLATES: dict[str, tuple[tuple[float, float], ...]] = {
     "X": ((0.0, 0.0), (1.0, 1.0), (0.75, 1.12), (0.25, 1.12), (0.0, 1.0), (1.0, 0.0)),
     "Z": ((0.1, 1.0), (0.9, 1.0), (0.1, 0.0), (0.9, 0.0)),
 }
+
+
+#: Classes drawn in several styles: demonstration ``i`` follows style ``i % len(styles)``
+#: (a class with several modes: paths far apart, whose mean nobody draws).
+STYLES: dict[str, tuple[str, ...]] = {"A_two_styles": ("A", "A_from_right")}
 
 
 def template(label: str, n_points: int = 1000, size_mm: float = 40.0) -> np.ndarray:
@@ -221,7 +231,9 @@ def vary(
 @dataclass(frozen=True)
 class HandwritingConfig(Config):
     shape: str | int | list[str | int] = param(
-        "7", "a character ('7', 'A') or a list of them (several classes)"
+        "7",
+        "a character ('7', 'A'), a class drawn in several styles ('A_two_styles'), or a list "
+        "of them (several classes)",
     )
     n_demos: int = param(7, "demonstrations per character", ge=1)
     n_points: int = param(1000, "samples per demonstration", ge=10)
@@ -248,13 +260,13 @@ class HandwritingConfig(Config):
 
     def check(self) -> None:
         for s in self.shapes:
-            if s not in TEMPLATES:
+            if s not in TEMPLATES and s not in STYLES:
                 from lfdkit.datasets.lasa import SHAPES
 
                 hint = f" {s!r} is a LASA shape: add dataset=lasa." if s in SHAPES else ""
                 self.fail(
                     f"shape {s!r} is not a built-in character; available: "
-                    f"{sorted(TEMPLATES)}.{hint}"
+                    f"{sorted(TEMPLATES)}, and in several styles: {sorted(STYLES)}.{hint}"
                 )
         check_memory(
             trajectory_bytes(self.n_points * self.n_demos * len(self.shapes)),
@@ -290,8 +302,10 @@ class HandwritingDataset(Dataset):
         noise_rng = np.random.default_rng([self.config.seed, 1])
         demos = []
         for shape in self.shapes:
-            path = template(shape, 2000, self.config.size_mm)
+            styles = STYLES.get(shape, (shape,))
+            paths = [template(style, 2000, self.config.size_mm) for style in styles]
             for index in range(self.config.n_demos):
+                path = paths[index % len(paths)]
                 positions, times = vary(
                     path, rng, self.config.n_points, self.config.duration_s, self.config.variation
                 )

@@ -109,8 +109,29 @@ class GanConfig(Config):
         ge=0,
     )
     progress: bool = param(True, "show a progress bar while training")
+    pairing: Literal["random", "nearest"] = param(
+        "random",
+        "what each generated trajectory's DILATE and MSE compare it with: random, the real "
+        "trajectory of its class it was drawn beside (with latent noise this pulls every sample "
+        "to the class's mean); nearest (a class drawn along several paths; needs latent_dim > "
+        "0): each real trajectory with the nearest of latent_draws samples of its class and "
+        "each sample with its nearest real trajectory (IMLE-style: samples cover every path and "
+        "stay on one), while the generator at latent vector 0, which generate() returns, keeps "
+        "the random pairing and learns the class's mean",
+    )
+    latent_draws: int = param(8, "samples drawn per real trajectory under pairing nearest", ge=1)
+    latent: Literal["gaussian", "mixture"] = param(
+        "gaussian",
+        "distribution of the latent vectors: gaussian (standard normal) or mixture (one of "
+        "latent_dim codes plus a little noise, clusters the generator maps onto separate paths)",
+    )
 
     def check(self) -> None:
+        if self.pairing == "nearest" and self.latent_dim == 0:
+            self.fail(
+                "pairing must be 'random' without latent noise (latent_dim 0: every sample is "
+                f"the same), got {self.pairing!r}"
+            )
         check_memory(
             gan_training_bytes(
                 self.n_points, self.latent_dim, self.width, self.depth, self.batch_size

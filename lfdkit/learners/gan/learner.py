@@ -221,6 +221,9 @@ class GanLearner(Learner):
             divergence_factor=p["divergence_factor"],
             ema_decay=p["ema_decay"],
             backend=p["backend"],
+            pairing=p["pairing"],
+            latent_draws=p["latent_draws"],
+            latent=p["latent"],
         )
 
     def fit(self, demos: DemoSet) -> GanLearner:
@@ -435,7 +438,9 @@ class GanLearner(Learner):
         if seed is None or latent == 0:
             z = np.zeros((n, latent))
         else:
-            z = np.random.default_rng(seed).standard_normal((n, latent))
+            from lfdkit.learners.gan.networks import sample_latent
+
+            z = sample_latent(np.random.default_rng(seed), n, latent, self.params["latent"])
         positions = self._forward(index, z)
         if n_points != positions.shape[1]:  # the rows sum to 1: input space in, input space out
             resampling = self._resampling_matrix(n_points)
@@ -446,8 +451,11 @@ class GanLearner(Learner):
         return positions
 
     def generate(self, label: str | None = None, n_points: int | None = None) -> Demonstration:
-        """The trajectory of class ``label`` (latent vector 0: the class's template),
-        ``n_points`` long (default: the length of that class's training demonstrations)."""
+        """The trajectory of class ``label``, ``n_points`` long (default: the length of that
+        class's training demonstrations): the generator at latent vector 0. With
+        ``pairing: nearest`` that output is trained as the class's mean (a class drawn along
+        several paths gives their average, the trajectory nearest all of them; :meth:`sample`
+        draws the paths)."""
         index = self._label_index(label)
         positions = self._generate(index, 1, n_points, None)[0]
         times = self._times.get((index, len(positions)))
@@ -468,11 +476,18 @@ class GanLearner(Learner):
         """``n`` trajectories ``(n, n_points, n_dims)`` of class ``label`` in one call.
 
         With ``latent_dim > 0`` each has its own latent vector drawn with ``seed`` (``None``: all
-        zero, the template); with ``latent_dim = 0`` all are the template.
+        zero, the trajectory of :meth:`generate`); with ``latent_dim = 0`` all are the same.
         """
         if n < 1:
             raise DataError(f"learner 'gan': generate_batch needs n >= 1, got {n}")
         return self._generate(self._label_index(label), n, n_points, seed)
+
+    def sample(
+        self, label: str | None = None, n: int = 1, n_points: int | None = None, seed: int = 0
+    ) -> np.ndarray:
+        """``n`` distinct trajectories ``(n, n_points, n_dims)`` of class ``label``, one per
+        latent vector drawn with ``seed`` (all the same when ``latent_dim`` is 0)."""
+        return self.generate_batch(label, n, n_points, seed)
 
     # -- checkpoints ------------------------------------------------------------------------
 
