@@ -46,6 +46,15 @@ def _range_problem(highest: float, lowest: float, name: str) -> str | None:
     return None
 
 
+def positions_usable(positions: np.ndarray) -> bool:
+    """Whether a float64 ``(n_points, n_dims)`` array passes :class:`Demonstration`'s position
+    checks (finite, magnitudes in range): two passes, for code that then builds the
+    demonstration with :meth:`Demonstration.trusted`."""
+    highest, lowest = float(positions.max()), float(positions.min())
+    finite = math.isfinite(highest) and math.isfinite(lowest)
+    return finite and _range_problem(highest, lowest, "positions") is None
+
+
 @dataclass(frozen=True)
 class Demonstration:
     """One motion.

@@ -19,6 +19,7 @@ import yaml
 from lfdkit.config import config_dir
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.learners.gan import GanLearner, training
+from lfdkit.learners.gan.config import GanConfig
 from lfdkit.pipeline import Pipeline
 from lfdkit.registry import DATASETS, LEARNERS
 from lfdkit.types import Demonstration, DemoSet
@@ -291,9 +292,9 @@ def test_noisy_demonstrations_give_a_smooth_trajectory(
 
 
 def test_the_stopping_rule_needs_settled_accuracy_and_flat_dilate() -> None:
-    cfg = training.TrainingConfig(
-        max_epochs=300, batch_size=64, steps_per_epoch=None, lr=1e-4, adversarial_weight=0.1,
-        dilate_weight=1.0, jerk_weight=0.0, reconstruction_weight=0.0, instance_noise=0.0,
+    cfg = GanConfig(
+        epochs=300, batch_size=64, steps_per_epoch=None, lr=1e-4, alpha_adversarial=0.1,
+        alpha_dilate=1.0, alpha_jerk=0.0, alpha_reconstruction=0.0, instance_noise=0.0,
         lr_discriminator=1e-4, beta=0.5, gamma=0.01, accuracy_tolerance=0.1,
         patience=5, min_delta=1e-3, min_epochs=10, divergence_factor=1e4, ema_decay=0.0,
         backend="torch",

@@ -37,13 +37,12 @@ from lfdkit.learners.gan import checkpoint_schema
 from lfdkit.learners.gan.config import GanConfig
 from lfdkit.registry import LEARNERS
 from lfdkit.rundir import FIGURES_DIR, TRAINING_CHECKPOINT
-from lfdkit.types import Demonstration, DemoSet
+from lfdkit.types import Demonstration, DemoSet, positions_usable
 
 if TYPE_CHECKING:
     import torch
 
     from lfdkit.learners.gan.networks import Discriminator, Generator, NumpyGenerator
-    from lfdkit.learners.gan.training import TrainingConfig
 
 log = logging.getLogger(__name__)
 
@@ -154,7 +153,7 @@ class GanLearner(Learner):
     def _device(self) -> torch.device:
         import torch
 
-        wanted = self.params["device"]
+        wanted = self.config.device
         if wanted == "auto":
             wanted = "cuda" if torch.cuda.is_available() else "cpu"
         if wanted == "cuda" and not torch.cuda.is_available():
@@ -163,7 +162,7 @@ class GanLearner(Learner):
 
     def _training_arrays(self, demos: DemoSet) -> tuple[np.ndarray, np.ndarray]:
         """Demonstrations resampled to ``n_points`` and normalised, and their class indices."""
-        n = self.params["n_points"]
+        n = self.config.n_points
         positions = np.stack([resample_demo(d, n).positions for d in demos])
         points = positions.reshape(-1, positions.shape[-1])
         centre = points.mean(axis=0)
@@ -190,41 +189,10 @@ class GanLearner(Learner):
     def _build_networks(self) -> tuple[Generator, Discriminator]:
         from lfdkit.learners.gan.networks import Discriminator, Generator
 
-        p, n_classes, n_dims = self.params, len(self._labels), self._meta["n_dims"]
-        generator = Generator(
-            n_classes, p["latent_dim"], p["n_points"], n_dims, p["width"], p["depth"]
-        )
-        discriminator = Discriminator(n_classes, p["n_points"], n_dims, p["width"], p["depth"])
+        c, n_classes, n_dims = self.config, len(self._labels), self._meta["n_dims"]
+        generator = Generator(n_classes, c.latent_dim, c.n_points, n_dims, c.width, c.depth)
+        discriminator = Discriminator(n_classes, c.n_points, n_dims, c.width, c.depth)
         return generator, discriminator
-
-    def _training_config(self) -> TrainingConfig:
-        from lfdkit.learners.gan.training import TrainingConfig
-
-        p = self.params
-        return TrainingConfig(
-            max_epochs=p["epochs"],
-            batch_size=p["batch_size"],
-            steps_per_epoch=p["steps_per_epoch"],
-            lr=p["lr"],
-            adversarial_weight=p["alpha_adversarial"],
-            dilate_weight=p["alpha_dilate"],
-            jerk_weight=p["alpha_jerk"],
-            reconstruction_weight=p["alpha_reconstruction"],
-            instance_noise=p["instance_noise"] * self._meta["spread"],
-            lr_discriminator=p["lr_discriminator"] or p["lr"],
-            beta=p["beta"],
-            gamma=p["gamma"],
-            accuracy_tolerance=p["accuracy_tolerance"],
-            patience=p["patience"],
-            min_delta=p["min_delta"],
-            min_epochs=p["min_epochs"],
-            divergence_factor=p["divergence_factor"],
-            ema_decay=p["ema_decay"],
-            backend=p["backend"],
-            pairing=p["pairing"],
-            latent_draws=p["latent_draws"],
-            latent=p["latent"],
-        )
 
     def fit(self, demos: DemoSet) -> GanLearner:
         """Train on ``demos`` (any lengths; one class per label)."""
@@ -251,20 +219,20 @@ class GanLearner(Learner):
         resume = self._read_resume(resume_path) if resume_path is not None else None
         device = self._device()
         cuda_devices = [torch.cuda.current_device()] if device.type == "cuda" else []
-        every = self.params["checkpoint_every"]
+        every = self.config.checkpoint_every
 
         def on_epoch(snapshot: dict[str, Any]) -> None:
             if every and snapshot["epoch"] % every == 0:
                 self._write_checkpoint(snapshot, "running")
 
         with (
-            _threads(self.params["threads"]),
+            _threads(self.config.threads),
             torch.random.fork_rng(devices=cuda_devices),
             graceful_stop("GAN training") as stop,
         ):
-            torch.manual_seed(self.params["seed"])
+            torch.manual_seed(self.config.seed)
             generator, discriminator = self._build_networks()
-            if self.params["template"]:
+            if self.config.template:
                 means = [positions[classes == k].mean(0) for k in range(len(self._labels))]
                 generator.set_template(torch.as_tensor(np.stack(means), dtype=torch.float32))
             result = train(
@@ -273,8 +241,9 @@ class GanLearner(Learner):
                 torch.as_tensor(positions, dtype=torch.float32, device=device),
                 torch.as_tensor(classes, dtype=torch.long, device=device),
                 len(self._labels),
-                self._training_config(),
-                progress=self.params["progress"],
+                self.config,
+                noise_std=self.config.instance_noise * self._meta["spread"],
+                progress=self.config.progress,
                 stop=stop,
                 on_epoch=on_epoch,
                 resume=resume,
@@ -320,7 +289,7 @@ class GanLearner(Learner):
                 + (f"checkpoint: {saved}" if saved else "no epoch had completed, nothing saved"),
                 result.signal or "SIGINT",
                 saved,
-                {**self._training, "max_epochs": self.params["epochs"]},
+                {**self._training, "max_epochs": self.config.epochs},
             )
         return self
 
@@ -393,10 +362,10 @@ class GanLearner(Learner):
                 "seed changed since. Resume with the config it was trained with"
             )
         snapshot = payload["snapshot"]
-        if snapshot["epoch"] > self.params["epochs"]:
+        if snapshot["epoch"] > self.config.epochs:
             raise ConfigError(
                 f"checkpoint {path} has already trained {snapshot['epoch']} epochs, more than "
-                f"learner.epochs={self.params['epochs']}; raise learner.epochs"
+                f"learner.epochs={self.config.epochs}; raise learner.epochs"
             )
         log.info("resuming GAN training from %s (epoch %d)", path, snapshot["epoch"])
         return snapshot
@@ -423,7 +392,7 @@ class GanLearner(Learner):
         if n_points not in self._upsampling:
             from scipy.interpolate import CubicSpline
 
-            n_internal = self.params["n_points"]
+            n_internal = self.config.n_points
             spline = CubicSpline(np.linspace(0.0, 1.0, n_internal), np.eye(n_internal))
             self._upsampling[n_points] = np.asfortranarray(spline(np.linspace(0.0, 1.0, n_points)))
         return self._upsampling[n_points]
@@ -436,19 +405,19 @@ class GanLearner(Learner):
             raise DataError(f"learner 'gan': n_points must be at least 2, got {n_points}")
         latent = self._forward.latent_dim
         if seed is None or latent == 0:
-            z = np.zeros((n, latent))
+            positions = np.broadcast_to(self._forward.at_zero(index), (n, *self._forward.shape))
         else:
             from lfdkit.learners.gan.networks import sample_latent
 
-            z = sample_latent(np.random.default_rng(seed), n, latent, self.params["latent"])
-        positions = self._forward(index, z)
+            z = sample_latent(np.random.default_rng(seed), n, latent, self.config.latent)
+            positions = self._forward(index, z)
         if n_points != positions.shape[1]:  # the rows sum to 1: input space in, input space out
             resampling = self._resampling_matrix(n_points)
             # One trajectory: (n_dims, internal) @ (internal, n_points), a matrix product BLAS
             # runs on the calling thread (unlike its matrix-vector products, see networks.py).
             single = (positions[0].T @ resampling.T).T[None] if n == 1 else None
-            positions = resampling @ positions if single is None else single
-        return positions
+            return resampling @ positions if single is None else single
+        return np.array(positions)  # the caller's own (the kept one is read-only)
 
     def generate(self, label: str | None = None, n_points: int | None = None) -> Demonstration:
         """The trajectory of class ``label``, ``n_points`` long (default: the length of that
@@ -463,8 +432,11 @@ class GanLearner(Learner):
             times = np.linspace(0.0, self._meta["durations"][index], len(positions))
             times.flags.writeable = False
             self._times[(index, len(positions))] = times
-        name = self._labels[index]
-        return Demonstration(positions, times, name, self._meta["units"], f"gan:{name}")
+        name, units = self._labels[index], self._meta["units"]
+        if not positions_usable(positions):  # the full checks, and their error
+            return Demonstration(positions, times, name, units, f"gan:{name}")
+        # float64 (n_points, n_dims), finite and in range; the time stamps are lfdkit's own
+        return Demonstration.trusted(positions, times, name, units, f"gan:{name}")
 
     def generate_batch(
         self,
@@ -576,5 +548,5 @@ class GanLearner(Learner):
         return {
             **self._training,
             "n_labels": len(self._labels),
-            "n_points_internal": self.params["n_points"],
+            "n_points_internal": self.config.n_points,
         }

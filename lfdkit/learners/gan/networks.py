@@ -133,17 +133,31 @@ class NumpyGenerator:
         self.template = template * scale + offset  # (n_classes, n_points * n_dims)
         self.n_points, self.n_dims = generator.n_points, generator.n_dims
         self.latent_dim = generator.latent_dim
+        self.shape = (self.n_points, self.n_dims)
+        self._at_zero: dict[int, np.ndarray] = {}
+
+    def at_zero(self, index: int) -> np.ndarray:
+        """``(n_points, n_dims)`` trajectory of class ``index`` at latent vector 0 (what
+        ``generate`` returns): a function of the class alone, so computed once per class for
+        these weights and kept read-only."""
+        if index not in self._at_zero:
+            made = self(index, np.zeros((1, self.latent_dim)))[0]
+            made.flags.writeable = False
+            self._at_zero[index] = made
+        return self._at_zero[index]
 
     def __call__(self, index: int, z: np.ndarray) -> np.ndarray:
         """``(n, n_points, n_dims)`` trajectories of class ``index`` for latent vectors ``z``
         ``(n, latent_dim)``, in the learner's input space."""
         hidden = self.class_columns[index] + self.biases[0]
-        hidden = (
-            hidden + z @ self.latent_columns if self.latent_dim else np.tile(hidden, (len(z), 1))
-        )
+        if self.latent_dim:
+            hidden = hidden + z @ self.latent_columns
+        else:  # one row broadcast, not copied, for a single trajectory
+            hidden = hidden[None] if len(z) == 1 else np.tile(hidden, (len(z), 1))
         for weight, bias in zip(self.weights, self.biases[1:], strict=True):
-            activated = np.where(hidden > 0, hidden, SLOPE * hidden)
-            hidden = _product(activated, weight) + bias
+            activated = np.maximum(hidden, SLOPE * hidden)  # leaky ReLU (0 < SLOPE < 1)
+            hidden = _product(activated, weight)
+            hidden += bias
         return (hidden + self.template[index]).reshape(len(z), self.n_points, self.n_dims)
 
 

@@ -48,6 +48,7 @@ import torch.nn.functional as F
 
 from lfdkit.errors import LfdError
 from lfdkit.interrupt import StopRequest
+from lfdkit.learners.gan.config import GanConfig
 from lfdkit.learners.gan.dilate import dilate, jerk
 from lfdkit.learners.gan.networks import Discriminator, Generator, latent_codes
 
@@ -74,40 +75,6 @@ class TrainingDivergedError(LfdError):
     """The losses became NaN or exploded before a single epoch completed."""
 
 
-@dataclass(frozen=True)
-class TrainingConfig:
-    """Hyperparameters of :func:`train`; the ``gan`` learner's parameters of the same meaning
-    (``conf/learner/gan.yaml``) fill them."""
-
-    max_epochs: int
-    batch_size: int
-    steps_per_epoch: int | None
-    lr: float
-    adversarial_weight: float
-    dilate_weight: float
-    jerk_weight: float
-    reconstruction_weight: float
-    #: Standard deviation of the discriminator's instance noise, in the data's units.
-    instance_noise: float
-    lr_discriminator: float
-    beta: float
-    gamma: float
-    accuracy_tolerance: float
-    patience: int
-    min_delta: float
-    min_epochs: int
-    divergence_factor: float
-    ema_decay: float
-    backend: str
-    #: ``"random"``: each generated trajectory is compared (DILATE, MSE) with the real one it
-    #: was drawn beside; ``"nearest"``: min-over-pairs (see :meth:`_Trainer.matched_pairs`).
-    pairing: str = "random"
-    #: Latent vectors drawn per real trajectory under ``pairing="nearest"``.
-    latent_draws: int = 8
-    #: The latent vectors' distribution (see :func:`~lfdkit.learners.gan.networks.latent_codes`).
-    latent: str = "gaussian"
-
-
 @dataclass
 class TrainingResult:
     history: list[dict[str, float]] = field(default_factory=list)
@@ -130,7 +97,7 @@ def _one_hot(labels: torch.Tensor, n_classes: int) -> torch.Tensor:
     return F.one_hot(labels, n_classes).to(torch.float32)
 
 
-def _settled(history: list[dict[str, float]], cfg: TrainingConfig) -> bool:
+def _settled(history: list[dict[str, float]], cfg: GanConfig) -> bool:
     """Discriminator accuracy near 0.5 and the objective not improving, over the last
     ``patience`` epochs."""
     if len(history) < max(cfg.min_epochs, cfg.patience + 1):
@@ -151,12 +118,13 @@ class _Trainer:
         data: torch.Tensor,
         labels: torch.Tensor,
         n_classes: int,
-        cfg: TrainingConfig,
+        cfg: GanConfig,
+        noise_std: float,
     ) -> None:
         self.G, self.D, self.data, self.labels = generator, discriminator, data, labels
-        self.n_classes, self.cfg = n_classes, cfg
+        self.n_classes, self.cfg, self.noise_std = n_classes, cfg, noise_std
         self.opt_g = torch.optim.Adam(generator.parameters(), lr=cfg.lr)
-        self.opt_d = torch.optim.Adam(discriminator.parameters(), lr=cfg.lr_discriminator)
+        self.opt_d = torch.optim.Adam(discriminator.parameters(), lr=cfg.lr_discriminator or cfg.lr)
         self.ema = copy.deepcopy(generator).requires_grad_(False)
 
     def update_ema(self) -> None:
@@ -166,9 +134,9 @@ class _Trainer:
 
     def blur(self, trajectories: torch.Tensor) -> torch.Tensor:
         """``trajectories`` with the discriminator's instance noise added."""
-        if self.cfg.instance_noise == 0:
+        if self.noise_std == 0:
             return trajectories
-        return trajectories + self.cfg.instance_noise * torch.randn_like(trajectories)
+        return trajectories + self.noise_std * torch.randn_like(trajectories)
 
     def step(self) -> dict[str, float]:
         cfg = self.cfg
@@ -198,11 +166,11 @@ class _Trainer:
         dilate_loss, jerk_loss = terms.loss.mean(), jerk(compared).mean()
         reconstruction = (compared - targets).pow(2).sum(dim=-1).mean()
         objective = (
-            cfg.dilate_weight * dilate_loss
-            + cfg.jerk_weight * jerk_loss
-            + cfg.reconstruction_weight * reconstruction
+            cfg.alpha_dilate * dilate_loss
+            + cfg.alpha_jerk * jerk_loss
+            + cfg.alpha_reconstruction * reconstruction
         )
-        loss_g = cfg.adversarial_weight * adversarial + objective
+        loss_g = cfg.alpha_adversarial * adversarial + objective
         self.opt_g.zero_grad(set_to_none=True)
         loss_g.backward()
         self.opt_g.step()
@@ -305,21 +273,24 @@ def train(
     data: torch.Tensor,
     labels: torch.Tensor,
     n_classes: int,
-    cfg: TrainingConfig,
+    cfg: GanConfig,
+    noise_std: float = 0.0,
     progress: bool = False,
     stop: StopRequest | None = None,
     on_epoch: Callable[[dict[str, Any]], None] | None = None,
     resume: dict[str, Any] | None = None,
 ) -> TrainingResult:
     """Train in place on ``data`` ``(n_demos, n_points, n_dims)`` with class indices ``labels``
-    ``(n_demos,)``; uses (and advances) torch's global random state.
+    ``(n_demos,)``, with the ``gan`` learner's parameters ``cfg``; ``noise_std`` is the
+    standard deviation of the discriminator's instance noise in ``data``'s units (``cfg``'s
+    ``instance_noise`` times the data's spread); uses (and advances) torch's global random state.
 
     ``on_epoch(snapshot)`` is called after every completed epoch; ``resume`` is such a snapshot
     to continue from; ``stop`` is polled between steps (see the module doc).
     """
     from tqdm.auto import tqdm
 
-    trainer = _Trainer(generator, discriminator, data, labels, n_classes, cfg)
+    trainer = _Trainer(generator, discriminator, data, labels, n_classes, cfg, noise_std)
     steps = cfg.steps_per_epoch or max(1, math.ceil(len(data) / cfg.batch_size))
     result = TrainingResult()
     started = time.perf_counter()
@@ -338,11 +309,11 @@ def train(
     finished = result.stopped in ("converged", "diverged")
     # disable=None: a bar on terminals only, not in logs and captured output.
     bar = tqdm(
-        range(first, cfg.max_epochs + 1 if not finished else first),
+        range(first, cfg.epochs + 1 if not finished else first),
         desc="gan",
         unit="epoch",
         initial=first - 1,
-        total=cfg.max_epochs,
+        total=cfg.epochs,
         disable=None if progress else True,
     )
     for epoch in bar:
