@@ -61,7 +61,7 @@ from lfdkit.generalisers._points import check_point, check_via_points, via_point
 from lfdkit.generalisers.base import Generaliser
 from lfdkit.registry import GENERALISERS
 from lfdkit.schema import Config, param
-from lfdkit.types import Demonstration, DemoSet
+from lfdkit.types import Demonstration, DemoSet, positions_usable
 
 #: Relative size (of the trajectory's extent) under which a length counts as zero.
 _TOLERANCE = 1e-9
@@ -296,7 +296,12 @@ class AffineGeneraliser(Generaliser):
                 generalised[bounds[j] : bounds[j + 1] + 1] = piece_map.apply(piece)
                 maps.append(piece_map)
         self.maps = maps
-        return trajectory.with_positions(generalised)
+        if not positions_usable(generalised):  # the full checks, and their error
+            return trajectory.with_positions(generalised)
+        # float64 positions in range and the trajectory's own (checked) time stamps
+        return Demonstration.trusted(
+            generalised, trajectory.times, trajectory.label, trajectory.units, trajectory.source
+        )
 
     def report(self) -> dict[str, Any]:
         """The last call's pieces, first third-point index, virtual points and smallest det."""
