@@ -207,7 +207,9 @@ class Config:
                 raise ConfigError(
                     f"{self._owner()}: parameter '{f.name}' = {_plain(value)!r} {problem}"
                 )
-            values = value if f.metadata.get("each") and isinstance(value, tuple) else (value,)
+            values = (
+                value if f.metadata.get("each") and isinstance(value, (list, tuple)) else (value,)
+            )
             if not all(_in_range(v, f.metadata) for v in values):
                 what = f.metadata.get("expected") or range_text(f.metadata)
                 what = f"{'all elements ' if f.metadata.get('each') else ''}{what}"
