@@ -212,9 +212,9 @@ class Config:
             )
             if not all(_in_range(v, f.metadata) for v in values):
                 what = f.metadata.get("expected") or range_text(f.metadata)
-                what = f"{'all elements ' if f.metadata.get('each') else ''}{what}"
+                verb = "have every element" if f.metadata.get("each") else "be"
                 raise ConfigError(
-                    f"{self._owner()}: {f.name} must be {what}, got {_plain(value)!r}"
+                    f"{self._owner()}: {f.name} must {verb} {what}, got {_plain(value)!r}"
                 )
             object.__setattr__(self, f.name, _widen(value, annotation))
         self.check()

@@ -46,7 +46,7 @@ def test_a_config_checks_types_ranges_and_its_own_rules() -> None:
     cases = {
         "width": (0, "widget 'w': width must be >= 1, got 0"),
         "gain": (1.0, "gain must be in (0, 1), got 1.0"),
-        "sizes": ([16, 8], "sizes must be all elements >= 16, got [16, 8]"),
+        "sizes": ([16, 8], "sizes must have every element >= 16, got [16, 8]"),
         "mode": (3, "parameter 'mode' = 3 should be str or None"),
     }
     for key, (value, message) in cases.items():
