@@ -20,11 +20,12 @@ relative ``min_delta`` for as long. A NaN or exploding loss stops training and r
 weights of the last good epoch.
 
 With ``pairing="nearest"`` (classes drawn along several paths) DILATE, jerk and MSE compare
-instead, in one batch mean: the generator at latent vector 0 with the real trajectory drawn
-(random pairs: it learns the class's mean), each real trajectory with the nearest of
-``latent_draws`` samples of its class, and one more sample per real trajectory with the nearest
-real trajectory of its class (:meth:`_Trainer.matched_pairs`). The adversarial term still judges
-the samples drawn beside the real ones.
+instead each real trajectory with the nearest of ``latent_draws`` samples of its class, and one
+more sample per real trajectory with the nearest real trajectory of its class
+(:meth:`_Trainer.matched_pairs`); the generator at latent vector 0 is compared with the real
+trajectories drawn by the MSE term alone (half of it), so it learns the class's pointwise mean
+(DILATE would pull it onto a DTW barycentre of the paths, far from their mean). The adversarial
+term still judges the samples drawn beside the real ones.
 
 After every completed epoch :func:`train` can hand a *snapshot* to a callback: the networks,
 their EMA, both optimisers, the history and torch's random state. Training started from a
@@ -177,11 +178,7 @@ class _Trainer:
         z = latent_codes(cfg.batch_size, self.G.latent_dim, cfg.latent, real.device)
 
         fake = self.G(condition, z)
-        compared, targets = fake, real
-        if cfg.pairing == "nearest":
-            centre = self.G(condition, torch.zeros_like(z))
-            matched, nearest = self.matched_pairs(index)
-            compared, targets = torch.cat([centre, matched]), torch.cat([real, nearest])
+        compared, targets = (fake, real) if cfg.pairing == "random" else self.matched_pairs(index)
         logit_real = self.D(self.blur(real), condition)
         logit_fake = self.D(self.blur(fake.detach()), condition)
         loss_d = F.binary_cross_entropy_with_logits(
@@ -197,6 +194,9 @@ class _Trainer:
         terms = dilate(compared, targets, cfg.beta, cfg.gamma, cfg.backend)  # type: ignore[arg-type]
         dilate_loss, jerk_loss = terms.loss.mean(), jerk(compared).mean()
         reconstruction = (compared - targets).pow(2).sum(dim=-1).mean()
+        if cfg.pairing == "nearest":  # the latent mean: the class's mean, by MSE alone
+            centre = self.G(condition, torch.zeros_like(z))
+            reconstruction = 0.5 * (reconstruction + (centre - real).pow(2).sum(dim=-1).mean())
         objective = (
             cfg.dilate_weight * dilate_loss
             + cfg.jerk_weight * jerk_loss
