@@ -150,8 +150,9 @@ class GanLearner(Learner):
             paths, needs ``latent_dim > 0``): each real trajectory with the nearest of
             ``latent_draws`` samples of its class, and each sample with the nearest real
             trajectory of its class (IMLE-style: samples cover every path and stay on one);
-            the generator at latent vector 0, which :meth:`generate` returns, keeps the random
-            pairing, so it learns the class's mean.
+            the generator at latent vector 0, which :meth:`generate` returns, is compared with
+            random real trajectories by the MSE term alone, so it learns the class's pointwise
+            mean (DILATE would pull it onto a DTW barycentre of the paths).
         latent_draws: samples drawn per real trajectory under ``pairing: nearest``.
         latent: distribution of the latent vectors: ``gaussian`` (standard normal) or
             ``mixture`` (one of ``latent_dim`` unit vectors plus a little noise: separate
