@@ -68,7 +68,9 @@ resume: false
 # Several modes (a class drawn along several paths; needs latent_dim > 0): pairing nearest
 # compares each demonstration with the nearest of latent_draws samples of its class, and each
 # sample with its nearest demonstration, instead of random pairs (which pull every sample to the
-# class's mean, between the paths). README, "The GAN learner": several modes.
+# class's mean, between the paths); the latent mean, which generate() returns, learns the
+# class's pointwise mean (MSE term only). experiment=gan_modes sets it all up; README, "The GAN
+# learner": several modes.
 pairing: random
 latent_draws: 8
 # Latent distribution: gaussian, or mixture (one of latent_dim codes plus a little noise; the
