@@ -56,7 +56,17 @@ METHODS = ("gan", "mean", *PEERS)
 
 
 def overrides(items: list[str]) -> dict[str, Any]:
-    return {key: yaml.safe_load(value) for key, _, value in (i.partition("=") for i in items)}
+    """``KEY=VALUE`` items as a dict, values read as YAML (and ``1e-3``, which YAML 1.1 reads
+    as a string, as a number)."""
+    return {key: _value(value) for key, _, value in (i.partition("=") for i in items)}
+
+
+def _value(text: str) -> Any:
+    value = yaml.safe_load(text)
+    try:
+        return float(value) if isinstance(value, str) else value
+    except ValueError:
+        return value
 
 
 def config(group: str, name: str, extra: dict[str, Any] | None = None) -> dict[str, Any]:
