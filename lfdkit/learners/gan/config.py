@@ -116,8 +116,9 @@ class GanConfig(Config):
         "to the class's mean); nearest (a class drawn along several paths; needs latent_dim > "
         "0): each real trajectory with the nearest of latent_draws samples of its class and "
         "each sample with its nearest real trajectory (IMLE-style: samples cover every path and "
-        "stay on one), while the generator at latent vector 0, which generate() returns, keeps "
-        "the random pairing and learns the class's mean",
+        "stay on one), while the generator at latent vector 0, which generate() returns, is "
+        "compared with random real trajectories by the MSE term alone and learns the class's "
+        "pointwise mean (DILATE would pull it onto a DTW barycentre of the paths)",
     )
     latent_draws: int = param(8, "samples drawn per real trajectory under pairing nearest", ge=1)
     latent: Literal["gaussian", "mixture"] = param(
