@@ -67,6 +67,15 @@ class Plugin:
                 return getattr(config, name)
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
+    def __setattr__(self, name: str, value: Any) -> None:
+        """Setting a parameter (``robot.feedforward = False``) replaces the config by one with
+        that value, checked like any: the plugin reads its parameters from ``self.config``."""
+        config = self.__dict__.get("config")
+        if config is not None and name in _field_names(type(config)):
+            value = dataclasses.replace(config, **{name: value})
+            name = "config"
+        object.__setattr__(self, name, value)
+
     def set_output_dir(self, folder: Path) -> None:
         """The run's output dir, for a plugin that writes files of its own there (the GAN's
         training log and checkpoint). Called before fitting; the default writes nothing."""

@@ -74,6 +74,11 @@ def test_a_plugin_takes_its_config_params_or_positional_values() -> None:
         widget(5, width=5)
     with pytest.raises(AttributeError):
         _ = built.no_such_field
+    built.width = 7  # a parameter set as an attribute replaces the config, checked
+    assert built.config == WidgetConfig(width=7, mode="fast")
+    with pytest.raises(ConfigError, match="width must be odd"):
+        built.width = 8
+    assert built.config.width == 7
 
 
 def test_describe_lists_each_field_with_type_default_and_range() -> None:

@@ -420,13 +420,13 @@ class FilesDataset(Dataset):
 
     def __init__(self, *args: Any, **params: Any) -> None:
         super().__init__(*args, **params)
-        self.path = Path(self.config.path).expanduser()
+        self.folder = Path(self.config.path).expanduser()
         self._report: dict[str, Any] = {}
 
     def _files(self) -> tuple[list[Path], list[tuple[Path, str]]]:
         """The demonstration files under :attr:`path`, sorted, and the sub-folders that could
         not be searched (``(folder, reason)``); raises if there are no files."""
-        root = self.path
+        root = self.folder
         if not root.exists():
             raise DataError(f"dataset 'files': folder {root} does not exist; check dataset.path")
         if not root.is_dir():
@@ -455,7 +455,7 @@ class FilesDataset(Dataset):
         return files, sorted(folders)
 
     def load(self) -> DemoSet:
-        root = self.path
+        root = self.folder
         files, folders = self._files()
         demos: list[Demonstration] = []
         skipped: list[dict[str, str]] = []
@@ -494,7 +494,7 @@ class FilesDataset(Dataset):
 
     def _skip(self, path: Path, reason: str) -> dict[str, str]:
         log.warning("dataset 'files': skipped %s: %s", path, reason)
-        return {"file": str(path.relative_to(self.path)), "reason": reason}
+        return {"file": str(path.relative_to(self.folder)), "reason": reason}
 
     def _same_dims(
         self, demos: list[Demonstration], skipped: list[dict[str, str]]

@@ -287,7 +287,7 @@ class HandwritingDataset(Dataset):
     def __init__(self, *args: Any, **params: Any) -> None:
         super().__init__(*args, **params)
         self.shapes = self.config.shapes
-        self.plane_origin_mm = np.asarray(self.config.plane_origin_mm, dtype=float)
+        self._origin_mm = np.asarray(self.config.plane_origin_mm, dtype=float)
 
     def plane_rotation(self) -> np.ndarray:
         """``(3, 3)`` rotation taking the drawing plane's (x, y, normal) axes to the world."""
@@ -323,7 +323,7 @@ class HandwritingDataset(Dataset):
 
     def _record_3d(self, positions: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         flat = np.column_stack([positions, np.zeros(len(positions))])
-        world = flat @ self.plane_rotation().T + self.plane_origin_mm
+        world = flat @ self.plane_rotation().T + self._origin_mm
         return corrupt(
             world, rng, self.config.sensor_noise_mm, self.config.spike_rate, self.config.spike_mm
         )

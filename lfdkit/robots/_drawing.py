@@ -341,9 +341,22 @@ class DrawingRobot(Robot):
         super().__init__(*args, **params)
         c = self.config
         self.plane = DrawingPlane.from_config(c.origin, c.orientation_deg, c.scale)
-        self.max_speed, self.max_acceleration = c.max_speed, c.max_acceleration
-        self.timing: Timing = c.timing
-        self.control_freq = c.control_freq
+
+    @property
+    def max_speed(self) -> float:
+        return self.config.max_speed
+
+    @property
+    def max_acceleration(self) -> float:
+        return self.config.max_acceleration
+
+    @property
+    def timing(self) -> Timing:
+        return self.config.timing
+
+    @property
+    def control_freq(self) -> int:
+        return self.config.control_freq
 
     def in_dataset_units(self, world: np.ndarray) -> np.ndarray:
         """World positions ``(n, 3)`` m in plane coordinates, dataset units."""

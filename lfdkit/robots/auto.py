@@ -90,3 +90,11 @@ class AutoRobot(Robot):
         if name == "robot":  # not set yet: building failed part-way
             raise AttributeError(name)
         return getattr(self.robot, name)
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        """A parameter set on the auto robot is set on the robot it chose."""
+        robot = self.__dict__.get("robot")
+        if robot is not None and name in {f.name for f in dataclasses.fields(robot.config)}:
+            setattr(robot, name, value)
+        else:
+            super().__setattr__(name, value)

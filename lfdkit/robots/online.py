@@ -124,10 +124,20 @@ class ReplanningRobot(DrawingRobot):
 
     def __init__(self, *args: Any, **params: Any) -> None:
         super().__init__(*args, **params)
-        self.replan: Method = self.config.replan  # type: ignore[assignment]
-        self.predict_goal = self.config.predict_goal
-        self.motion = self.config.motion
         self._goal_source: GoalSource | None = None
+
+    @property
+    def replan(self) -> Method:
+        return self.config.replan  # type: ignore[return-value]
+
+    @property
+    def predict_goal(self) -> bool:
+        return self.config.predict_goal
+
+    @property
+    def motion(self) -> GoalMotion:
+        """The scripted goal motion of the ``goal_*`` parameters."""
+        return self.config.motion
 
     def set_goal_source(self, source: GoalSource | None) -> None:
         """Follow ``source`` (``time_s -> (3,)`` world metres, or None to keep the goal) in
