@@ -96,6 +96,8 @@ def test_every_built_in_plugin_declares_its_config() -> None:
             continue
         for name in registry.names():
             cls = registry.get(name)
+            if not cls.__module__.startswith("lfdkit."):  # a test's or the user's own plugin
+                continue
             assert not cls.signature_config, f"{kind} '{name}'"
             assert issubclass(cls.Config, Config) and dataclasses.is_dataclass(cls.Config)
     assert FILTERS.get("mad").Config.owner == "filter 'mad'"
