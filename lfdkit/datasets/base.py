@@ -9,6 +9,12 @@ from lfdkit.plugin import Plugin
 from lfdkit.types import DemoSet
 
 
+def shape_names(shape: object) -> list[str]:
+    """A dataset's ``shape`` parameter (one name, or a list of them) as a list of names, one
+    per class."""
+    return [str(s) for s in (shape if isinstance(shape, (list, tuple)) else [shape])]
+
+
 class Dataset(Plugin, ABC):
     """Loads a :class:`~lfdkit.types.DemoSet` in the dataset's own units."""
 

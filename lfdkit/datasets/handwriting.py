@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from lfdkit.budget import check_memory, trajectory_bytes
-from lfdkit.datasets.base import Dataset
+from lfdkit.datasets.base import Dataset, shape_names
 from lfdkit.errors import ConfigError
 from lfdkit.registry import DATASETS
 from lfdkit.schema import Config, param
@@ -255,8 +255,7 @@ class HandwritingConfig(Config):
     @property
     def shapes(self) -> list[str]:
         """The characters, one per class."""
-        shape = self.shape
-        return [str(s) for s in (shape if isinstance(shape, (list, tuple)) else [shape])]
+        return shape_names(self.shape)
 
     def check(self) -> None:
         for s in self.shapes:

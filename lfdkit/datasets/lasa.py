@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from lfdkit.datasets.base import Dataset
+from lfdkit.datasets.base import Dataset, shape_names
 from lfdkit.errors import DataError
 from lfdkit.registry import DATASETS, did_you_mean
 from lfdkit.schema import Config, param
@@ -99,8 +99,8 @@ class LasaConfig(Config):
 
     @property
     def shapes(self) -> list[str]:
-        shape = self.shape
-        return [str(s) for s in (shape if isinstance(shape, (list, tuple)) else [shape])]
+        """The LASA shapes, one per class."""
+        return shape_names(self.shape)
 
     def check(self) -> None:
         for s in self.shapes:
