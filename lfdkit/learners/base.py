@@ -45,6 +45,12 @@ class Learner(Plugin, ABC):
         return np.repeat(positions[None], n, axis=0)
 
     @property
+    def params(self) -> dict[str, Any]:
+        """The parameters as a plain dict (the config's fields): what a checkpoint records and
+        a resumed or loaded run is compared with."""
+        return self.config.to_dict()
+
+    @property
     @abstractmethod
     def labels(self) -> list[str | None]:
         """The classes this learner can generate."""

@@ -60,10 +60,6 @@ class PerLabelLearner(Learner):
         self._units = "unit"
         self._fit_time_s: float | None = None  # None when loaded from a checkpoint
 
-    def params(self) -> dict[str, Any]:
-        """The parameters (the config's fields), written to the checkpoint."""
-        return self.config.to_dict()
-
     @abstractmethod
     def _fit_label(self, demos: DemoSet) -> dict[str, np.ndarray]:
         """Model arrays for the demonstrations of one label (processed space)."""
@@ -117,7 +113,7 @@ class PerLabelLearner(Learner):
             np.savez(tmp, **arrays)
         meta = {
             "learner": self.registry_name,
-            "params": self.params(),
+            "params": self.params,
             "labels": self.labels,
             "units": self._units,
             "library": library_version(self.library) if self.library else None,
@@ -157,7 +153,7 @@ class PerLabelLearner(Learner):
     def check_compatible(self, params: dict[str, Any], path: Path) -> None:
         """Raise CheckpointError if ``params`` (a config's learner node) change a parameter of
         :attr:`architecture` that this learner, loaded from ``path``, was trained with."""
-        check_params(self.registry_name, self.params(), params, self.architecture, path)
+        check_params(self.registry_name, self.params, params, self.architecture, path)
 
     def report(self) -> dict[str, Any]:
         report: dict[str, Any] = {"library": library_version(self.library)} if self.library else {}

@@ -95,8 +95,6 @@ class GanLearner(Learner):
 
     def __init__(self, *args: Any, **params: Any) -> None:
         super().__init__(*args, **params)
-        #: The parameters as a plain dict (written to checkpoints, compared on resume).
-        self.params: dict[str, Any] = self.config.to_dict()
         self.output_dir: Path | None = None
         self._labels: list[str | None] = []
         self._generator: Generator | None = None
@@ -531,10 +529,11 @@ class GanLearner(Learner):
         """Raise :class:`CheckpointError` if this loaded learner's networks are not the ones
         ``params`` (a config's learner node) describe: ``n_points``, ``latent_dim``, ``width``
         and ``depth`` must agree."""
+        own = self.params
         changed = [
-            f"{key}={self.params[key]!r} there, {params[key]!r} here"
+            f"{key}={own[key]!r} there, {params[key]!r} here"
             for key in ARCHITECTURE
-            if key in params and params[key] != self.params[key]
+            if key in params and params[key] != own[key]
         ]
         if changed:
             raise CheckpointError(
