@@ -100,17 +100,27 @@ def fit(method: str, train: DemoSet, args: argparse.Namespace, seed: int) -> Lea
     return LEARNERS.build(learner, config("learner", learner, extra)).fit(training)
 
 
-def split(shape: str, sigma: float) -> tuple[DemoSet, np.ndarray, list[np.ndarray]]:
+#: ``--validation``: tune_gan's split (train on demos 0-2, score on 3-4; 5-6 never loaded).
+VALIDATION = (3, 5)
+
+
+def split(
+    shape: str, sigma: float, validation: bool = False
+) -> tuple[DemoSet, np.ndarray, list[np.ndarray]]:
     """The noisy training demos, the clean training demos' pointwise mean and the clean
-    held-out demos of ``shape``."""
-    clean = [resample_demo(d, N_POINTS) for d in LasaDataset(shape=shape).load()]
+    held-out demos of ``shape`` (with ``validation``, tune_gan's split instead)."""
+    n_train, n_end = VALIDATION if validation else (N_TRAIN, 0)
+    dataset = (
+        LasaDataset(shape=shape, demos=list(range(n_end))) if n_end else LasaDataset(shape=shape)
+    )
+    clean = [resample_demo(d, N_POINTS) for d in dataset.load()]
     rng = np.random.default_rng([SHAPES.index(shape), int(round(10 * sigma))])
     noisy = [d.with_positions(d.positions + rng.normal(0, sigma, d.positions.shape)) for d in clean]
-    clean_mean = np.mean([d.positions for d in clean[:N_TRAIN]], axis=0)
+    clean_mean = np.mean([d.positions for d in clean[:n_train]], axis=0)
     return (
-        DemoSet(tuple(noisy[:N_TRAIN]), "lasa"),
+        DemoSet(tuple(noisy[:n_train]), "lasa"),
         clean_mean,
-        [d.positions for d in clean[N_TRAIN:]],
+        [d.positions for d in clean[n_train:]],
     )
 
 
@@ -151,7 +161,7 @@ def score(
 def run_one(
     shape: str, sigma: float, methods: list[str], args: argparse.Namespace
 ) -> list[dict[str, Any]]:
-    data = split(shape, sigma)
+    data = split(shape, sigma, args.validation)
     rows = []
     for method in methods:
         started = time.perf_counter()
@@ -163,7 +173,7 @@ def run_one(
 def run_joint(shapes: list[str], sigma: float, args: argparse.Namespace) -> list[dict[str, Any]]:
     """One GAN for all ``shapes`` (one class each), scored per shape like the others; its
     ``fit_s`` is the whole training's time."""
-    data = {shape: split(shape, sigma) for shape in shapes}
+    data = {shape: split(shape, sigma, args.validation) for shape in shapes}
     train = DemoSet(tuple(d for shape in shapes for d in data[shape][0]), "lasa")
     started = time.perf_counter()
     learner = fit("gan", train, args, seed=0)
@@ -247,6 +257,12 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--bezier", nargs="*", default=[], metavar="KEY=VALUE")
     parser.add_argument(
         "--joint", action="store_true", help="also one GAN holding every shape (gan-joint)"
+    )
+    parser.add_argument(
+        "--validation",
+        action="store_true",
+        help="tune_gan's split: train on demos 0-2 and score on 3-4 (for choosing parameters; "
+        "5-6, the test split, are not loaded)",
     )
     parser.add_argument("--json", help="also write every row to this JSON file")
     args = parser.parse_args(argv)

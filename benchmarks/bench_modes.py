@@ -21,8 +21,8 @@ Euclidean distance of time-aligned samples, dataset units) and once with ``dtw``
 * ``mean->path``: distance from the method's ``generate()`` trajectory to its nearest demo, in
   radii (a trajectory that averages the paths is far from all of them).
 
-Methods: ``gan`` is the GAN of ``conf/experiment/gan_modes.yaml`` (latent mixture, nearest
-pairing; the Bezier representation without mixing of demonstrations, which would mix paths);
+Methods: ``gan`` is the default GAN of ``conf/learner/gan.yaml`` (latent mixture, nearest
+pairing) on the default Bezier representation (which does not mix demonstrations);
 ``gan-random`` the same GAN with random pairing and Gaussian latent noise (the approach that put
 most samples between the paths); ``promp`` draws from its weight distribution; ``mean`` has one
 trajectory, repeated.
@@ -38,10 +38,8 @@ import time
 from typing import Any
 
 import numpy as np
-import yaml
 from bench_lasa import config, overrides, versions
 
-from lfdkit.config import config_dir
 from lfdkit.datasets.handwriting import HandwritingDataset
 from lfdkit.datasets.lasa import LasaDataset
 from lfdkit.discovery import load_plugins
@@ -55,8 +53,6 @@ N_POINTS = 200
 SETS = ("Multi_Models_1", "Multi_Models_2", "Multi_Models_3", "Multi_Models_4", "A_two_styles")
 METHODS = ("gan", "gan-random", "promp", "mean")
 KINDS = ("pointwise", "dtw")
-#: The multi-mode preset's learner and representation settings.
-PRESET = yaml.safe_load((config_dir() / "experiment" / "gan_modes.yaml").read_text())
 #: What ``gan-random`` changes: the pairing and latent noise the last attempt used.
 RANDOM_PAIRING = {"pairing": "random", "latent": "gaussian"}
 
@@ -91,11 +87,9 @@ def paths(demos: list[np.ndarray]) -> list[list[int]]:
 def fit(method: str, train: DemoSet, args: argparse.Namespace) -> Learner:
     if method in ("promp", "mean"):
         return LEARNERS.build(method, config("learner", method)).fit(train)
-    representation = REPRESENTATIONS.build(
-        "bezier", config("representation", "bezier", PRESET["representation"])
-    )
+    representation = REPRESENTATIONS.build("bezier", config("representation", "bezier"))
     training = representation.fit(train).training_set(np.random.default_rng(0))
-    extra = {**PRESET["learner"], "progress": False, **args.gan}
+    extra = {"progress": False, **args.gan}
     if method == "gan-random":
         extra.update(RANDOM_PAIRING)
     return LEARNERS.build("gan", config("learner", "gan", extra)).fit(training)
@@ -187,9 +181,7 @@ def main(argv: list[str]) -> int:
     load_plugins()
     print(f"machine: {platform.machine()} {platform.processor()}, {os.cpu_count()} CPUs")
     print(f"python {platform.python_version()}; {versions()}")
-    print(
-        f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS')}; gan {PRESET['learner']} {args.gan}"
-    )
+    print(f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS')}; gan {args.gan}")
     rows = [
         row for name in args.sets for sigma in args.sigmas for row in run_set(name, sigma, args)
     ]

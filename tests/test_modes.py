@@ -111,18 +111,20 @@ def test_a_saved_modes_gan_samples_the_same(modes_gan, tmp_path: Path) -> None:
     )
     # A checkpoint written before these parameters existed loads with their defaults.
     meta = json.loads((tmp_path / "learner" / "learner.json").read_text())
-    for key in ("pairing", "latent_draws", "latent"):
+    for key in ("pairing", "latent_draws", "latent", "mean_dilate"):
         del meta["params"][key]
     (tmp_path / "learner" / "learner.json").write_text(json.dumps(meta))
     older = GanLearner.load(tmp_path / "learner")
     assert older.params["pairing"] == "random" and older.params["latent"] == "gaussian"
+    assert older.params["mean_dilate"] == 0.0  # what it was trained with, not the default
 
 
 def test_random_pairing_puts_the_samples_between_the_modes() -> None:
     """What nearest pairing fixes: compared with random demos, every sample goes to the mean."""
     demos = two_arcs()
     positions = [d.positions for d in demos]
-    samples = list(small_gan().fit(demos).sample("arc", 40, 50, seed=0))
+    random = small_gan(pairing="random", latent="gaussian")
+    samples = list(random.fit(demos).sample("arc", 40, 50, seed=0))
     assert precision(samples, positions, spread(positions)) == 0.0
 
 
@@ -156,3 +158,23 @@ def test_handwriting_a_in_two_styles_alternates_its_paths() -> None:
     assert starts[1] - starts[0] > 30 and starts[3] - starts[2] > 30  # from either foot (40 mm)
     same, other = distances([demos[0].positions], [demos[2].positions, demos[1].positions])[0]
     assert other > 2 * same
+
+
+def test_stratified_latent_codes_take_every_code_once_per_run() -> None:
+    """Under nearest pairing each real trajectory is compared with one sample per code, so the
+    code it is matched with is the nearest of all of them (not of a random few)."""
+    import torch
+
+    from lfdkit.learners.gan.networks import MIXTURE_NOISE, latent_codes
+
+    torch.manual_seed(0)
+    z = latent_codes(6 * 9, 8, "mixture", torch.device("cpu"), every=9).view(6, 9, 8)
+    codes = z.argmax(dim=-1)
+    for run in codes:
+        assert sorted(run[:8].tolist()) == list(range(8))  # the 8 draws: every code once
+        assert run[8] == run[0]  # the ninth wraps round
+    assert float((z - torch.nn.functional.one_hot(codes, 8)).std()) == pytest.approx(
+        MIXTURE_NOISE, rel=0.2
+    )
+    free = latent_codes(4000, 8, "mixture", torch.device("cpu")).argmax(dim=-1)
+    assert np.bincount(free.numpy(), minlength=8).min() > 400  # uniform without `every`

@@ -1,8 +1,9 @@
 # @package _global_
-# The GAN for classes drawn along several paths (modes): latent codes from a mixture, each
-# demonstration paired with its nearest sample and each sample with its nearest demonstration
-# (README, "The GAN learner": several modes). generate() gives the expected trajectory (the
-# paths' average), Learner.sample(label, n) distinct trajectories on the paths.
+# A class drawn along several paths (modes), learnt by the default GAN: latent codes from a
+# mixture, each demonstration paired with its nearest sample and each sample with its nearest
+# demonstration (README, "The GAN learner": several modes). generate() gives the expected
+# trajectory (the paths' average), Learner.sample(label, n) distinct trajectories on the paths.
+# This preset only picks the data and skips generalisation and the robot.
 #   lfdkit experiment=gan_modes            (the handwriting 'A' begun at either foot)
 #   lfdkit experiment=gan_modes dataset=lasa dataset.shape=Multi_Models_1
 defaults:
@@ -14,12 +15,3 @@ defaults:
 
 dataset:
   shape: A_two_styles
-representation:
-  # Mixing two demonstrations' control points would draw between the paths.
-  mix: false
-learner:
-  latent_dim: 8
-  latent: mixture
-  pairing: nearest
-  lr: 1.0e-3
-  min_epochs: 300

@@ -8,16 +8,18 @@ name: gan
 # spline) to the length of the training demonstrations or to the n_points asked for. Few
 # samples keep the jerk term well conditioned for Adam and a step cheap.
 n_points: 32
-# Latent noise vector; 0 = the paper's generator, whose only input is the class ("one cell").
-latent_dim: 0
+# Latent noise vector (the codes of `latent` below); 0 = the paper's generator, whose only
+# input is the class ("one cell"): one trajectory per class, no samples.
+latent_dim: 8
 width: 512
 depth: 1
-# Training (paper: Adam, lr 1e-4, batches of 64, 300 epochs). 5 steps per epoch: 1500 steps.
+# Training (paper: Adam, lr 1e-4, batches of 64, 300 epochs). 5 steps per epoch. lr 1e-3:
+# at 1e-4 the latent codes take far longer to separate onto the paths of a class.
 epochs: 300
 batch_size: 64
 # Batches per epoch (null: training-set size / batch_size).
 steps_per_epoch: 5
-lr: 1.0e-4
+lr: 1.0e-3
 # Loss weights a1, a2, a3 of eq. 16. The jerk is the mean squared third derivative in
 # normalised time and normalised units (about 1e5 for a smooth letter).
 alpha_adversarial: 0.01
@@ -27,9 +29,10 @@ alpha_jerk: 1.0e-9
 # normalised units; it keeps the demonstrations' timing, which DILATE's shape term ignores.
 alpha_reconstruction: 30.0
 # Std of the Gaussian noise on the discriminator's inputs, in units of the demonstrations'
-# spread about their class mean (0: none); and the discriminator's own lr (null: lr).
-instance_noise: 6.0
-lr_discriminator: null
+# spread about their class mean (0: none); and the discriminator's own lr (null: lr), slower
+# than the generator's (two time-scale updates): both keep its accuracy near 0.5.
+instance_noise: 10.0
+lr_discriminator: 1.0e-4
 # The generator adds each class's mean training trajectory to its output (a fixed skip
 # connection: the MLP learns the deviations); false: the paper's plain MLP.
 template: true
@@ -40,11 +43,12 @@ beta: 0.9
 gamma: 0.001
 # Early stop: discriminator accuracy within accuracy_tolerance of 0.5 for `patience` epochs
 # while the generator's objective (a2 DILATE + a3 jerk + a4 MSE) improves by less than
-# min_delta (relative); never before min_epochs.
+# min_delta (relative); never before min_epochs (the samples of a class drawn along several
+# paths keep contracting onto their paths for 150-200 epochs after the losses look flat).
 accuracy_tolerance: 0.1
 patience: 20
 min_delta: 1.0e-3
-min_epochs: 20
+min_epochs: 150
 # A generator loss this many times the first epoch's counts as diverged: training stops and
 # keeps the last good weights.
 divergence_factor: 10000.0
@@ -65,14 +69,16 @@ checkpoint: null
 # Continue an interrupted training: true (the newest interrupted run of this same config under
 # outputs/), or a run dir / checkpoint .pt file. The resumed run writes its own new run dir.
 resume: false
-# Several modes (a class drawn along several paths; needs latent_dim > 0): pairing nearest
-# compares each demonstration with the nearest of latent_draws samples of its class, and each
-# sample with its nearest demonstration, instead of random pairs (which pull every sample to the
-# class's mean, between the paths); the latent mean, which generate() returns, learns the
-# class's pointwise mean (MSE term only). experiment=gan_modes sets it all up; README, "The GAN
-# learner": several modes.
-pairing: random
+# Pairing (README, "The GAN learner": several modes): nearest (needs latent_dim > 0) compares
+# each demonstration with the nearest of latent_draws samples of its class (one per latent
+# code), and each sample with its nearest demonstration, so a class drawn along several paths
+# gets samples on every path and none between them; random (the paper) compares each sample
+# with a random demonstration of its class, which pulls every sample to the class's mean. The
+# latent mean (latent vector 0), which generate() returns, learns the class's pointwise mean by
+# the MSE term, with mean_dilate times DILATE to keep its shape sharp where timing varies.
+pairing: nearest
 latent_draws: 8
+mean_dilate: 0.1
 # Latent distribution: gaussian, or mixture (one of latent_dim codes plus a little noise; the
 # generator maps codes to separate paths and leaves nothing between them).
-latent: gaussian
+latent: mixture

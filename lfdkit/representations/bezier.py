@@ -99,7 +99,11 @@ class BezierConfig(Config):
     time_warp: float = param(
         0.05, "strength of the random time warp of augmented copies", ge=0, lt=0.5
     )
-    mix: bool = param(True, "augmented copies mix the control points of two demos of a class")
+    mix: bool = param(
+        False,
+        "augmented copies mix the control points of two demos of a class (off by default: two "
+        "demos drawn along different paths mix into copies between the paths)",
+    )
     jitter: float = param(0.0, "standard deviation of control-point noise, in input units", ge=0)
     smoothing: Literal["gcv"] | float = param(
         "gcv",

@@ -99,7 +99,14 @@ def mapping(value: Any) -> str | None:
 
 #: GAN parameters newer than some checkpoints: absent, they take their defaults (the behaviour
 #: those checkpoints were trained with).
-ADDED_LATER = ("pairing", "latent_draws", "latent")
+#: Parameters added after checkpoints were first written, with the value every checkpoint
+#: written before them was trained with (a missing key loads as that, not today's default).
+ADDED_LATER: dict[str, Any] = {
+    "pairing": "random",
+    "latent_draws": 8,
+    "latent": "gaussian",
+    "mean_dilate": 0.0,
+}
 
 
 def gan_params(value: Any) -> str | None:

@@ -19,7 +19,7 @@ class GanConfig(Config):
         ge=4,
     )
     latent_dim: int = param(
-        0,
+        8,
         "size of the generator's latent noise vector; 0 (the paper: the class is the "
         "generator's only input) makes the generator deterministic",
         ge=0,
@@ -31,7 +31,7 @@ class GanConfig(Config):
     steps_per_epoch: int | None = param(
         5, "batches per epoch (null: training-set size / batch_size)", ge=1
     )
-    lr: float = param(1e-4, "Adam learning rate of both networks", gt=0)
+    lr: float = param(1e-3, "Adam learning rate of both networks", gt=0)
     alpha_adversarial: float = param(
         0.01, "weight a1 of the adversarial term of the generator's loss", ge=0
     )
@@ -50,13 +50,13 @@ class GanConfig(Config):
         ge=0,
     )
     instance_noise: float = param(
-        6.0,
+        10.0,
         "standard deviation of the Gaussian noise on the discriminator's inputs, in units of "
         "the demonstrations' RMS spread about their class's mean (per coordinate); 0: none",
         ge=0,
     )
     lr_discriminator: float | None = param(
-        None, "Adam learning rate of the discriminator (null: lr)", gt=0
+        1e-4, "Adam learning rate of the discriminator (null: lr)", gt=0
     )
     template: bool = param(
         True,
@@ -77,7 +77,7 @@ class GanConfig(Config):
     )
     patience: int = param(20, "epochs of the early-stopping window", ge=1)
     min_delta: float = param(1e-3, "relative improvement of the objective that counts", ge=0)
-    min_epochs: int = param(20, "never stop before this many epochs", ge=0)
+    min_epochs: int = param(150, "never stop before this many epochs", ge=0)
     divergence_factor: float = param(
         1e4,
         "a generator loss this many times the first epoch's counts as diverged (training "
@@ -110,7 +110,7 @@ class GanConfig(Config):
     )
     progress: bool = param(True, "show a progress bar while training")
     pairing: Literal["random", "nearest"] = param(
-        "random",
+        "nearest",
         "what each generated trajectory's DILATE and MSE compare it with: random, the real "
         "trajectory of its class it was drawn beside (with latent noise this pulls every sample "
         "to the class's mean); nearest (a class drawn along several paths; needs latent_dim > "
@@ -120,9 +120,17 @@ class GanConfig(Config):
         "compared with random real trajectories by the MSE term alone and learns the class's "
         "pointwise mean (DILATE would pull it onto a DTW barycentre of the paths)",
     )
+    mean_dilate: float = param(
+        0.1,
+        "under pairing nearest, the weight (relative to alpha_dilate) of DILATE between the "
+        "generator at latent vector 0, which generate() returns, and random real trajectories "
+        "of its class; 0: the MSE term alone (the class's pointwise mean); a little sharpens "
+        "the shape the mean blurs where the demonstrations' timing differs",
+        ge=0,
+    )
     latent_draws: int = param(8, "samples drawn per real trajectory under pairing nearest", ge=1)
     latent: Literal["gaussian", "mixture"] = param(
-        "gaussian",
+        "mixture",
         "distribution of the latent vectors: gaussian (standard normal) or mixture (one of "
         "latent_dim codes plus a little noise, clusters the generator maps onto separate paths)",
     )

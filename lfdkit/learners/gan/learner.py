@@ -334,7 +334,7 @@ class GanLearner(Learner):
                 f", expected {CHECKPOINT_FORMAT!r})"
             )
         checkpoint_schema.validate_training(payload, path)
-        saved = payload["params"]
+        saved = {**checkpoint_schema.ADDED_LATER, **payload["params"]}
         changed = [
             f"{key}={saved.get(key)!r} there, {value!r} here"
             for key, value in self.params.items()
@@ -503,7 +503,7 @@ class GanLearner(Learner):
                 f"({_unreadable(path / WEIGHTS_FILE, err)})"
             ) from err
         checkpoint_schema.validate_weights(weights, meta, path / WEIGHTS_FILE)
-        learner = cls(**meta["params"])
+        learner = cls(**{**checkpoint_schema.ADDED_LATER, **meta["params"]})
         learner._labels = list(meta["labels"])
         learner._meta = {
             key: meta[key]

@@ -30,21 +30,33 @@ def mlp(n_in: int, n_out: int, width: int, depth: int, slope: float = SLOPE) -> 
 
 
 #: Standard deviation of the Gaussian about each code of the ``mixture`` latent distribution.
-MIXTURE_NOISE = 0.1
+MIXTURE_NOISE = 0.075
 
 
-def latent_codes(n: int, latent_dim: int, kind: str, device: torch.device) -> torch.Tensor:
+def latent_codes(
+    n: int,
+    latent_dim: int,
+    kind: str,
+    device: torch.device,
+    every: int = 0,
+) -> torch.Tensor:
     """``(n, latent_dim)`` latent vectors from torch's global random state.
 
     ``gaussian``: standard normal. ``mixture``: one of ``latent_dim`` unit vectors, uniformly,
     plus normal noise of :data:`MIXTURE_NOISE`: a few well separated clusters, which a
     generator can map onto separate paths with no latent mass left between them (a Gaussian's
-    mass is connected, so some of it always maps between the paths).
+    mass is connected, so some of it always maps between the paths). With ``every`` > 0 the
+    mixture's codes are stratified: each run of ``every`` consecutive vectors takes
+    ``every`` different codes (all of them when ``every`` is ``latent_dim``) from a random one on.
     """
     z = torch.randn(n, latent_dim, device=device)
     if kind == "gaussian" or latent_dim == 0:
         return z
-    codes = torch.randint(latent_dim, (n,), device=device)
+    if every > 0:
+        start = torch.randint(latent_dim, (n // every, 1), device=device)
+        codes = ((start + torch.arange(every, device=device)) % latent_dim).flatten()
+    else:
+        codes = torch.randint(latent_dim, (n,), device=device)
     return torch.nn.functional.one_hot(codes, latent_dim).to(z.dtype) + MIXTURE_NOISE * z
 
 

@@ -162,9 +162,13 @@ class _Trainer:
         terms = dilate(compared, targets, cfg.beta, cfg.gamma, cfg.backend)  # type: ignore[arg-type]
         dilate_loss, jerk_loss = terms.loss.mean(), jerk(compared).mean()
         reconstruction = (compared - targets).pow(2).sum(dim=-1).mean()
-        if cfg.pairing == "nearest":  # the latent mean: the class's mean, by MSE alone
+        if cfg.pairing == "nearest":  # the latent mean: the class's mean, by MSE (+ DILATE)
             centre = self.G(condition, torch.zeros_like(z))
             reconstruction = 0.5 * (reconstruction + (centre - real).pow(2).sum(dim=-1).mean())
+            jerk_loss = 0.5 * (jerk_loss + jerk(centre).mean())
+            if cfg.mean_dilate > 0:
+                centre_terms = dilate(centre, real, cfg.beta, cfg.gamma, cfg.backend)  # type: ignore[arg-type]
+                dilate_loss = dilate_loss + cfg.mean_dilate * centre_terms.loss.mean()
         objective = (
             cfg.alpha_dilate * dilate_loss
             + cfg.alpha_jerk * jerk_loss
@@ -199,17 +203,21 @@ class _Trainer:
         cfg, data, labels = self.cfg, self.data, self.labels
         real, draws = data[index], cfg.latent_draws
         classes = labels[index].repeat_interleave(draws + 1)
-        z = latent_codes(len(classes), self.G.latent_dim, cfg.latent, data.device)
-        made = self.G(_one_hot(classes, self.n_classes), z)
-        made = made.view(len(index), draws + 1, *real.shape[1:])
-        candidates, free = made[:, :draws], made[:, draws]
-        with torch.no_grad():
+        z = latent_codes(len(classes), self.G.latent_dim, cfg.latent, data.device, draws + 1)
+        z = z.view(len(index), draws + 1, -1)
+        condition = _one_hot(labels[index], self.n_classes)
+        with torch.no_grad():  # the draws that are not chosen get no gradient: no graph
+            made = self.G(_one_hot(classes, self.n_classes), z.flatten(0, 1))
+            made = made.view(len(index), draws + 1, *real.shape[1:])
+            candidates, free = made[:, :draws], made[:, draws]
             to_real = (candidates - real[:, None]).pow(2).sum(-1).mean(-1)  # (batch, draws)
             to_data = (free[:, None] - data[None]).pow(2).sum(-1).mean(-1)  # (batch, n_data)
             other_class = labels[None, :] != labels[index][:, None]
             nearest_real = to_data.masked_fill(other_class, math.inf).argmin(dim=1)
-        chosen = candidates[torch.arange(len(index), device=data.device), to_real.argmin(dim=1)]
-        return torch.cat([chosen, free]), torch.cat([real, data[nearest_real]])
+        rows = torch.arange(len(index), device=data.device)
+        chosen_z = torch.cat([z[rows, to_real.argmin(dim=1)], z[:, draws]])
+        compared = self.G(torch.cat([condition, condition]), chosen_z)
+        return compared, torch.cat([real, data[nearest_real]])
 
     def state(self) -> dict[str, Any]:
         return copy.deepcopy(
