@@ -40,13 +40,18 @@ def split_of(experiment: str, shape: str) -> tuple[dict[str, set[int]], dict[str
     return demo_indices(train), demo_indices(test)
 
 
-def bench_lasa_test_indices(shape: str) -> set[int]:
-    """The held-out demonstrations of ``benchmarks/bench_lasa.py`` (those after ``N_TRAIN``)."""
+def bench_lasa():
+    """``benchmarks/bench_lasa.py`` as a module."""
     spec = importlib.util.spec_from_file_location("bench_lasa", ROOT / "benchmarks/bench_lasa.py")
     assert spec is not None and spec.loader is not None
     bench = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(bench)
-    return set(range(bench.N_TRAIN, len(LasaDataset(shape=shape).load())))
+    return bench
+
+
+def bench_lasa_test_indices(shape: str) -> set[int]:
+    """The held-out demonstrations of ``benchmarks/bench_lasa.py`` (those after ``N_TRAIN``)."""
+    return set(range(bench_lasa().N_TRAIN, len(LasaDataset(shape=shape).load())))
 
 
 @pytest.mark.parametrize("shape", ["Sshape", "GShape"])
@@ -82,3 +87,20 @@ def test_table1_job_trains_on_the_representation_it_names(
     pipeline = Pipeline.from_config(config).fit()
     training = pipeline.representation.training_set(np.random.default_rng(0))
     assert len(training) == n_training  # raw: the 5 demos; bezier: each with 9 augmented copies
+
+
+def test_bench_lasa_validation_split_is_tune_gans() -> None:
+    """``bench_lasa.py --validation`` (how the GAN's defaults were chosen) trains and scores on
+    tune_gan's demonstrations and never loads the benchmark's test demonstrations."""
+    bench = bench_lasa()
+    shape = "Sshape"
+    tune_train, validation = split_of("tune_gan", shape)
+    train, clean_mean, held_out = bench.split(shape, 0.0, validation=True)
+    assert demo_indices(train)[shape] == tune_train[shape] == {0, 1, 2}
+    demos = [d.positions for d in LasaDataset(shape=shape).load()]
+    assert len(held_out) == len(validation[shape]) == 2
+    for index, reference in zip(sorted(validation[shape]), held_out, strict=True):
+        np.testing.assert_allclose(reference[[0, -1]], demos[index][[0, -1]])
+    test_train, _, test_held = bench.split(shape, 0.0)
+    assert demo_indices(test_train)[shape] == set(range(bench.N_TRAIN))
+    assert len(test_held) == 2
