@@ -97,9 +97,7 @@ def mapping(value: Any) -> str | None:
     return None if isinstance(value, dict) else f"should be a mapping, got {type(value).__name__}"
 
 
-#: GAN parameters newer than some checkpoints: absent, they take their defaults (the behaviour
-#: those checkpoints were trained with).
-#: Parameters added after checkpoints were first written, with the value every checkpoint
+#: GAN parameters added after checkpoints were first written, with the value every checkpoint
 #: written before them was trained with (a missing key loads as that, not today's default).
 ADDED_LATER: dict[str, Any] = {
     "pairing": "random",

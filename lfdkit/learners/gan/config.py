@@ -31,7 +31,9 @@ class GanConfig(Config):
     steps_per_epoch: int | None = param(
         5, "batches per epoch (null: training-set size / batch_size)", ge=1
     )
-    lr: float = param(1e-3, "Adam learning rate of both networks", gt=0)
+    lr: float = param(
+        1e-3, "Adam learning rate of the generator (and of the discriminator by default)", gt=0
+    )
     alpha_adversarial: float = param(
         0.01, "weight a1 of the adversarial term of the generator's loss", ge=0
     )
@@ -117,8 +119,9 @@ class GanConfig(Config):
         "0): each real trajectory with the nearest of latent_draws samples of its class and "
         "each sample with its nearest real trajectory (IMLE-style: samples cover every path and "
         "stay on one), while the generator at latent vector 0, which generate() returns, is "
-        "compared with random real trajectories by the MSE term alone and learns the class's "
-        "pointwise mean (DILATE would pull it onto a DTW barycentre of the paths)",
+        "compared with random real trajectories by the MSE and jerk terms and mean_dilate "
+        "times DILATE and learns the class's pointwise mean (the full DILATE weight would pull "
+        "it onto a DTW barycentre of the paths)",
     )
     mean_dilate: float = param(
         0.1,

@@ -53,6 +53,8 @@ def latent_codes(
     if kind == "gaussian" or latent_dim == 0:
         return z
     if every > 0:
+        if n % every:
+            raise ValueError(f"{n} latent vectors do not split into runs of {every}")
         start = torch.randint(latent_dim, (n // every, 1), device=device)
         codes = ((start + torch.arange(every, device=device)) % latent_dim).flatten()
     else:

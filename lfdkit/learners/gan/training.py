@@ -22,10 +22,12 @@ weights of the last good epoch.
 With ``pairing="nearest"`` (classes drawn along several paths) DILATE, jerk and MSE compare
 instead each real trajectory with the nearest of ``latent_draws`` samples of its class, and one
 more sample per real trajectory with the nearest real trajectory of its class
-(:meth:`_Trainer.matched_pairs`); the generator at latent vector 0 is compared with the real
-trajectories drawn by the MSE term alone (half of it), so it learns the class's pointwise mean
-(DILATE would pull it onto a DTW barycentre of the paths, far from their mean). The adversarial
-term still judges the samples drawn beside the real ones.
+(:meth:`_Trainer.matched_pairs`: one sample per latent code when the codes are a mixture);
+the generator at latent vector 0 is compared with the real trajectories drawn by the MSE and
+jerk terms (half of each) and ``mean_dilate`` times DILATE, so it learns the class's pointwise
+mean with a little of DILATE's sharper shape (the full DILATE weight would pull it onto a DTW
+barycentre of the paths, far from their mean). The adversarial term still judges the samples
+drawn beside the real ones.
 
 After every completed epoch :func:`train` can hand a *snapshot* to a callback: the networks,
 their EMA, both optimisers, the history and torch's random state. Training started from a
@@ -199,7 +201,12 @@ class _Trainer:
         ``latent_draws`` trajectories generated for its class (some sample follows every
         demonstration: coverage), then one more generated trajectory per real one with the
         nearest real trajectory of its class in the whole training set (no sample is left
-        between them: precision). Nearness: mean squared pointwise distance."""
+        between them: precision). Nearness: mean squared pointwise distance. With the mixture
+        latent the draws of a real trajectory take ``latent_draws`` different codes (all of
+        them with the default 8 and ``latent_dim`` 8), so its match is the nearest code of all,
+        not of a random few (a path left without a code among the draws pulled a code of
+        another path towards it). The draws are generated without a graph; only the matched
+        ones are generated again with one."""
         cfg, data, labels = self.cfg, self.data, self.labels
         real, draws = data[index], cfg.latent_draws
         classes = labels[index].repeat_interleave(draws + 1)
