@@ -119,6 +119,9 @@ def test_ctrl_c_in_process_then_resume_from_checkpoint_path(
         os.kill(os.getpid(), signal.SIGINT)
 
     pipeline = Pipeline.from_config(compose(OVERRIDES), out)
+    # What the run must restore: Python's default, or SIG_IGN where the test runner was started
+    # in the background of a non-interactive shell (nohup cmd &), which ignores SIGINT.
+    handler_before = signal.getsignal(signal.SIGINT)
     threading.Thread(target=press_ctrl_c, daemon=True).start()
     with pytest.raises(RunInterrupted) as stopped:
         pipeline.run()
@@ -126,7 +129,7 @@ def test_ctrl_c_in_process_then_resume_from_checkpoint_path(
     assert stopped.value.signal_name == "SIGINT"
     assert stopped.value.checkpoint == checkpoint
     assert report.status(out) == "incomplete"
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handler restored
+    assert signal.getsignal(signal.SIGINT) is handler_before  # handler restored
 
     resumed = Pipeline.from_config(compose([*OVERRIDES, f"learner.resume={checkpoint}"]))
     result = resumed.run(tmp_path / "resumed")
