@@ -16,7 +16,15 @@ from lfdkit.errors import ConfigError
 from lfdkit.rundir import CONFIG_FILE, METRICS_FILE, TRAINING_CHECKPOINT
 
 #: Learner keys that may differ between an interrupted run and the run that resumes it.
-RESUME_MAY_CHANGE = ("resume", "checkpoint", "epochs", "progress", "threads", "checkpoint_every")
+RESUME_MAY_CHANGE = (
+    "resume",
+    "checkpoint",
+    "epochs",
+    "progress",
+    "threads",
+    "checkpoint_every",
+    "temperature",
+)
 #: The config groups that must match for ``learner.resume=true`` to pick a run.
 RESUME_MUST_MATCH = ("dataset", "preprocess", "representation", "split", "seed", "learner")
 

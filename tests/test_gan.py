@@ -135,6 +135,39 @@ def test_one_model_holds_several_classes() -> None:
         assert own < 0.5 * min(others), label
 
 
+def test_the_latent_mean_is_trained_towards_each_class_mean() -> None:
+    """The MSE term of the generator at latent vector 0 compares it with its class's mean
+    trajectory, not with the few real ones of that class a batch holds (their sampling noise
+    grows with the number of classes sharing the batch: one model for 30 LASA shapes)."""
+    import torch
+
+    from lfdkit.learners.gan.networks import Discriminator, Generator
+
+    torch.manual_seed(0)
+    data = torch.randn(9, 6, 2)
+    labels = torch.tensor([0, 1, 2, 0, 1, 2, 0, 0, 2])
+    cfg = GanConfig(n_points=6, latent_dim=2, width=8, batch_size=4)
+    trainer = training._Trainer(
+        Generator(3, 2, 6, 2, 8, 1), Discriminator(3, 6, 2, 8, 1), data, labels, 3, cfg, 0.0
+    )
+    for k in range(3):
+        torch.testing.assert_close(trainer.class_means[k], data[labels == k].mean(dim=0))
+    # A generator that outputs its class's mean whatever the latent vector, with the matched
+    # pairs' half of the MSE term taken out: the latent mean's half is then exactly 0 (compared
+    # with random real trajectories it would be their variance about the mean, about 1 here).
+    with torch.no_grad():
+        trainer.G.template.copy_(trainer.class_means.flatten(1))
+        trainer.G.net[-1].weight.zero_()
+        trainer.G.net[-1].bias.zero_()
+
+    def no_pairs(index: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        made = trainer.G(training._one_hot(labels[index], 3), torch.zeros(len(index), 2))
+        return made, made.detach()
+
+    trainer.matched_pairs = no_pairs  # type: ignore[method-assign]
+    assert trainer.step()["reconstruction"] == pytest.approx(0.0, abs=1e-12)
+
+
 def _fake_steps(monkeypatch: pytest.MonkeyPatch, values: dict[int, float]) -> None:
     """Make step ``k`` (counted from 1) report ``values[k]`` as its generator loss."""
     real_step = training._Trainer.step

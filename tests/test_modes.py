@@ -90,9 +90,14 @@ def test_gan_samples_cover_two_modes_and_none_lies_between(modes_gan) -> None:
     learner = modes_gan
     positions = [d.positions for d in two_arcs()]
     radius = spread(positions)
+    # At the training distribution's full noise (temperature 1) every demo has a sample near.
+    full = list(learner.sample("arc", 40, 50, seed=0, temperature=1.0))
+    assert coverage(full, positions, radius) == 1.0  # every demo, on both paths
+    assert precision(full, positions, radius) >= 0.5
+    # The default temperature (0.5) trades a little of the spread along a path for precision.
     samples = list(learner.sample("arc", 40, 50, seed=0))
-    assert coverage(samples, positions, radius) == 1.0  # every demo, on both paths
-    assert precision(samples, positions, radius) >= 0.5
+    assert precision(samples, positions, radius) >= precision(full, positions, radius)
+    assert coverage(samples, positions, radius) >= 0.5
     # None between the paths (1.27 apart): every sample within a quarter of that of a demo.
     assert distances(samples, positions).min(axis=1).max() < 0.3
     mid = np.array(samples)[:, 25, 1]
@@ -111,12 +116,13 @@ def test_a_saved_modes_gan_samples_the_same(modes_gan, tmp_path: Path) -> None:
     )
     # A checkpoint written before these parameters existed loads with their defaults.
     meta = json.loads((tmp_path / "learner" / "learner.json").read_text())
-    for key in ("pairing", "latent_draws", "latent", "mean_dilate"):
+    for key in ("pairing", "latent_draws", "latent", "mean_dilate", "temperature"):
         del meta["params"][key]
     (tmp_path / "learner" / "learner.json").write_text(json.dumps(meta))
     older = GanLearner.load(tmp_path / "learner")
     assert older.params["pairing"] == "random" and older.params["latent"] == "gaussian"
     assert older.params["mean_dilate"] == 0.0  # what it was trained with, not the default
+    assert older.params["temperature"] == 1.0  # and it sampled at full noise
 
 
 def test_random_pairing_puts_the_samples_between_the_modes() -> None:
@@ -178,3 +184,36 @@ def test_stratified_latent_codes_take_every_code_once_per_run() -> None:
     )
     free = latent_codes(4000, 8, "mixture", torch.device("cpu")).argmax(dim=-1)
     assert np.bincount(free.numpy(), minlength=8).min() > 400  # uniform without `every`
+
+
+def test_temperature_scales_the_sampling_noise_about_each_code(modes_gan) -> None:
+    """The truncation trick: ``temperature`` scales the latent noise of ``sample()`` (not of
+    training); 0 leaves the bare codes, one trajectory per code, and lower temperatures keep
+    the samples closer to their code's trajectory."""
+    from lfdkit.learners.gan.networks import MIXTURE_NOISE, sample_latent
+
+    rng = np.random.default_rng(0)
+    for temperature in (0.0, 0.5, 1.0):
+        z = sample_latent(np.random.default_rng(1), 4000, 8, "mixture", temperature)
+        noise = z - np.eye(8)[z.argmax(axis=1)]
+        assert noise.std() == pytest.approx(temperature * MIXTURE_NOISE, abs=2e-3)
+    gaussian = sample_latent(rng, 4000, 8, "gaussian", 0.5)
+    assert gaussian.std() == pytest.approx(0.5, rel=0.05)
+
+    assert modes_gan.params["temperature"] == 0.5  # the default
+    bare = modes_gan.sample("arc", 40, 50, seed=0, temperature=0.0)
+    assert len(np.unique(bare.round(9), axis=0)) <= modes_gan.params["latent_dim"]
+    codes = modes_gan.sample("arc", 40, 50, seed=7, temperature=0.0)
+    spreads = {}
+    for temperature in (0.25, 1.0):
+        drawn = modes_gan.sample("arc", 40, 50, seed=7, temperature=temperature)
+        # the same seed draws the same codes: each sample's distance from its bare code
+        spreads[temperature] = float(np.abs(drawn - codes).mean())
+    assert 0 < spreads[0.25] < 0.5 * spreads[1.0]
+    np.testing.assert_array_equal(
+        modes_gan.sample("arc", 5, 50, seed=3),
+        modes_gan.sample("arc", 5, 50, seed=3, temperature=0.5),
+    )
+    for bad in (-1.0, float("nan"), "0.5", True):
+        with pytest.raises(DataError, match="temperature"):
+            modes_gan.sample("arc", 5, 50, temperature=bad)

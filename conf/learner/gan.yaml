@@ -75,10 +75,15 @@ resume: false
 # gets samples on every path and none between them; random (the paper) compares each sample
 # with a random demonstration of its class, which pulls every sample to the class's mean. The
 # latent mean (latent vector 0), which generate() returns, learns the class's pointwise mean by
-# the MSE term, with mean_dilate times DILATE to keep its shape sharp where timing varies.
+# the MSE term (against the class's mean training trajectory), with mean_dilate times DILATE
+# (against random demonstrations) to keep its shape sharp where timing varies.
 pairing: nearest
 latent_draws: 8
 mean_dilate: 0.1
 # Latent distribution: gaussian, or mixture (one of latent_dim codes plus a little noise; the
 # generator maps codes to separate paths and leaves nothing between them).
 latent: mixture
+# sample() scales the latent noise by this (not training: the truncation trick). At 1 a few
+# samples from the tails of the noise fall between paths; at 0.5 none did (bench_modes); 0: the
+# bare codes, latent_dim distinct trajectories per class.
+temperature: 0.5

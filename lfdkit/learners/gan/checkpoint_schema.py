@@ -104,6 +104,7 @@ ADDED_LATER: dict[str, Any] = {
     "latent_draws": 8,
     "latent": "gaussian",
     "mean_dilate": 0.0,
+    "temperature": 1.0,
 }
 
 

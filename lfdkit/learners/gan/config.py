@@ -119,9 +119,10 @@ class GanConfig(Config):
         "0): each real trajectory with the nearest of latent_draws samples of its class and "
         "each sample with its nearest real trajectory (IMLE-style: samples cover every path and "
         "stay on one), while the generator at latent vector 0, which generate() returns, is "
-        "compared with random real trajectories by the MSE and jerk terms and mean_dilate "
-        "times DILATE and learns the class's pointwise mean (the full DILATE weight would pull "
-        "it onto a DTW barycentre of the paths)",
+        "compared with its class's mean training trajectory by the MSE term and with random "
+        "real trajectories by mean_dilate times DILATE, has the jerk term too, and learns the "
+        "class's pointwise mean (the full DILATE weight would pull it onto a DTW barycentre of "
+        "the paths)",
     )
     mean_dilate: float = param(
         0.1,
@@ -136,6 +137,14 @@ class GanConfig(Config):
         "mixture",
         "distribution of the latent vectors: gaussian (standard normal) or mixture (one of "
         "latent_dim codes plus a little noise, clusters the generator maps onto separate paths)",
+    )
+    temperature: float = param(
+        0.5,
+        "sample() scales the latent noise by this (training does not: the truncation trick); "
+        "below 1 the draws keep to the middle of the latent mass training shaped, away from "
+        "the rarely seen tails that map between paths; 0: the bare codes (latent_dim distinct "
+        "trajectories per class), 1: the training distribution",
+        ge=0,
     )
 
     def check(self) -> None:

@@ -18,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+import math
 import os
 import pickle
 import time
@@ -395,7 +396,14 @@ class GanLearner(Learner):
             self._upsampling[n_points] = np.asfortranarray(spline(np.linspace(0.0, 1.0, n_points)))
         return self._upsampling[n_points]
 
-    def _generate(self, index: int, n: int, n_points: int | None, seed: int | None) -> np.ndarray:
+    def _generate(
+        self,
+        index: int,
+        n: int,
+        n_points: int | None,
+        seed: int | None,
+        temperature: float | None = None,
+    ) -> np.ndarray:
         """``(n, n_points, n_dims)`` trajectories of class ``index`` in the input space."""
         assert self._forward is not None
         n_points = self._meta["output_points"][index] if n_points is None else int(n_points)
@@ -407,7 +415,16 @@ class GanLearner(Learner):
         else:
             from lfdkit.learners.gan.networks import sample_latent
 
-            z = sample_latent(np.random.default_rng(seed), n, latent, self.config.latent)
+            scale = self.config.temperature if temperature is None else temperature
+            if (
+                isinstance(scale, bool)
+                or not isinstance(scale, (int, float, np.floating, np.integer))
+                or not (math.isfinite(scale) and scale >= 0)
+            ):
+                raise DataError(
+                    f"learner 'gan': temperature must be a finite number >= 0, got {scale!r}"
+                )
+            z = sample_latent(np.random.default_rng(seed), n, latent, self.config.latent, scale)
             positions = self._forward(index, z)
         if n_points != positions.shape[1]:  # the rows sum to 1: input space in, input space out
             resampling = self._resampling_matrix(n_points)
@@ -442,22 +459,31 @@ class GanLearner(Learner):
         n: int = 1,
         n_points: int | None = None,
         seed: int | None = 0,
+        temperature: float | None = None,
     ) -> np.ndarray:
         """``n`` trajectories ``(n, n_points, n_dims)`` of class ``label`` in one call.
 
         With ``latent_dim > 0`` each has its own latent vector drawn with ``seed`` (``None``: all
-        zero, the trajectory of :meth:`generate`); with ``latent_dim = 0`` all are the same.
+        zero, the trajectory of :meth:`generate`), its noise scaled by ``temperature`` (``None``:
+        the ``temperature`` parameter); with ``latent_dim = 0`` all are the same.
         """
         if n < 1:
             raise DataError(f"learner 'gan': generate_batch needs n >= 1, got {n}")
-        return self._generate(self._label_index(label), n, n_points, seed)
+        return self._generate(self._label_index(label), n, n_points, seed, temperature)
 
     def sample(
-        self, label: str | None = None, n: int = 1, n_points: int | None = None, seed: int = 0
+        self,
+        label: str | None = None,
+        n: int = 1,
+        n_points: int | None = None,
+        seed: int = 0,
+        temperature: float | None = None,
     ) -> np.ndarray:
         """``n`` distinct trajectories ``(n, n_points, n_dims)`` of class ``label``, one per
-        latent vector drawn with ``seed`` (all the same when ``latent_dim`` is 0)."""
-        return self.generate_batch(label, n, n_points, seed)
+        latent vector drawn with ``seed`` (all the same when ``latent_dim`` is 0). The latent
+        noise is scaled by ``temperature`` (``None``: the learner's ``temperature``, 0.5 by
+        default; 1: the distribution trained on; 0: only the ``latent_dim`` codes)."""
+        return self.generate_batch(label, n, n_points, seed, temperature)
 
     # -- checkpoints ------------------------------------------------------------------------
 

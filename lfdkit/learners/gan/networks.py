@@ -62,9 +62,13 @@ def latent_codes(
     return torch.nn.functional.one_hot(codes, latent_dim).to(z.dtype) + MIXTURE_NOISE * z
 
 
-def sample_latent(rng: np.random.Generator, n: int, latent_dim: int, kind: str) -> np.ndarray:
-    """:func:`latent_codes` in numpy, from ``rng``."""
-    z = rng.standard_normal((n, latent_dim))
+def sample_latent(
+    rng: np.random.Generator, n: int, latent_dim: int, kind: str, temperature: float = 1.0
+) -> np.ndarray:
+    """:func:`latent_codes` in numpy, from ``rng``, with the noise scaled by ``temperature``
+    (the truncation trick: below 1 the draws keep closer to where training put most of its
+    latent mass; 0 gives the bare codes, or all zeros for ``gaussian``)."""
+    z = temperature * rng.standard_normal((n, latent_dim))
     if kind == "gaussian" or latent_dim == 0:
         return z
     return np.eye(latent_dim)[rng.integers(latent_dim, size=n)] + MIXTURE_NOISE * z

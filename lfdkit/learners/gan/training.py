@@ -129,6 +129,12 @@ class _Trainer:
         self.opt_g = torch.optim.Adam(generator.parameters(), lr=cfg.lr)
         self.opt_d = torch.optim.Adam(discriminator.parameters(), lr=cfg.lr_discriminator or cfg.lr)
         self.ema = copy.deepcopy(generator).requires_grad_(False)
+        # Each class's pointwise mean trajectory: the target of the latent mean's MSE term (the
+        # expected gradient of the MSE to random real trajectories of the class, without their
+        # sampling noise, which grows with the number of classes sharing a batch).
+        counts = torch.bincount(labels, minlength=n_classes).clamp(min=1).to(data.dtype)
+        sums = torch.zeros((n_classes, *data.shape[1:]), dtype=data.dtype, device=data.device)
+        self.class_means = sums.index_add_(0, labels, data) / counts[:, None, None]
 
     def update_ema(self) -> None:
         with torch.no_grad():
@@ -166,7 +172,8 @@ class _Trainer:
         reconstruction = (compared - targets).pow(2).sum(dim=-1).mean()
         if cfg.pairing == "nearest":  # the latent mean: the class's mean, by MSE (+ DILATE)
             centre = self.G(condition, torch.zeros_like(z))
-            reconstruction = 0.5 * (reconstruction + (centre - real).pow(2).sum(dim=-1).mean())
+            mean = self.class_means[self.labels[index]]
+            reconstruction = 0.5 * (reconstruction + (centre - mean).pow(2).sum(dim=-1).mean())
             jerk_loss = 0.5 * (jerk_loss + jerk(centre).mean())
             if cfg.mean_dilate > 0:
                 centre_terms = dilate(centre, real, cfg.beta, cfg.gamma, cfg.backend)  # type: ignore[arg-type]
