@@ -22,7 +22,8 @@ Euclidean distance of time-aligned samples, dataset units) and once with ``dtw``
   radii (a trajectory that averages the paths is far from all of them).
 
 Methods: ``gan`` is the default GAN of ``conf/learner/gan.yaml`` (latent mixture, nearest
-pairing) on the default Bezier representation (which does not mix demonstrations);
+pairing, samples at ``temperature`` 0.5; ``--gan temperature=1`` samples the training
+distribution) on the default Bezier representation (which does not mix demonstrations);
 ``gan-random`` the same GAN with random pairing and Gaussian latent noise (the approach that put
 most samples between the paths); ``promp`` draws from its weight distribution; ``mean`` has one
 trajectory, repeated.
