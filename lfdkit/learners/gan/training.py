@@ -23,11 +23,11 @@ With ``pairing="nearest"`` (classes drawn along several paths) DILATE, jerk and 
 instead each real trajectory with the nearest of ``latent_draws`` samples of its class, and one
 more sample per real trajectory with the nearest real trajectory of its class
 (:meth:`_Trainer.matched_pairs`: one sample per latent code when the codes are a mixture);
-the generator at latent vector 0 is compared with the real trajectories drawn by the MSE and
-jerk terms (half of each) and ``mean_dilate`` times DILATE, so it learns the class's pointwise
-mean with a little of DILATE's sharper shape (the full DILATE weight would pull it onto a DTW
-barycentre of the paths, far from their mean). The adversarial term still judges the samples
-drawn beside the real ones.
+the generator at latent vector 0 is compared by the MSE term (half of it) with its class's mean
+training trajectory and by ``mean_dilate`` times DILATE with the real trajectories drawn, and has
+half of the jerk term, so it learns the class's pointwise mean with a little of DILATE's sharper
+shape (the full DILATE weight would pull it onto a DTW barycentre of the paths, far from their
+mean). The adversarial term still judges the samples drawn beside the real ones.
 
 After every completed epoch :func:`train` can hand a *snapshot* to a callback: the networks,
 their EMA, both optimisers, the history and torch's random state. Training started from a
