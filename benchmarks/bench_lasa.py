@@ -44,7 +44,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from lfdkit.config import config_dir
+from lfdkit.config import compose
 from lfdkit.datasets.lasa import SHAPES, LasaDataset
 from lfdkit.discovery import load_plugins
 from lfdkit.filters.resample import resample_demo
@@ -76,8 +76,12 @@ def _value(text: str) -> Any:
 
 
 def config(group: str, name: str, extra: dict[str, Any] | None = None) -> dict[str, Any]:
-    """``conf/<group>/<name>.yaml`` without the keys that are not plugin parameters."""
-    node = yaml.safe_load((config_dir() / group / f"{name}.yaml").read_text()) or {}
+    """The ``<group>=<name>`` config node as Hydra composes it (presets included), without
+    the keys that are not plugin parameters."""
+    from omegaconf import OmegaConf
+
+    node = OmegaConf.to_container(compose([f"{group}={name}"])[group], resolve=True)
+    assert isinstance(node, dict)
     drop = ("name", "checkpoint", "resume")
     return {**{k: v for k, v in node.items() if k not in drop}, **(extra or {})}
 

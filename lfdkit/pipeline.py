@@ -39,6 +39,11 @@ from lfdkit.types import Demonstration, DemoSet
 log = logging.getLogger(__name__)
 
 
+#: Samples of a learner that draws them (``Learner.draws_samples``) kept in the report
+#: (``trajectories.npz`` ``samples``, drawn in ``learned.png`` and ``overview.png``), seed 0.
+SAMPLES_SHOWN = 8
+
+
 @dataclass
 class RunResult:
     """What :meth:`Pipeline.run` produced: nested metrics and named trajectories."""
@@ -415,6 +420,9 @@ class Pipeline:
             "generated": generated.positions,
             "generated_times": generated.times,
         }
+        if self.model.draws_samples:
+            drawn = self.model.sample(label, SAMPLES_SHOWN, n_points, seed=0)
+            trajectories["samples"] = np.stack([self.chain.inverse(s) for s in drawn])
         final = generated
         if self.generaliser.active:
             final = self._run_generaliser(generated, metrics, trajectories)

@@ -74,8 +74,8 @@ def _task_markers(ax, result: RunResult) -> None:
 
 
 def plot_learned(result: RunResult, path: Path) -> None:
-    """Demonstrations (grey), held-out references (black dotted), the learned trajectory (red)
-    with its start and goal, the generalised one (blue) with the task's start, goal and
+    """Demonstrations (grey), held-out references (black dotted), a few of the learner's
+    samples when it draws them (orange), the learned trajectory (red) with its start and goal, the generalised one (blue) with the task's start, goal and
     via-points. A multi-class run shows the class that was generated, named in the title."""
     plt = pyplot()
     t = result.trajectories
@@ -89,6 +89,10 @@ def plot_learned(result: RunResult, path: Path) -> None:
         for i, reference in enumerate(t["reference"]):
             label = "held-out demonstrations" if i == 0 else None
             _line(ax, reference, color="k", lw=0.9, ls=":", label=label)
+    for i, sample in enumerate(t.get("samples", ())):
+        _line(
+            ax, sample, color="tab:orange", lw=0.8, alpha=0.7, label="samples" if i == 0 else None
+        )
     generated = t["generated"]
     _line(ax, generated, color="tab:red", lw=2.2, label="learned")
     ax.scatter(*generated[0, :3, None], color="k", marker="o", s=30, zorder=5, label="start")
@@ -242,7 +246,10 @@ def plot_overview(pipeline: Pipeline, result: RunResult, path: Path) -> None:
     learned_ax = planar(2, f"learned by {result.metrics['learner']['name']} ({score})")
     for i, demo in enumerate(demos):
         draw(learned_ax, demo, color="0.6", lw=0.8, label="demonstrations" if i == 0 else None)
-    draw(learned_ax, t["generated"], color="tab:red", lw=2.0, label="learned")
+    for i, sample in enumerate(t.get("samples", ())):
+        label = f"sample() ({len(t['samples'])} draws)" if i == 0 else None
+        draw(learned_ax, sample, color="tab:orange", lw=0.9, alpha=0.75, label=label)
+    draw(learned_ax, t["generated"], color="tab:red", lw=2.0, label="learned (generate())")
     learned_ax.legend(loc="best", fontsize=7)
 
     generalisation = result.metrics.get("generalisation")

@@ -24,6 +24,8 @@ RESUME_MAY_CHANGE = (
     "threads",
     "checkpoint_every",
     "temperature",
+    "estimate",
+    "estimate_draws",
 )
 #: The config groups that must match for ``learner.resume=true`` to pick a run.
 RESUME_MUST_MATCH = ("dataset", "preprocess", "representation", "split", "seed", "learner")

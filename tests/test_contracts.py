@@ -27,9 +27,9 @@ LEARNER_PARAMS = {
     "gan": {
         "n_points": 16,
         "width": 64,
-        "epochs": 30,
-        "min_epochs": 30,
-        "steps_per_epoch": 2,
+        "epochs": 40,
+        "min_epochs": 40,
+        "steps_per_epoch": 5,
         "batch_size": 8,
         "lr": 3e-3,
         "progress": False,

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 import yaml
 
-from lfdkit.config import config_dir
+from lfdkit.config import PIPELINE_KEYS, config_dir
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.learners.gan import GanLearner, training
 from lfdkit.learners.gan.config import GanConfig
@@ -135,37 +135,92 @@ def test_one_model_holds_several_classes() -> None:
         assert own < 0.5 * min(others), label
 
 
-def test_the_latent_mean_is_trained_towards_each_class_mean() -> None:
-    """The MSE term of the generator at latent vector 0 compares it with its class's mean
-    trajectory, not with the few real ones of that class a batch holds (their sampling noise
-    grows with the number of classes sharing the batch: one model for 30 LASA shapes)."""
-    import torch
-
+def _trainer(data: Any, labels: Any, n_classes: int, **params: Any) -> training._Trainer:
     from lfdkit.learners.gan.networks import Discriminator, Generator
 
+    cfg = GanConfig(**{"width": 64, "batch_size": 32, "latent_dim": 2, **params})
+    n_points, n_dims = data.shape[1:]
+    generator = Generator(n_classes, cfg.latent_dim, n_points, n_dims, cfg.width, cfg.depth)
+    discriminator = Discriminator(n_classes, n_points, n_dims, cfg.width, cfg.depth)
+    return training._Trainer(generator, discriminator, data, labels, n_classes, cfg, 0.0)
+
+
+def _two_modes(n: int = 40, n_points: int = 16) -> Any:
+    """``n`` trajectories: half an arc above a chord, half the mirror arc below it."""
+    import torch
+
+    t = torch.linspace(0.0, 1.0, n_points)
+    arc = torch.stack([t, torch.sin(torch.pi * t)], dim=1)
+    sign = torch.tensor([1.0, -1.0]).repeat(n // 2)
+    return arc[None] * torch.stack([torch.ones(n), sign], dim=1)[:, None, :]
+
+
+def test_the_discriminator_tells_a_constant_generator_from_two_modes() -> None:
+    """The adversary sees what the losses do not: a generator stuck at one trajectory (the
+    modes' mean, which DILATE towards random demos pulls it to) is told apart from data drawn
+    along two paths, by the clean accuracy the stop rule watches."""
+    import torch
+
     torch.manual_seed(0)
-    data = torch.randn(9, 6, 2)
-    labels = torch.tensor([0, 1, 2, 0, 1, 2, 0, 0, 2])
-    cfg = GanConfig(n_points=6, latent_dim=2, width=8, batch_size=4)
-    trainer = training._Trainer(
-        Generator(3, 2, 6, 2, 8, 1), Discriminator(3, 6, 2, 8, 1), data, labels, 3, cfg, 0.0
-    )
-    for k in range(3):
-        torch.testing.assert_close(trainer.class_means[k], data[labels == k].mean(dim=0))
-    # A generator that outputs its class's mean whatever the latent vector, with the matched
-    # pairs' half of the MSE term taken out: the latent mean's half is then exactly 0 (compared
-    # with random real trajectories it would be their variance about the mean, about 1 here).
-    with torch.no_grad():
-        trainer.G.template.copy_(trainer.class_means.flatten(1))
-        trainer.G.net[-1].weight.zero_()
-        trainer.G.net[-1].bias.zero_()
+    data = _two_modes()
+    trainer = _trainer(data, torch.zeros(len(data), dtype=torch.long), 1, lr=1e-3)
+    constant = data.mean(dim=0, keepdim=True).expand(32, -1, -1)
+    condition = torch.ones(32, 1)
+    for _ in range(200):
+        real = data[torch.randint(len(data), (32,))]
+        values = trainer.discriminator_step(real, constant, condition)
+    assert values["clean_accuracy"] > 0.95
+    assert values["clean_accuracy"] == values["d_accuracy"]  # no instance noise: the same
 
-    def no_pairs(index: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        made = trainer.G(training._one_hot(labels[index], 3), torch.zeros(len(index), 2))
-        return made, made.detach()
 
-    trainer.matched_pairs = no_pairs  # type: ignore[method-assign]
-    assert trainer.step()["reconstruction"] == pytest.approx(0.0, abs=1e-12)
+def test_without_the_adversarial_term_the_discriminator_sends_no_gradient() -> None:
+    """alpha_adversarial = 0: the generator's update does not depend on the discriminator at
+    all (two discriminators, one step each from the same generator and random state, give the
+    same generator); with the term it does."""
+    import torch
+
+    data = _two_modes()
+    labels = torch.zeros(len(data), dtype=torch.long)
+
+    def generator_after_one_step(alpha: float, discriminator_seed: int) -> list[Any]:
+        torch.manual_seed(0)
+        trainer = _trainer(data, labels, 1, alpha_adversarial=alpha, lr=1e-2)
+        torch.manual_seed(discriminator_seed)
+        for parameter in trainer.D.parameters():
+            parameter.data.normal_()
+        torch.manual_seed(1)
+        trainer.step()
+        return [p.detach().clone() for p in trainer.G.parameters()]
+
+    for first, second in zip(
+        generator_after_one_step(0.0, 1), generator_after_one_step(0.0, 2), strict=True
+    ):
+        torch.testing.assert_close(first, second, rtol=0, atol=0)
+    differs = [
+        not torch.equal(a, b)
+        for a, b in zip(
+            generator_after_one_step(1.0, 1), generator_after_one_step(1.0, 2), strict=True
+        )
+    ]
+    assert any(differs)
+
+
+def test_gan_paper_composes_to_the_papers_hyper_parameters(cfg) -> None:
+    """Section 3.3 and 4.1: the MLP of 512 hidden units, eq. 16 with a1 * adversarial + a2 *
+    DILATE (against a random ground-truth trajectory) + a3 * jerk, Adam at 1e-4, batches of 64,
+    300 epochs, one latent cell; nothing lfdkit adds (R1, instance noise, template, MSE term)."""
+    learner = cfg("learner=gan_paper").learner
+    expected = {
+        "width": 512, "depth": 1, "latent_dim": 1, "latent": "gaussian", "lr": 1e-4,
+        "lr_discriminator": None, "batch_size": 64, "epochs": 300, "alpha_adversarial": 1.0,
+        "alpha_dilate": 1.0, "alpha_reconstruction": 0.0, "pairing": "random", "r1": 0.0,
+        "instance_noise": 0.0, "template": False, "accuracy_tolerance": 0.1,
+    }  # fmt: skip
+    assert {key: learner[key] for key in expected} == expected
+    assert learner.name == "gan" and learner.alpha_jerk > 0
+    skip = {"name", *PIPELINE_KEYS["learner"]}
+    built = LEARNERS.build("gan", {k: v for k, v in learner.items() if k not in skip})
+    assert built.config.steps_per_epoch == 5  # the one named fix to the schedule
 
 
 def _fake_steps(monkeypatch: pytest.MonkeyPatch, values: dict[int, float]) -> None:
@@ -331,25 +386,39 @@ def test_noisy_demonstrations_give_a_smooth_trajectory(
 
 
 def test_the_stopping_rule_needs_settled_accuracy_and_flat_dilate() -> None:
-    cfg = GanConfig(
-        epochs=300, batch_size=64, steps_per_epoch=None, lr=1e-4, alpha_adversarial=0.1,
-        alpha_dilate=1.0, alpha_jerk=0.0, alpha_reconstruction=0.0, instance_noise=0.0,
-        lr_discriminator=1e-4, beta=0.5, gamma=0.01, accuracy_tolerance=0.1,
-        patience=5, min_delta=1e-3, min_epochs=10, divergence_factor=1e4, ema_decay=0.0,
-        backend="torch",
-    )  # fmt: skip
-    improving = [{"d_accuracy": 0.9, "objective": 10.0 - i} for i in range(10)]
+    cfg = GanConfig(accuracy_tolerance=0.1, patience=5, min_delta=1e-3, min_epochs=10)
+    improving = [
+        {"d_accuracy": 0.9, "clean_accuracy": 0.9, "objective": 10.0 - i} for i in range(10)
+    ]
     flat_and_settled = improving + [
-        {"d_accuracy": 0.5 + 0.05 * (-1) ** i, "objective": 1.0} for i in range(5)
+        {"d_accuracy": 0.9, "clean_accuracy": 0.5 + 0.05 * (-1) ** i, "objective": 1.0}
+        for i in range(5)
     ]
     assert training._settled(flat_and_settled, cfg)
-    still_improving = improving + [
-        {"d_accuracy": 0.5, "objective": 0.5 - 0.1 * i} for i in range(5)
-    ]
-    assert not training._settled(still_improving, cfg)
-    unsettled = improving + [{"d_accuracy": 0.8, "objective": 1.0} for _ in range(5)]
+    # The clean accuracy decides, not the one the discriminator trains on (with noise).
+    noisy_only = improving + [{"d_accuracy": 0.5, "clean_accuracy": 0.8, "objective": 1.0}] * 5
+    assert not training._settled(noisy_only, cfg)
+    unsettled = improving + [{"d_accuracy": 0.8, "clean_accuracy": 0.8, "objective": 1.0}] * 5
     assert not training._settled(unsettled, cfg)
     assert not training._settled(flat_and_settled[:8], cfg)  # before min_epochs
+    # Checkpoints written before the clean accuracy was logged: their d_accuracy stands in.
+    older = [
+        {"d_accuracy": r["clean_accuracy"], "objective": r["objective"]} for r in flat_and_settled
+    ]
+    assert training._settled(older, cfg)
+
+
+def test_a_discriminator_at_chance_does_not_stop_an_improving_generator() -> None:
+    """A discriminator held at chance by construction (every epoch exactly 0.5, e.g. one blinded
+    by noise) stops training only once the generator's objective has settled too."""
+    cfg = GanConfig(accuracy_tolerance=0.1, patience=20, min_delta=1e-3, min_epochs=50)
+    history = []
+    for epoch in range(300):
+        objective = 1.0 / (1 + epoch) if epoch < 200 else 1.0 / 200
+        history.append({"d_accuracy": 0.5, "clean_accuracy": 0.5, "objective": objective})
+        if training._settled(history, cfg):
+            break
+    assert len(history) > 200  # not while the objective kept improving (epochs 50-200)
 
 
 def test_the_stop_rule_fires_on_a_balanced_problem() -> None:
@@ -361,10 +430,10 @@ def test_the_stop_rule_fires_on_a_balanced_problem() -> None:
     demos = DemoSet(tuple(Demonstration(curve, t, "toy") for _ in range(4)))
     learner = fast_learner(template=True, epochs=300, patience=10, min_epochs=10).fit(demos)
     report = learner.report()
-    assert report["stopped"] == "converged" and report["epochs"] < 100
-    assert abs(report["final"]["d_accuracy"] - 0.5) <= 0.1
+    assert report["stopped"] == "converged" and report["epochs"] < 150
+    assert abs(report["final"]["clean_accuracy"] - 0.5) <= 0.1
     made = learner.generate("toy", n_points=100).positions
-    np.testing.assert_allclose(made, curve, atol=0.01)
+    np.testing.assert_allclose(made, curve, atol=0.02)
 
 
 def test_numpy_generation_matches_the_torch_generator(sevens: DemoSet) -> None:

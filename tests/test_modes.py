@@ -1,5 +1,6 @@
-"""Several modes: coverage and precision, the GAN's nearest pairing and mixture latent, the
-``sample`` API of the learners, and the handwriting class drawn in two styles."""
+"""Several modes and sample sets: coverage, precision and the other sample scores, the GAN's
+cover pairing and mixture latent, the ``sample`` API of the learners, and the handwriting class
+drawn in two styles."""
 
 from __future__ import annotations
 
@@ -13,7 +14,17 @@ import pytest
 from lfdkit.datasets.handwriting import HandwritingDataset
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.learners.gan import GanLearner
-from lfdkit.metrics.modes import coverage, distances, precision, spread
+from lfdkit.metrics.modes import (
+    bandwidth,
+    coverage,
+    distances,
+    generalisation,
+    mmd,
+    precision,
+    rms_spread,
+    spread,
+    spread_ratio,
+)
 from lfdkit.registry import LEARNERS
 from lfdkit.types import Demonstration, DemoSet
 
@@ -83,50 +94,72 @@ def small_gan(**overrides: Any):
 
 @pytest.fixture(scope="module")
 def modes_gan():
-    return small_gan(pairing="nearest", latent="mixture").fit(two_arcs())
+    """The default GAN (cover pairing, mixture latent), small and short."""
+    return small_gan().fit(two_arcs())
 
 
 def test_gan_samples_cover_two_modes_and_none_lies_between(modes_gan) -> None:
     learner = modes_gan
     positions = [d.positions for d in two_arcs()]
     radius = spread(positions)
-    # At the training distribution's full noise (temperature 1) every demo has a sample near.
-    full = list(learner.sample("arc", 40, 50, seed=0, temperature=1.0))
-    assert coverage(full, positions, radius) == 1.0  # every demo, on both paths
-    assert precision(full, positions, radius) >= 0.5
-    # The default temperature (0.5) trades a little of the spread along a path for precision.
     samples = list(learner.sample("arc", 40, 50, seed=0))
-    assert precision(samples, positions, radius) >= precision(full, positions, radius)
-    assert coverage(samples, positions, radius) >= 0.5
+    assert coverage(samples, positions, radius) == 1.0  # every demo, on both paths
+    assert precision(samples, positions, radius) >= 0.8
     # None between the paths (1.27 apart): every sample within a quarter of that of a demo.
     assert distances(samples, positions).min(axis=1).max() < 0.3
     mid = np.array(samples)[:, 25, 1]
     assert (mid > 0.5).sum() >= 10 and (mid < -0.5).sum() >= 10
-    # generate() is the expected trajectory: the two paths' average, near the middle line.
-    assert np.abs(learner.generate("arc", 50).positions[:, 1]).max() < 0.6
     np.testing.assert_array_equal(np.array(samples), learner.sample("arc", 40, 50, seed=0))
+    # generate() is the generator's mean: the two paths' average, near the middle line; the
+    # mode estimate is one of the paths.
+    assert np.abs(learner.generate("arc", 50).positions[:, 1]).max() < 0.6
+    assert np.abs(learner.estimate("arc", "mode", 50)[25, 1]) > 0.7
 
 
 def test_a_saved_modes_gan_samples_the_same(modes_gan, tmp_path: Path) -> None:
     modes_gan.save(tmp_path / "learner")
     loaded = GanLearner.load(tmp_path / "learner")
-    assert loaded.params["pairing"] == "nearest" and loaded.params["latent"] == "mixture"
+    assert loaded.params["pairing"] == "cover" and loaded.params["latent"] == "mixture"
     np.testing.assert_allclose(
         loaded.sample("arc", 5, 50, seed=3), modes_gan.sample("arc", 5, 50, seed=3), atol=1e-9
     )
-    # A checkpoint written before these parameters existed loads with their defaults.
+    np.testing.assert_allclose(
+        loaded.generate("arc", 50).positions, modes_gan.generate("arc", 50).positions, atol=1e-9
+    )
+    # A checkpoint written before these parameters existed loads with the values it was
+    # trained with, and one that holds a parameter since removed loads too.
     meta = json.loads((tmp_path / "learner" / "learner.json").read_text())
-    for key in ("pairing", "latent_draws", "latent", "mean_dilate", "temperature"):
+    for key in ("pairing", "latent_draws", "latent", "temperature", "r1", "estimate"):
         del meta["params"][key]
+    meta["params"]["mean_dilate"] = 0.1
     (tmp_path / "learner" / "learner.json").write_text(json.dumps(meta))
     older = GanLearner.load(tmp_path / "learner")
     assert older.params["pairing"] == "random" and older.params["latent"] == "gaussian"
-    assert older.params["mean_dilate"] == 0.0  # what it was trained with, not the default
-    assert older.params["temperature"] == 1.0  # and it sampled at full noise
+    assert older.params["temperature"] == 1.0 and older.params["r1"] == 0.0
+    assert "mean_dilate" not in older.params
+    # It generated the generator at latent vector 0, and still does.
+    np.testing.assert_allclose(
+        older.generate("arc", 50).positions, older.estimate("arc", "zero", 50), atol=1e-12
+    )
+
+
+def test_nearest_pairing_and_a_gaussian_latent_are_options() -> None:
+    """IMLE both ways (nearest) holds the samples onto the demonstrations; a Gaussian latent's
+    connected mass leaves some samples between two paths, which the mixture does not."""
+    demos = two_arcs()
+    positions = [d.positions for d in demos]
+    radius = spread(positions)
+    nearest = small_gan(pairing="nearest").fit(demos).sample("arc", 40, 50, seed=0)
+    assert coverage(list(nearest), positions, radius) == 1.0
+    assert precision(list(nearest), positions, radius) >= 0.9
+    gaussian = small_gan(latent="gaussian").fit(demos).sample("arc", 40, 50, seed=0)
+    assert coverage(list(gaussian), positions, radius) == 1.0
+    assert precision(list(gaussian), positions, radius) < 0.9
 
 
 def test_random_pairing_puts_the_samples_between_the_modes() -> None:
-    """What nearest pairing fixes: compared with random demos, every sample goes to the mean."""
+    """What cover pairing fixes: compared with random demos (the paper), every sample goes to
+    the mean."""
     demos = two_arcs()
     positions = [d.positions for d in demos]
     random = small_gan(pairing="random", latent="gaussian")
@@ -200,7 +233,7 @@ def test_temperature_scales_the_sampling_noise_about_each_code(modes_gan) -> Non
     gaussian = sample_latent(rng, 4000, 8, "gaussian", 0.5)
     assert gaussian.std() == pytest.approx(0.5, rel=0.05)
 
-    assert modes_gan.params["temperature"] == 0.5  # the default
+    assert modes_gan.params["temperature"] == 1.0  # the default: the training distribution
     bare = modes_gan.sample("arc", 40, 50, seed=0, temperature=0.0)
     assert len(np.unique(bare.round(9), axis=0)) <= modes_gan.params["latent_dim"]
     codes = modes_gan.sample("arc", 40, 50, seed=7, temperature=0.0)
@@ -212,8 +245,35 @@ def test_temperature_scales_the_sampling_noise_about_each_code(modes_gan) -> Non
     assert 0 < spreads[0.25] < 0.5 * spreads[1.0]
     np.testing.assert_array_equal(
         modes_gan.sample("arc", 5, 50, seed=3),
-        modes_gan.sample("arc", 5, 50, seed=3, temperature=0.5),
+        modes_gan.sample("arc", 5, 50, seed=3, temperature=1.0),
     )
     for bad in (-1.0, float("nan"), "0.5", True):
         with pytest.raises(DataError, match="temperature"):
             modes_gan.sample("arc", 5, 50, temperature=bad)
+
+
+def test_sample_scores_on_hand_made_sets() -> None:
+    """mmd, spread and generalisation on lines whose distances are known."""
+    demos = [line(h) for h in (0.0, 1.0, 2.0, 3.0)]
+    width = bandwidth(demos)  # the median of the pairwise distances 1, 1, 1, 2, 2, 3
+    assert width == pytest.approx(1.5)
+    assert mmd(demos, demos, width) == pytest.approx(0.0, abs=1e-7)
+    far = [line(h + 20.0) for h in (0.0, 1.0)]
+    assert mmd(far, demos, width) == pytest.approx(
+        np.sqrt(np.mean(np.exp(-0.5 * (np.subtract.outer([20, 21], [20, 21]) / 1.5) ** 2))
+                + np.mean(np.exp(-0.5 * (np.subtract.outer([0, 1, 2, 3], [0, 1, 2, 3]) / 1.5) ** 2))),
+        rel=1e-6,
+    )  # fmt: skip
+    assert mmd([line(1.5)], demos, width) < mmd([line(5.0)], demos, width)
+    assert rms_spread([line(0.0), line(2.0)]) == pytest.approx(1.0)
+    assert spread_ratio([line(7.0)] * 3, demos) == pytest.approx(0.0, abs=1e-12)  # no spread
+    assert spread_ratio(demos, demos) == pytest.approx(1.0)
+    # Held out at 1.5 and 4: the training lines 0, 1, 3; a sample at 1.5 halves the first
+    # ratio, replaying the training set scores 1.
+    training, held = [line(0.0), line(1.0), line(3.0)], [line(1.5), line(4.0)]
+    np.testing.assert_allclose(generalisation(training, held, training), [1.0, 1.0])
+    np.testing.assert_allclose(generalisation([line(1.5), line(3.5)], held, training), [0.0, 0.5])
+    with pytest.raises(DataError, match="same"):
+        bandwidth([line(1.0), line(1.0)])
+    with pytest.raises(DataError, match="equals a training one"):
+        generalisation(training, [line(1.0)], training)

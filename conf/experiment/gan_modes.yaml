@@ -1,9 +1,9 @@
 # @package _global_
-# A class drawn along several paths (modes), learnt by the default GAN: latent codes from a
-# mixture, each demonstration paired with its nearest sample and each sample with its nearest
-# demonstration (README, "The GAN learner": several modes). generate() gives the expected
-# trajectory (the paths' average), Learner.sample(label, n) distinct trajectories on the paths.
-# This preset only picks the data and skips generalisation and the robot.
+# A class drawn along several paths (modes), learnt by the default GAN: its mixture latent and
+# cover pairing give samples on every path and none between them (README, "The GAN learner").
+# generate() returns one of the paths (learner.estimate: mode; the default, mean, would average
+# them into a path nobody drew); Learner.sample(label, n) draws distinct trajectories on all.
+# This preset picks the data and the estimate and skips generalisation and the robot.
 #   lfdkit experiment=gan_modes            (the handwriting 'A' begun at either foot)
 #   lfdkit experiment=gan_modes dataset=lasa dataset.shape=Multi_Models_1
 defaults:
@@ -15,3 +15,5 @@ defaults:
 
 dataset:
   shape: A_two_styles
+learner:
+  estimate: mode

@@ -45,6 +45,12 @@ class Learner(Plugin, ABC):
         return np.repeat(positions[None], n, axis=0)
 
     @property
+    def draws_samples(self) -> bool:
+        """Whether :meth:`sample` draws distinct trajectories (a distribution was learnt), not
+        :meth:`generate` repeated. The report then shows a few of them."""
+        return False
+
+    @property
     def params(self) -> dict[str, Any]:
         """The parameters as a plain dict (the config's fields): what a checkpoint records and
         a resumed or loaded run is compared with."""

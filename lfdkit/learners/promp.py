@@ -53,6 +53,8 @@ class PrompLearner(PerLabelLearner):
     def _generate_label(self, state: dict[str, np.ndarray], n_points: int) -> np.ndarray:
         return promp_mean(state["weight_mean"], int(state["n_dims"]), np.linspace(0, 1, n_points))
 
+    draws_samples = True
+
     def sample(
         self, label: str | None = None, n: int = 1, n_points: int | None = None, seed: int = 0
     ) -> np.ndarray:

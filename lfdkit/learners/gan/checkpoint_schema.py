@@ -103,9 +103,22 @@ ADDED_LATER: dict[str, Any] = {
     "pairing": "random",
     "latent_draws": 8,
     "latent": "gaussian",
-    "mean_dilate": 0.0,
     "temperature": 1.0,
+    "r1": 0.0,
+    "mixture_noise": 0.075,
+    # Learners written before the estimate existed generated the generator at latent vector 0.
+    "estimate": "zero",
+    "estimate_draws": 1024,
 }
+#: GAN parameters that older checkpoints hold and today's learner no longer has (they shaped
+#: training only, so a finished learner that has them still generates as it was trained to).
+REMOVED = frozenset({"mean_dilate"})
+
+
+def upgraded(params: dict[str, Any]) -> dict[str, Any]:
+    """A checkpoint's GAN parameters as today's learner takes them: :data:`ADDED_LATER` filled
+    in with the values they were trained with, :data:`REMOVED` dropped."""
+    return {**ADDED_LATER, **{k: v for k, v in params.items() if k not in REMOVED}}
 
 
 def gan_params(value: Any) -> str | None:
@@ -117,11 +130,11 @@ def gan_params(value: Any) -> str | None:
         return f"should be a mapping, got {type(value).__name__}"
     expected = [f.name for f in dataclasses.fields(GanConfig)]
     missing = [k for k in expected if k not in value and k not in ADDED_LATER]
-    extra = sorted(set(value) - set(expected))
+    extra = sorted(set(value) - set(expected) - REMOVED)
     if missing or extra:
         return f"should hold the GAN's parameters: {missing} missing, {extra} unknown"
     try:
-        LEARNERS.build("gan", value)
+        LEARNERS.build("gan", upgraded(value))
     except LfdError as err:
         return f"holds a bad value ({err})"
     return None

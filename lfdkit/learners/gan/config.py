@@ -19,7 +19,7 @@ class GanConfig(Config):
         ge=4,
     )
     latent_dim: int = param(
-        8,
+        4,
         "size of the generator's latent noise vector; 0 (the paper: the class is the "
         "generator's only input) makes the generator deterministic",
         ge=0,
@@ -35,51 +35,58 @@ class GanConfig(Config):
         1e-3, "Adam learning rate of the generator (and of the discriminator by default)", gt=0
     )
     alpha_adversarial: float = param(
-        0.01, "weight a1 of the adversarial term of the generator's loss", ge=0
+        1.0, "weight a1 of the adversarial term of the generator's loss", ge=0
     )
     alpha_dilate: float = param(1.0, "weight a2 of DILATE", ge=0)
     alpha_jerk: float = param(
-        1e-9,
+        1e-8,
         "weight a3 of the mean squared jerk (third derivative in normalised time, positions "
         "in the learner's normalised units)",
         ge=0,
     )
     alpha_reconstruction: float = param(
-        30.0,
+        10.0,
         "weight a4 of the mean squared pointwise distance between each generated trajectory "
         "and the real one it is compared with (not in the paper: it keeps the demonstrations' "
         "timing, which DILATE's shape term ignores)",
         ge=0,
     )
+    r1: float = param(
+        1.0,
+        "weight of the R1 penalty on the discriminator: r1 / 2 times its squared input gradient "
+        "at real trajectories (normalised units); 0: none",
+        ge=0,
+    )
     instance_noise: float = param(
-        10.0,
+        0.0,
         "standard deviation of the Gaussian noise on the discriminator's inputs, in units of "
         "the demonstrations' RMS spread about their class's mean (per coordinate); 0: none",
         ge=0,
     )
     lr_discriminator: float | None = param(
-        1e-4, "Adam learning rate of the discriminator (null: lr)", gt=0
+        None, "Adam learning rate of the discriminator (null: lr)", gt=0
     )
     template: bool = param(
-        True,
+        False,
         "the generator adds each class's mean training trajectory to its output (a fixed skip "
         "connection: the MLP learns deviations from the mean); false: the paper's plain MLP",
     )
     beta: float = param(
-        0.9, "DILATE's weight of the shape term against the temporal term", ge=0, le=1
+        0.5, "DILATE's weight of the shape term against the temporal term", ge=0, le=1
     )
-    gamma: float = param(0.001, "soft-DTW smoothing, in squared normalised position units", gt=0)
+    gamma: float = param(0.01, "soft-DTW smoothing, in squared normalised position units", gt=0)
     accuracy_tolerance: float = param(
         0.1,
-        "training stops early once the discriminator's accuracy has stayed within this of 0.5 "
-        "for patience epochs while the generator's objective (its loss without the adversarial "
-        "term) improved by less than the relative min_delta",
+        "training stops early once the discriminator's clean accuracy (real against generated, "
+        "without instance noise), averaged over patience epochs, is within this of 0.5 while "
+        "the generator's objective (its loss without the adversarial term) improved by less "
+        "than the relative min_delta",
         ge=0,
         le=0.5,
     )
     patience: int = param(20, "epochs of the early-stopping window", ge=1)
     min_delta: float = param(1e-3, "relative improvement of the objective that counts", ge=0)
-    min_epochs: int = param(150, "never stop before this many epochs", ge=0)
+    min_epochs: int = param(50, "never stop before this many epochs", ge=0)
     divergence_factor: float = param(
         1e4,
         "a generator loss this many times the first epoch's counts as diverged (training "
@@ -111,26 +118,15 @@ class GanConfig(Config):
         ge=0,
     )
     progress: bool = param(True, "show a progress bar while training")
-    pairing: Literal["random", "nearest"] = param(
-        "nearest",
-        "what each generated trajectory's DILATE and MSE compare it with: random, the real "
-        "trajectory of its class it was drawn beside (with latent noise this pulls every sample "
-        "to the class's mean); nearest (a class drawn along several paths; needs latent_dim > "
-        "0): each real trajectory with the nearest of latent_draws samples of its class and "
-        "each sample with its nearest real trajectory (IMLE-style: samples cover every path and "
-        "stay on one), while the generator at latent vector 0, which generate() returns, is "
-        "compared with its class's mean training trajectory by the MSE term and with random "
-        "real trajectories by mean_dilate times DILATE, has the jerk term too, and learns the "
-        "class's pointwise mean (the full DILATE weight would pull it onto a DTW barycentre of "
-        "the paths)",
-    )
-    mean_dilate: float = param(
-        0.1,
-        "under pairing nearest, the weight (relative to alpha_dilate) of DILATE between the "
-        "generator at latent vector 0, which generate() returns, and random real trajectories "
-        "of its class; 0: the MSE term alone (the class's pointwise mean); a little sharpens "
-        "the shape the mean blurs where the demonstrations' timing differs",
-        ge=0,
+    pairing: Literal["cover", "random", "nearest"] = param(
+        "cover",
+        "which generated and real trajectories DILATE and the MSE term compare: cover, each "
+        "real trajectory with the nearest of latent_draws samples of its class (every "
+        "demonstration keeps a sample near it, so no path of a class is dropped; needs "
+        "latent_dim > 0); random (the paper), each sample with the real trajectory it was drawn "
+        "beside (pulls every sample towards the class's barycentre); nearest, cover plus each "
+        "of as many more samples with its nearest real trajectory (holds samples onto the "
+        "demonstrations)",
     )
     latent_draws: int = param(8, "samples drawn per real trajectory under pairing nearest", ge=1)
     latent: Literal["gaussian", "mixture"] = param(
@@ -138,17 +134,31 @@ class GanConfig(Config):
         "distribution of the latent vectors: gaussian (standard normal) or mixture (one of "
         "latent_dim codes plus a little noise, clusters the generator maps onto separate paths)",
     )
-    temperature: float = param(
-        0.5,
-        "sample() scales the latent noise by this (training does not: the truncation trick); "
-        "below 1 the draws keep to the middle of the latent mass training shaped, away from "
-        "the rarely seen tails that map between paths; 0: the bare codes (latent_dim distinct "
-        "trajectories per class), 1: the training distribution",
+    mixture_noise: float = param(
+        0.075,
+        "under latent mixture, the standard deviation of the Gaussian about each code (the "
+        "codes are unit vectors, sqrt(2) apart)",
         ge=0,
+    )
+    temperature: float = param(
+        1.0,
+        "sample() scales the latent noise by this (training does not: the truncation trick); "
+        "below 1 the draws keep to the middle of the latent mass, 1: the training distribution",
+        ge=0,
+    )
+    estimate: Literal["mean", "mode", "zero"] = param(
+        "mean",
+        "the trajectory generate() returns, computed from the trained generator: mean, the "
+        "pointwise mean of estimate_draws samples (E_z[G(c, z)], the expected trajectory); "
+        "mode, the densest of those samples' region (mean shift: one path of a class drawn "
+        "along several); zero, the generator at latent vector 0",
+    )
+    estimate_draws: int = param(
+        1024, "samples (at temperature 1, fixed seed) the mean and mode estimates use", ge=1
     )
 
     def check(self) -> None:
-        if self.pairing == "nearest" and self.latent_dim == 0:
+        if self.pairing != "random" and self.latent_dim == 0:
             self.fail(
                 "pairing must be 'random' without latent noise (latent_dim 0: every sample is "
                 f"the same), got {self.pairing!r}"

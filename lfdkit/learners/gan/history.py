@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import math
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -26,14 +27,15 @@ def write_csv(history: Sequence[dict[str, float]], path: Path) -> Path:
 
 def plot_losses(history: Sequence[dict[str, float]], path: Path, title: str = "") -> Path:
     """Three panels: adversarial losses, the generator's reconstruction terms, and the
-    discriminator's accuracy against the 0.5 it should settle at."""
+    discriminator's clean accuracy (and the one it trains on, where instance noise makes them
+    differ) against the 0.5 it should settle at."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     epochs = [row["epoch"] for row in history]
-    series = {key: [row[key] for row in history] for key in HISTORY_COLUMNS if key != "epoch"}
+    series = {key: [row.get(key, math.nan) for row in history] for key in HISTORY_COLUMNS}
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
     for key, label in (("loss_d", "discriminator"), ("adversarial", "generator (adversarial)")):
         axes[0].plot(epochs, series[key], label=label)
@@ -46,7 +48,10 @@ def plot_losses(history: Sequence[dict[str, float]], path: Path, title: str = ""
         axes[1].plot(epochs, series[key], label=label)
     axes[1].set_yscale("symlog", linthresh=1e-2)  # soft-DTW can be negative
     axes[1].set_title("reconstruction terms")
-    axes[2].plot(epochs, series["d_accuracy"], label="discriminator accuracy")
+    clean = [row.get("clean_accuracy", row["d_accuracy"]) for row in history]
+    axes[2].plot(epochs, clean, label="clean accuracy (the stop rule's)")
+    if any(abs(a - b) > 1e-12 for a, b in zip(clean, series["d_accuracy"], strict=True)):
+        axes[2].plot(epochs, series["d_accuracy"], label="with instance noise (trained on)")
     axes[2].axhline(0.5, color="grey", linestyle="--", linewidth=1)
     axes[2].set_ylim(0.0, 1.05)
     axes[2].set_title("discriminator accuracy")

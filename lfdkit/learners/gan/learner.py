@@ -49,9 +49,21 @@ log = logging.getLogger(__name__)
 
 WEIGHTS_FILE = "gan.pt"
 META_FILE = "learner.json"
-CHECKPOINT_FORMAT = "lfdkit-gan-training/1"
+#: Training checkpoints of format 1 were written before the adversarial game was rebuilt (R1,
+#: no latent-mean terms): they cannot be continued by today's loop.
+CHECKPOINT_FORMAT = "lfdkit-gan-training/2"
 #: Parameters that may differ between a checkpoint and the run that resumes it.
-RESUMABLE_CHANGES = ("epochs", "progress", "threads", "checkpoint_every")
+RESUMABLE_CHANGES = (
+    "epochs",
+    "progress",
+    "threads",
+    "checkpoint_every",
+    "temperature",
+    "estimate",
+    "estimate_draws",
+)
+#: What :meth:`GanLearner.generate` may return (the ``estimate`` parameter).
+ESTIMATES = ("mean", "mode", "zero")
 #: Parameters that fix the networks' shapes: a loaded learner must match them.
 ARCHITECTURE = ("n_points", "latent_dim", "width", "depth")
 
@@ -101,6 +113,8 @@ class GanLearner(Learner):
         self._generator: Generator | None = None
         #: The generator's weights in numpy, which :meth:`generate` runs (set with the networks).
         self._forward: NumpyGenerator | None = None
+        #: Per class, the trajectory :meth:`generate` returns (:meth:`_estimate`).
+        self._estimates: dict[tuple[int, str], np.ndarray] = {}
         self._discriminator: Discriminator | None = None
         self._meta: dict[str, Any] = {}
         self._training: dict[str, Any] = {}
@@ -146,6 +160,10 @@ class GanLearner(Learner):
     @property
     def labels(self) -> list[str | None]:
         return list(self._labels)
+
+    @property
+    def draws_samples(self) -> bool:
+        return self.config.latent_dim > 0
 
     # -- training ---------------------------------------------------------------------------
 
@@ -266,7 +284,15 @@ class GanLearner(Learner):
             last = result.history[-1]
             self._training["final"] = {
                 key: last[key]
-                for key in ("dilate", "shape", "temporal", "jerk", "reconstruction", "d_accuracy")
+                for key in (
+                    "dilate",
+                    "shape",
+                    "temporal",
+                    "jerk",
+                    "reconstruction",
+                    "d_accuracy",
+                    "clean_accuracy",
+                )
             }
         saved = None
         if result.snapshot is not None:
@@ -335,7 +361,7 @@ class GanLearner(Learner):
                 f", expected {CHECKPOINT_FORMAT!r})"
             )
         checkpoint_schema.validate_training(payload, path)
-        saved = {**checkpoint_schema.ADDED_LATER, **payload["params"]}
+        saved = checkpoint_schema.upgraded(payload["params"])
         changed = [
             f"{key}={saved.get(key)!r} there, {value!r} here"
             for key, value in self.params.items()
@@ -378,6 +404,7 @@ class GanLearner(Learner):
         self._generator, self._discriminator = generator.eval(), discriminator.eval()
         centre = np.asarray(self._meta["centre"])
         self._forward = NumpyGenerator(generator, len(self._labels), self._meta["scale"], centre)
+        self._estimates = {}
 
     def _label_index(self, label: str | None) -> int:
         if self._generator is None:
@@ -411,11 +438,12 @@ class GanLearner(Learner):
             raise DataError(f"learner 'gan': n_points must be at least 2, got {n_points}")
         latent = self._forward.latent_dim
         if seed is None or latent == 0:
-            positions = np.broadcast_to(self._forward.at_zero(index), (n, *self._forward.shape))
+            positions = np.broadcast_to(self._estimate(index), (n, *self._forward.shape))
         else:
             from lfdkit.learners.gan.networks import sample_latent
 
-            scale = self.config.temperature if temperature is None else temperature
+            c = self.config
+            scale = c.temperature if temperature is None else temperature
             if (
                 isinstance(scale, bool)
                 or not isinstance(scale, (int, float, np.floating, np.integer))
@@ -424,7 +452,9 @@ class GanLearner(Learner):
                 raise DataError(
                     f"learner 'gan': temperature must be a finite number >= 0, got {scale!r}"
                 )
-            z = sample_latent(np.random.default_rng(seed), n, latent, self.config.latent, scale)
+            z = sample_latent(
+                np.random.default_rng(seed), n, latent, c.latent, scale, c.mixture_noise
+            )
             positions = self._forward(index, z)
         if n_points != positions.shape[1]:  # the rows sum to 1: input space in, input space out
             resampling = self._resampling_matrix(n_points)
@@ -434,12 +464,51 @@ class GanLearner(Learner):
             return resampling @ positions if single is None else single
         return np.array(positions)  # the caller's own (the kept one is read-only)
 
+    def _estimate(self, index: int, kind: str | None = None) -> np.ndarray:
+        """``(n_points internal, n_dims)`` summary ``kind`` (``None``: the ``estimate``
+        parameter) of class ``index``'s generated trajectories, the one :meth:`generate`
+        returns (:mod:`lfdkit.learners.gan.estimates`): computed once for these weights from
+        ``estimate_draws`` samples at temperature 1 (seed 0), and kept read-only."""
+        kind = self.config.estimate if kind is None else kind
+        if kind not in ESTIMATES:
+            raise DataError(f"learner 'gan': estimate must be one of {ESTIMATES}, got {kind!r}")
+        if (index, kind) not in self._estimates:
+            assert self._forward is not None
+            latent = self._forward.latent_dim
+            if kind == "zero" or latent == 0:
+                made = self._forward.at_zero(index)
+            else:
+                from lfdkit.learners.gan.estimates import densest_mean
+                from lfdkit.learners.gan.networks import sample_latent
+
+                rng = np.random.default_rng(0)
+                c = self.config
+                z = sample_latent(rng, c.estimate_draws, latent, c.latent, 1.0, c.mixture_noise)
+                samples = self._forward(index, z)
+                made = samples.mean(axis=0) if kind == "mean" else densest_mean(samples)
+                made.flags.writeable = False
+            self._estimates[(index, kind)] = made
+        return self._estimates[(index, kind)]
+
+    def estimate(
+        self, label: str | None = None, kind: str | None = None, n_points: int | None = None
+    ) -> np.ndarray:
+        """``(n_points, n_dims)``: the summary ``kind`` of class ``label``'s generated
+        trajectories (``mean``, ``mode`` or ``zero``; ``None``: the ``estimate`` parameter,
+        what :meth:`generate` returns), resampled to ``n_points``."""
+        index = self._label_index(label)
+        made = self._estimate(index, kind)
+        n_points = self._meta["output_points"][index] if n_points is None else int(n_points)
+        if n_points < 2:
+            raise DataError(f"learner 'gan': n_points must be at least 2, got {n_points}")
+        return self._resampling_matrix(n_points) @ made if n_points != len(made) else made.copy()
+
     def generate(self, label: str | None = None, n_points: int | None = None) -> Demonstration:
         """The trajectory of class ``label``, ``n_points`` long (default: the length of that
-        class's training demonstrations): the generator at latent vector 0. With
-        ``pairing: nearest`` that output is trained as the class's mean (a class drawn along
-        several paths gives their average, the trajectory nearest all of them; :meth:`sample`
-        draws the paths)."""
+        class's training demonstrations): the ``estimate`` of the generator's distribution
+        (by default its mean, ``E_z[G(c, z)]`` over ``estimate_draws`` samples; ``mode``: one
+        path of a class drawn along several; ``zero``: ``G(c, 0)``). :meth:`sample` draws
+        from the distribution itself."""
         index = self._label_index(label)
         positions = self._generate(index, 1, n_points, None)[0]
         times = self._times.get((index, len(positions)))
@@ -529,7 +598,7 @@ class GanLearner(Learner):
                 f"({_unreadable(path / WEIGHTS_FILE, err)})"
             ) from err
         checkpoint_schema.validate_weights(weights, meta, path / WEIGHTS_FILE)
-        learner = cls(**{**checkpoint_schema.ADDED_LATER, **meta["params"]})
+        learner = cls(**checkpoint_schema.upgraded(meta["params"]))
         learner._labels = list(meta["labels"])
         learner._meta = {
             key: meta[key]

@@ -29,7 +29,8 @@ def mlp(n_in: int, n_out: int, width: int, depth: int, slope: float = SLOPE) -> 
     return nn.Sequential(*layers)
 
 
-#: Standard deviation of the Gaussian about each code of the ``mixture`` latent distribution.
+#: Default standard deviation of the Gaussian about each code of the ``mixture`` latent
+#: distribution (the ``mixture_noise`` parameter).
 MIXTURE_NOISE = 0.075
 
 
@@ -39,11 +40,12 @@ def latent_codes(
     kind: str,
     device: torch.device,
     every: int = 0,
+    noise: float = MIXTURE_NOISE,
 ) -> torch.Tensor:
     """``(n, latent_dim)`` latent vectors from torch's global random state.
 
     ``gaussian``: standard normal. ``mixture``: one of ``latent_dim`` unit vectors, uniformly,
-    plus normal noise of :data:`MIXTURE_NOISE`: a few well separated clusters, which a
+    plus normal noise of standard deviation ``noise``: a few well separated clusters, which a
     generator can map onto separate paths with no latent mass left between them (a Gaussian's
     mass is connected, so some of it always maps between the paths). With ``every`` > 0 the
     mixture's codes are stratified: each run of ``every`` consecutive vectors takes
@@ -59,11 +61,16 @@ def latent_codes(
         codes = ((start + torch.arange(every, device=device)) % latent_dim).flatten()
     else:
         codes = torch.randint(latent_dim, (n,), device=device)
-    return torch.nn.functional.one_hot(codes, latent_dim).to(z.dtype) + MIXTURE_NOISE * z
+    return torch.nn.functional.one_hot(codes, latent_dim).to(z.dtype) + noise * z
 
 
 def sample_latent(
-    rng: np.random.Generator, n: int, latent_dim: int, kind: str, temperature: float = 1.0
+    rng: np.random.Generator,
+    n: int,
+    latent_dim: int,
+    kind: str,
+    temperature: float = 1.0,
+    noise: float = MIXTURE_NOISE,
 ) -> np.ndarray:
     """:func:`latent_codes` in numpy, from ``rng``, with the noise scaled by ``temperature``
     (the truncation trick: below 1 the draws keep closer to where training put most of its
@@ -71,7 +78,7 @@ def sample_latent(
     z = temperature * rng.standard_normal((n, latent_dim))
     if kind == "gaussian" or latent_dim == 0:
         return z
-    return np.eye(latent_dim)[rng.integers(latent_dim, size=n)] + MIXTURE_NOISE * z
+    return np.eye(latent_dim)[rng.integers(latent_dim, size=n)] + noise * z
 
 
 #: The generator's output layer starts with weights this much smaller than PyTorch's default:

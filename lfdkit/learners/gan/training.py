@@ -1,33 +1,34 @@
 """The GAN training loop: eq. 16 for the generator, the standard GAN loss for the discriminator.
 
-Each step draws ``batch_size`` demonstrations (with replacement) from the training set,
-updates the discriminator on them and on as many generated trajectories of the same classes,
-then updates the generator with
+Each step draws ``batch_size`` demonstrations (with replacement) from the training set and as
+many generated trajectories of the same classes, updates the discriminator on them, then the
+generator with
 
-    L_G = a1 * adversarial + a2 * DILATE(G(c, z), x) + a3 * jerk(G(c, z)) + a4 * |G(c, z) - x|^2
+    L_G = a1 * adversarial + a2 * DILATE(pairs) + a3 * jerk + a4 * |pairs|^2
 
-where ``adversarial`` is the non-saturating ``-log D(G(c, z))``, each generated trajectory
-is compared with the real one of the same class it was drawn beside, and the last term (not in
-the paper) is their mean squared pointwise distance, which ties the generated timing to the
-demonstrations' (DILATE's shape term is blind to timing). The discriminator sees real and
-generated trajectories with Gaussian *instance noise* of standard deviation
-``instance_noise`` added (Sønderby et al. 2017), so it judges them up to the demonstrations'
-own spread; it has its own learning rate ``lr_discriminator`` (two time-scale updates). Training stops after
-``epochs`` or earlier, once the discriminator's accuracy has stayed within
+``adversarial`` is the non-saturating ``-log D(G(c, z))`` of the generated trajectories. The
+discriminator's loss is the standard one plus the R1 penalty ``r1 / 2 * |grad_x D(x)|^2`` on real
+trajectories (Mescheder et al. 2018), which keeps its gradients smooth where the data are and
+lets the game settle instead of oscillating. DILATE and the mean squared distance (``a4``, not
+in the paper) compare pairs of generated and real trajectories chosen by ``pairing``:
+
+* ``cover`` (default): each real trajectory with the nearest (mean squared distance) of
+  ``latent_draws`` trajectories generated for its class. Every demonstration keeps a sample near
+  it, so no path of a class is dropped (the adversarial game alone collapses a class drawn
+  along two paths onto one); the rest of the latent space is shaped by the adversary alone.
+* ``random`` (the paper): each generated trajectory with the real one it was drawn beside;
+  this pulls every sample towards a barycentre of the class.
+* ``nearest``: ``cover``, plus one more sample per real trajectory compared with its nearest
+  real one (IMLE both ways): samples are held onto the demonstrations.
+
+``jerk`` is the mean squared jerk of every generated trajectory of the step. The discriminator
+may see its inputs with Gaussian *instance noise* (``instance_noise``, 0 by default); its
+*clean accuracy* (real against generated, without that noise) is logged beside the accuracy it
+trains on. Training stops after ``epochs`` or earlier, once the clean accuracy has stayed within
 ``accuracy_tolerance`` of 0.5 for ``patience`` epochs and the generator's ``objective`` (its
-loss without the adversarial term: ``a2 DILATE + a3 jerk + a4 MSE``) has not improved by a
-relative ``min_delta`` for as long. A NaN or exploding loss stops training and restores the
-weights of the last good epoch.
-
-With ``pairing="nearest"`` (classes drawn along several paths) DILATE, jerk and MSE compare
-instead each real trajectory with the nearest of ``latent_draws`` samples of its class, and one
-more sample per real trajectory with the nearest real trajectory of its class
-(:meth:`_Trainer.matched_pairs`: one sample per latent code when the codes are a mixture);
-the generator at latent vector 0 is compared by the MSE term (half of it) with its class's mean
-training trajectory and by ``mean_dilate`` times DILATE with the real trajectories drawn, and has
-half of the jerk term, so it learns the class's pointwise mean with a little of DILATE's sharper
-shape (the full DILATE weight would pull it onto a DTW barycentre of the paths, far from their
-mean). The adversarial term still judges the samples drawn beside the real ones.
+loss without the adversarial term) has not improved by a relative ``min_delta`` for as long,
+never before ``min_epochs``. A NaN or exploding loss stops training and restores the weights of
+the last good epoch.
 
 After every completed epoch :func:`train` can hand a *snapshot* to a callback: the networks,
 their EMA, both optimisers, the history and torch's random state. Training started from a
@@ -57,12 +58,15 @@ from lfdkit.learners.gan.networks import Discriminator, Generator, latent_codes
 
 log = logging.getLogger(__name__)
 
-#: Per-epoch columns of :attr:`TrainingResult.history` (and of the CSV log).
+#: Per-epoch columns of :attr:`TrainingResult.history` (and of the CSV log). ``d_accuracy``
+#: is the accuracy the discriminator trains on (with instance noise, if any), ``clean_accuracy``
+#: the same without noise: the balance the stop rule watches.
 HISTORY_COLUMNS = (
     "epoch",
     "loss_d",
     "loss_g",
     "adversarial",
+    "r1",
     "dilate",
     "shape",
     "temporal",
@@ -70,6 +74,7 @@ HISTORY_COLUMNS = (
     "reconstruction",
     "objective",
     "d_accuracy",
+    "clean_accuracy",
     "seconds",
 )
 
@@ -100,13 +105,19 @@ def _one_hot(labels: torch.Tensor, n_classes: int) -> torch.Tensor:
     return F.one_hot(labels, n_classes).to(torch.float32)
 
 
+def balance(row: dict[str, float]) -> float:
+    """The discriminator accuracy an epoch's ``row`` is judged by: the clean one (histories of
+    checkpoints written before it was logged have only ``d_accuracy``)."""
+    return row.get("clean_accuracy", row["d_accuracy"])
+
+
 def _settled(history: list[dict[str, float]], cfg: GanConfig) -> bool:
-    """Discriminator accuracy near 0.5 and the objective not improving, over the last
-    ``patience`` epochs."""
+    """The clean accuracy near 0.5 and the objective not improving, over the last ``patience``
+    epochs, after ``min_epochs``."""
     if len(history) < max(cfg.min_epochs, cfg.patience + 1):
         return False
     window = history[-cfg.patience :]
-    if max(abs(row["d_accuracy"] - 0.5) for row in window) > cfg.accuracy_tolerance:
+    if abs(sum(balance(row) for row in window) / len(window) - 0.5) > cfg.accuracy_tolerance:
         return False
     best_before = min(row["objective"] for row in history[: -cfg.patience])
     best_recent = min(row["objective"] for row in window)
@@ -129,12 +140,6 @@ class _Trainer:
         self.opt_g = torch.optim.Adam(generator.parameters(), lr=cfg.lr)
         self.opt_d = torch.optim.Adam(discriminator.parameters(), lr=cfg.lr_discriminator or cfg.lr)
         self.ema = copy.deepcopy(generator).requires_grad_(False)
-        # Each class's pointwise mean trajectory: the target of the latent mean's MSE term (the
-        # expected gradient of the MSE to random real trajectories of the class, without their
-        # sampling noise, which grows with the number of classes sharing a batch).
-        counts = torch.bincount(labels, minlength=n_classes).clamp(min=1).to(data.dtype)
-        sums = torch.zeros((n_classes, *data.shape[1:]), dtype=data.dtype, device=data.device)
-        self.class_means = sums.index_add_(0, labels, data) / counts[:, None, None]
 
     def update_ema(self) -> None:
         with torch.no_grad():
@@ -147,90 +152,116 @@ class _Trainer:
             return trajectories
         return trajectories + self.noise_std * torch.randn_like(trajectories)
 
+    def discriminator_step(
+        self, real: torch.Tensor, fake: torch.Tensor, condition: torch.Tensor
+    ) -> dict[str, torch.Tensor]:
+        """One update of the discriminator on ``real`` and (detached) ``fake`` trajectories:
+        the standard loss plus the R1 penalty on the real ones."""
+        seen_real = self.blur(real).requires_grad_(self.cfg.r1 > 0)
+        seen_fake = self.blur(fake)
+        logit_real = self.D(seen_real, condition)
+        logit_fake = self.D(seen_fake, condition)
+        loss_d = F.softplus(-logit_real).mean() + F.softplus(logit_fake).mean()
+        r1 = torch.zeros((), device=real.device)
+        if self.cfg.r1 > 0:
+            (grad,) = torch.autograd.grad(logit_real.sum(), seen_real, create_graph=True)
+            r1 = grad.pow(2).flatten(1).sum(dim=1).mean()
+        self.opt_d.zero_grad(set_to_none=True)
+        (loss_d + 0.5 * self.cfg.r1 * r1).backward()
+        self.opt_d.step()
+        with torch.no_grad():
+            accuracy = _accuracy(logit_real, logit_fake)
+            if self.noise_std == 0:
+                clean = accuracy
+            else:
+                clean = _accuracy(self.D(real, condition), self.D(fake, condition))
+        return {"loss_d": loss_d, "r1": r1, "d_accuracy": accuracy, "clean_accuracy": clean}
+
     def step(self) -> dict[str, float]:
         cfg = self.cfg
         index = torch.randint(len(self.data), (cfg.batch_size,), device=self.data.device)
         real, condition = self.data[index], _one_hot(self.labels[index], self.n_classes)
-        z = latent_codes(cfg.batch_size, self.G.latent_dim, cfg.latent, real.device)
-
+        z = latent_codes(
+            cfg.batch_size, self.G.latent_dim, cfg.latent, real.device, noise=cfg.mixture_noise
+        )
         fake = self.G(condition, z)
-        compared, targets = (fake, real) if cfg.pairing == "random" else self.matched_pairs(index)
-        logit_real = self.D(self.blur(real), condition)
-        logit_fake = self.D(self.blur(fake.detach()), condition)
-        loss_d = F.binary_cross_entropy_with_logits(
-            logit_real, torch.ones_like(logit_real)
-        ) + F.binary_cross_entropy_with_logits(logit_fake, torch.zeros_like(logit_fake))
-        self.opt_d.zero_grad(set_to_none=True)
-        loss_d.backward()
-        self.opt_d.step()
-        accuracy = 0.5 * ((logit_real > 0).float().mean() + (logit_fake < 0).float().mean())
+        values = self.discriminator_step(real, fake.detach(), condition)
 
-        logit = self.D(self.blur(fake), condition)
-        adversarial = F.binary_cross_entropy_with_logits(logit, torch.ones_like(logit))
+        if cfg.alpha_adversarial > 0:
+            adversarial = F.softplus(-self.D(self.blur(fake), condition)).mean()
+        else:  # logged only: no graph, so the discriminator sends the generator no gradient
+            with torch.no_grad():
+                adversarial = F.softplus(-self.D(self.blur(fake), condition)).mean()
+        if cfg.pairing == "random":
+            compared, targets, smoothed = fake, real, fake
+        else:
+            compared, targets = self.matched_pairs(index)
+            smoothed = torch.cat([fake, compared])
         terms = dilate(compared, targets, cfg.beta, cfg.gamma, cfg.backend)  # type: ignore[arg-type]
-        dilate_loss, jerk_loss = terms.loss.mean(), jerk(compared).mean()
+        dilate_loss, jerk_loss = terms.loss.mean(), jerk(smoothed).mean()
         reconstruction = (compared - targets).pow(2).sum(dim=-1).mean()
-        if cfg.pairing == "nearest":  # the latent mean: the class's mean, by MSE (+ DILATE)
-            centre = self.G(condition, torch.zeros_like(z))
-            mean = self.class_means[self.labels[index]]
-            reconstruction = 0.5 * (reconstruction + (centre - mean).pow(2).sum(dim=-1).mean())
-            jerk_loss = 0.5 * (jerk_loss + jerk(centre).mean())
-            if cfg.mean_dilate > 0:
-                centre_terms = dilate(centre, real, cfg.beta, cfg.gamma, cfg.backend)  # type: ignore[arg-type]
-                dilate_loss = dilate_loss + cfg.mean_dilate * centre_terms.loss.mean()
         objective = (
             cfg.alpha_dilate * dilate_loss
             + cfg.alpha_jerk * jerk_loss
             + cfg.alpha_reconstruction * reconstruction
         )
-        loss_g = cfg.alpha_adversarial * adversarial + objective
+        loss_g = objective
+        if cfg.alpha_adversarial > 0:
+            loss_g = loss_g + cfg.alpha_adversarial * adversarial
         self.opt_g.zero_grad(set_to_none=True)
         loss_g.backward()
         self.opt_g.step()
         self.update_ema()
-        values = {
-            "loss_d": loss_d,
-            "loss_g": loss_g,
-            "adversarial": adversarial,
-            "dilate": dilate_loss,
-            "shape": terms.shape.mean(),
-            "temporal": terms.temporal.mean(),
-            "jerk": jerk_loss,
-            "reconstruction": reconstruction,
-            "objective": objective,
-            "d_accuracy": accuracy,
-        }
+        values.update(
+            loss_g=loss_g,
+            adversarial=adversarial,
+            dilate=dilate_loss,
+            shape=terms.shape.mean(),
+            temporal=terms.temporal.mean(),
+            jerk=jerk_loss,
+            reconstruction=reconstruction,
+            objective=objective,
+        )
         return {key: float(value.detach()) for key, value in values.items()}
 
     def matched_pairs(self, index: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Generated and real trajectories paired by nearness (IMLE-style), ``(2 batch,
-        n_points, n_dims)`` each: every real one ``data[index]`` with the nearest of
-        ``latent_draws`` trajectories generated for its class (some sample follows every
-        demonstration: coverage), then one more generated trajectory per real one with the
-        nearest real trajectory of its class in the whole training set (no sample is left
-        between them: precision). Nearness: mean squared pointwise distance. With the mixture
-        latent the draws of a real trajectory take ``latent_draws`` different codes (all of
-        them with the default 8 and ``latent_dim`` 8), so its match is the nearest code of all,
-        not of a random few (a path left without a code among the draws pulled a code of
-        another path towards it). The draws are generated without a graph; only the matched
-        ones are generated again with one."""
+        """Generated and real trajectories paired by nearness (mean squared pointwise
+        distance), for ``pairing`` ``cover`` and ``nearest``: every real one ``data[index]``
+        with the nearest of ``latent_draws`` trajectories generated for its class (some sample
+        follows every demonstration: coverage), ``(batch, n_points, n_dims)`` each; under
+        ``nearest`` also one more generated trajectory per real one with the nearest real
+        trajectory of its class in the whole training set (samples stay on the demonstrations),
+        ``(2 batch, ...)``. With the mixture latent the draws of a real trajectory take
+        ``latent_draws`` different codes (all of them when it equals ``latent_dim``). The draws
+        are generated without a graph; only the matched ones are generated again with one."""
         cfg, data, labels = self.cfg, self.data, self.labels
         real, draws = data[index], cfg.latent_draws
-        classes = labels[index].repeat_interleave(draws + 1)
-        z = latent_codes(len(classes), self.G.latent_dim, cfg.latent, data.device, draws + 1)
-        z = z.view(len(index), draws + 1, -1)
+        extra = 1 if cfg.pairing == "nearest" else 0
+        classes = labels[index].repeat_interleave(draws + extra)
+        z = latent_codes(
+            len(classes),
+            self.G.latent_dim,
+            cfg.latent,
+            data.device,
+            draws + extra,
+            cfg.mixture_noise,
+        )
+        z = z.view(len(index), draws + extra, -1)
         condition = _one_hot(labels[index], self.n_classes)
+        rows = torch.arange(len(index), device=data.device)
         with torch.no_grad():  # the draws that are not chosen get no gradient: no graph
             made = self.G(_one_hot(classes, self.n_classes), z.flatten(0, 1))
-            made = made.view(len(index), draws + 1, *real.shape[1:])
-            candidates, free = made[:, :draws], made[:, draws]
-            to_real = (candidates - real[:, None]).pow(2).sum(-1).mean(-1)  # (batch, draws)
-            to_data = (free[:, None] - data[None]).pow(2).sum(-1).mean(-1)  # (batch, n_data)
-            other_class = labels[None, :] != labels[index][:, None]
-            nearest_real = to_data.masked_fill(other_class, math.inf).argmin(dim=1)
-        rows = torch.arange(len(index), device=data.device)
-        chosen_z = torch.cat([z[rows, to_real.argmin(dim=1)], z[:, draws]])
-        compared = self.G(torch.cat([condition, condition]), chosen_z)
+            made = made.view(len(index), draws + extra, *real.shape[1:])
+            to_real = (made[:, :draws] - real[:, None]).pow(2).sum(-1).mean(-1)  # (batch, draws)
+            chosen = z[rows, to_real.argmin(dim=1)]
+            if extra:
+                free = made[:, draws]
+                to_data = (free[:, None] - data[None]).pow(2).sum(-1).mean(-1)  # (batch, n_data)
+                other_class = labels[None, :] != labels[index][:, None]
+                nearest_real = to_data.masked_fill(other_class, math.inf).argmin(dim=1)
+        if not extra:
+            return self.G(condition, chosen), real
+        compared = self.G(torch.cat([condition, condition]), torch.cat([chosen, z[:, draws]]))
         return compared, torch.cat([real, data[nearest_real]])
 
     def state(self) -> dict[str, Any]:
@@ -250,6 +281,11 @@ class _Trainer:
         self.D.load_state_dict(state["D"])
         self.opt_g.load_state_dict(state["opt_g"])
         self.opt_d.load_state_dict(state["opt_d"])
+
+
+def _accuracy(logit_real: torch.Tensor, logit_fake: torch.Tensor) -> torch.Tensor:
+    """The fraction of real trajectories called real and generated ones called generated."""
+    return 0.5 * ((logit_real > 0).float().mean() + (logit_fake < 0).float().mean())
 
 
 def _divergence(row: dict[str, float], reference: float | None, factor: float) -> str | None:
@@ -385,13 +421,11 @@ def train(
         )
         if on_epoch is not None:
             on_epoch(good_state)
-        bar.set_postfix(
-            d_acc=f"{row['d_accuracy']:.2f}", dilate=f"{row['dilate']:.3g}", refresh=False
-        )
+        bar.set_postfix(d_acc=f"{balance(row):.2f}", dilate=f"{row['dilate']:.3g}", refresh=False)
         if _settled(result.history, cfg):
             result.stopped = "converged"
             result.message = (
-                f"stopped at epoch {epoch}: discriminator accuracy within "
+                f"stopped at epoch {epoch}: the discriminator's clean accuracy within "
                 f"{cfg.accuracy_tolerance} of 0.5 and the objective flat for {cfg.patience} epochs"
             )
             break
