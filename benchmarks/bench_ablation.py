@@ -13,7 +13,7 @@ augmentation, and of the samples drawn), and scored on
 
 * reproduction, its ``generate()`` trajectory: ``mse`` to the pointwise mean of the 5 clean
   training demos (for the 4 ``Multi_Models`` shapes, to the mean of the path it is nearest to:
-  :func:`paths`), ``dtw`` to the 2 held-out demos;
+  ``bench_lasa.paths``), ``dtw`` to the 2 held-out demos;
 * its samples, ``--samples`` (50) of ``Learner.sample`` (:mod:`lfdkit.metrics.modes`):
   ``coverage`` of the held-out demos and ``precision`` against all 7 clean demos at their
   spread (pointwise distances), ``mmd`` to the held-out demos (kernel width: the median RMS
@@ -73,31 +73,6 @@ SAMPLE_METRICS = ("coverage", "precision", "mmd", "spread", "ratio", "jerk")
 METRICS = ("mse", "dtw", *SAMPLE_METRICS)
 
 
-def paths(clean: list[np.ndarray]) -> list[list[int]]:
-    """Groups of the clean demos drawn along one path: single linkage on their pointwise
-    distances, cut below the first merge more than 4 times as far as the one before it (one
-    group when there is none)."""
-    from scipy.cluster.hierarchy import fcluster, linkage
-    from scipy.spatial.distance import squareform
-
-    between = modes.distances(clean, clean)
-    tree = linkage(squareform((between + between.T) / 2, checks=False), "single")
-    heights = tree[:, 2]
-    jumps = [k for k in range(1, len(heights)) if heights[k] > 4 * heights[k - 1]]
-    if not jumps:
-        return [list(range(len(clean)))]
-    labels = fcluster(tree, heights[jumps[0] - 1], "distance")
-    return [[i for i in range(len(clean)) if labels[i] == g] for g in sorted(set(labels))]
-
-
-def reference_means(shape: str, clean: list[np.ndarray], n_train: int) -> list[np.ndarray]:
-    """The trajectories ``mse`` is scored against: the pointwise mean of the clean training
-    demos, or for ``Multi_Models`` shapes one such mean per path that has training demos."""
-    groups = paths(clean) if shape.startswith("Multi_Models") else [list(range(len(clean)))]
-    kept = [[i for i in group if i < n_train] for group in groups]
-    return [np.mean([clean[i] for i in group], axis=0) for group in kept if group]
-
-
 def build(variant: str, seed: int) -> Learner:
     from lfdkit.registry import LEARNERS
 
@@ -148,10 +123,9 @@ def run_task(task: tuple[str, str, float, int, int, dict]) -> list[dict[str, Any
     load_plugins()
     variant, shape, sigma, seed, n_samples, variants = task
     VARIANTS.update(variants)  # the worker's copy knows the --define ones too
-    train, _, held = split(shape, sigma)
+    train, means, held = split(shape, sigma)
     clean = [resample_demo(d, N_POINTS).positions for d in LasaDataset(shape=shape).load()]
     n_train = len(train)
-    means = reference_means(shape, clean, n_train)
     started = time.perf_counter()
     learner = build(variant, seed).fit(training_set(variant, train, seed))
     fit_s = time.perf_counter() - started
@@ -164,15 +138,14 @@ def run_task(task: tuple[str, str, float, int, int, dict]) -> list[dict[str, Any
     rows = [row]
     history = getattr(learner, "history", None)
     if history:
-        clean_acc = [h.get("clean_accuracy", h["d_accuracy"]) for h in history]
         report = learner.report()
-        patience = learner.config.patience
+        balance = report["balance"]
         row.update(
             epochs=len(history),
             stopped=report["stopped"],
-            peak=float(max(clean_acc[:50])),
-            peak_epoch=int(np.argmax(clean_acc[:50])) + 1,
-            final=float(np.mean(clean_acc[-patience:])),
+            peak=balance["peak_clean_accuracy"],
+            peak_epoch=balance["peak_epoch"],
+            final=balance["final_clean_accuracy"],
         )
     if variant == "gan":
         for kind in ESTIMATES:

@@ -10,7 +10,8 @@ shape and sigma) added to them only; the last 2 are held out. Each method is fit
 shape and sigma and generates one 200-point trajectory, scored by
 
 * ``MSE``: mean squared distance to the pointwise mean of the 5 *clean* training demos (how well
-  it denoises without moving the timing);
+  it denoises without moving the timing); for the 4 ``Multi_Models`` shapes, to the mean of the
+  path (:func:`paths`) it is nearest to, since the average of their paths is a path nobody drew;
 * ``DTW``: the mean DTW distance (sqrt of the accumulated squared costs, the ``dtw`` metric) to
   the 2 held-out clean demos (how well it reproduces a shape nobody gave it);
 * ``fit s``: wall time of the fit, representation included.
@@ -24,7 +25,7 @@ noisy demos. ``--swapped`` adds every learner on the other input (``promp+bezier
 learner does without it. The table at the end averages over shapes per sigma and gives each method's ratio
 to the best of the peers (``promp``, ``dmp``, ``gmr``, ``pointwise``) on that metric. For the
 GAN it also prints how often training stopped by the discriminator-balance rule and its final
-accuracy, and the latency of one 1000-point ``generate()``. ``--joint`` adds ``gan-joint``: one
+clean accuracy, and the latency of one 1000-point ``generate()``. ``--joint`` adds ``gan-joint``: one
 GAN holding every shape of ``--shapes`` (one class each) per sigma, scored per shape; its fit
 time is that of the whole training.
 """
@@ -108,11 +109,33 @@ def fit(method: str, train: DemoSet, args: argparse.Namespace, seed: int) -> Lea
 VALIDATION = (3, 5)
 
 
+def paths(clean: list[np.ndarray]) -> list[list[int]]:
+    """Groups of the clean demos drawn along one path: single linkage on their pointwise
+    distances, cut below the first merge more than 4 times as far as the one before it (one
+    group when there is none). On LASA it finds the 2-3 paths of each ``Multi_Models`` shape."""
+    from scipy.cluster.hierarchy import fcluster, linkage
+    from scipy.spatial.distance import squareform
+
+    from lfdkit.metrics.modes import distances
+
+    between = distances(clean, clean)
+    tree = linkage(squareform((between + between.T) / 2, checks=False), "single")
+    heights = tree[:, 2]
+    jumps = [k for k in range(1, len(heights)) if heights[k] > 4 * heights[k - 1]]
+    if not jumps:
+        return [list(range(len(clean)))]
+    labels = fcluster(tree, heights[jumps[0] - 1], "distance")
+    return [[i for i in range(len(clean)) if labels[i] == g] for g in sorted(set(labels))]
+
+
 def split(
     shape: str, sigma: float, validation: bool = False
-) -> tuple[DemoSet, np.ndarray, list[np.ndarray]]:
-    """The noisy training demos, the clean training demos' pointwise mean and the clean
-    held-out demos of ``shape`` (with ``validation``, tune_gan's split instead)."""
+) -> tuple[DemoSet, list[np.ndarray], list[np.ndarray]]:
+    """The noisy training demos, what ``MSE`` is scored against and the clean held-out demos of
+    ``shape`` (with ``validation``, tune_gan's split instead). The ``MSE`` references are the
+    clean training demos' pointwise mean, or, for the 4 ``Multi_Models`` shapes (drawn along
+    several paths, whose average nobody drew), one such mean per path (:func:`paths`) that has
+    training demos: a trajectory is scored against the one it is nearest to."""
     n_train, n_end = VALIDATION if validation else (N_TRAIN, 0)
     dataset = (
         LasaDataset(shape=shape, demos=list(range(n_end))) if n_end else LasaDataset(shape=shape)
@@ -120,34 +143,34 @@ def split(
     clean = [resample_demo(d, N_POINTS) for d in dataset.load()]
     rng = np.random.default_rng([SHAPES.index(shape), int(round(10 * sigma))])
     noisy = [d.with_positions(d.positions + rng.normal(0, sigma, d.positions.shape)) for d in clean]
-    clean_mean = np.mean([d.positions for d in clean[:n_train]], axis=0)
-    return (
-        DemoSet(tuple(noisy[:n_train]), "lasa"),
-        clean_mean,
-        [d.positions for d in clean[n_train:]],
-    )
+    positions = [d.positions for d in clean]
+    groups = paths(positions) if shape.startswith("Multi_Models") else [list(range(len(clean)))]
+    kept = [[i for i in group if i < n_train] for group in groups]
+    means = [np.mean([positions[i] for i in group], axis=0) for group in kept if group]
+    return DemoSet(tuple(noisy[:n_train]), "lasa"), means, positions[n_train:]
 
 
 def score(
     learner: Learner, shape: str, sigma: float, method: str, fit_s: float, data: tuple
 ) -> dict[str, Any]:
     """One row: the learner's trajectory of ``shape`` against the clean references."""
-    _, clean_mean, held_out = data
+    _, means, held_out = data
     made = learner.generate(shape, n_points=N_POINTS).positions
     row = {
         "shape": shape,
         "sigma": sigma,
         "method": method,
-        "mse": mse(made, clean_mean),
+        "mse": min(mse(made, mean) for mean in means),
         "dtw": float(np.mean([dtw(made, reference) for reference in held_out])),
         "fit_s": fit_s,
     }
     if method.startswith("gan"):
         report = learner.report()
+        final = report.get("final", {})
         row.update(
             stopped=report["stopped"],
             epochs=report["epochs"],
-            d_accuracy=report.get("final", {}).get("d_accuracy", float("nan")),
+            d_accuracy=final.get("clean_accuracy", final.get("d_accuracy", float("nan"))),
         )
     print(
         f"{shape:<18}{sigma:>4g}  {method:<10}MSE {row['mse']:9.4f}  DTW {row['dtw']:8.3f}  "

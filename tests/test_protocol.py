@@ -17,7 +17,7 @@ from lfdkit.pipeline import Pipeline, split_demos
 #: The studies that report test scores on held-out LASA demonstrations.
 BENCHMARKS = ("table1", "lasa_benchmark")
 #: table1's protocol: every method on its own input, the rows its summary shows first.
-PROTOCOL = ("gan bezier", "mean bezier", "dmp raw", "promp raw", "gmr raw")
+PROTOCOL = ("gan bezier", "gan_paper bezier", "mean bezier", "dmp raw", "promp raw", "gmr raw")
 
 
 def demo_indices(demos) -> dict[str, set[int]]:
@@ -73,7 +73,7 @@ def test_table1_sweeps_every_learner_over_both_representations() -> None:
     learners = params["learner"].split(",")
     assert set(params["representation"].split(",")) == {"raw", "bezier"}
     summary = compose(["experiment=table1"]).summary
-    assert list(summary.rows) == ["learner.name", "representation.name"]
+    assert list(summary.rows) == ["choices.learner", "representation.name"]
     expected = {f"{learner} {rep}" for learner in learners for rep in ("raw", "bezier")}
     assert set(summary.order) == expected  # a row for every learner on every input
     assert tuple(summary.order[: len(PROTOCOL)]) == PROTOCOL

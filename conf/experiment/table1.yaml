@@ -5,7 +5,9 @@
 # Every learner runs on both representations, one row each ("promp raw", "promp bezier"):
 #   raw     the noisy resampled demonstrations, the input the baselines' libraries expect;
 #   bezier  lfdkit's Bezier reconstruction (smoothed, with augmented copies), its own input.
-# The protocol's rows are gan bezier and mean bezier against dmp raw, promp raw and gmr raw;
+# The protocol's rows are gan bezier, gan_paper bezier (the paper's GAN as it states it, with the
+# fixes it needs to train: conf/learner/gan_paper.yaml) and mean bezier against dmp raw, promp
+# raw and gmr raw;
 # the other five say what the representation does for each learner (a baseline on the Bezier
 # set) and what the learner does on its own (the GAN on the raw demonstrations).
 #   lfdkit -m experiment=table1            (summary.md/csv and summary_grid.png in the sweep dir)
@@ -31,9 +33,10 @@ metrics: [mse, dtw]
 
 summary:
   title: "Table 1: reproduction of LASA shapes (held-out demonstrations)"
-  rows: [learner.name, representation.name]
+  # choices.learner: the learner option (gan_paper is a preset of the gan plugin).
+  rows: [choices.learner, representation.name]
   # The protocol's rows first, each learner on its own input; then the swapped inputs.
-  order: [gan bezier, mean bezier, dmp raw, promp raw, gmr raw, gan raw, mean raw, dmp bezier, promp bezier, gmr bezier]
+  order: [gan bezier, gan_paper bezier, mean bezier, dmp raw, promp raw, gmr raw, gan raw, gan_paper raw, mean raw, dmp bezier, promp bezier, gmr bezier]
   columns: preprocess.filters.noise.sigma
   metrics:
     MSE: reproduction.mse
@@ -46,7 +49,7 @@ study: table1
 hydra:
   sweeper:
     params:
-      learner: gan,dmp,promp,gmr,mean
+      learner: gan,gan_paper,dmp,promp,gmr,mean
       representation: raw,bezier
       dataset.shape: Angle,CShape,GShape,Sshape
       preprocess.filters.noise.sigma: 0.0,3.0

@@ -8,6 +8,7 @@ summarise in a ``summary`` node::
     summary:
       title: Table 1 ...
       rows: learner.name            # config key(s) naming the method of a job: one row each
+                                    # (choices.<group>: the option Hydra chose, e.g. a preset)
       order: [gan, dmp, promp, gmr, mean]
       columns: preprocess.filters.noise.sigma   # optional key splitting every metric column
       metrics: {MSE: reproduction.mse, Generation (ms): generation_ms}   # label -> metric
@@ -107,6 +108,18 @@ def method_of(job: Job, spec: dict[str, Any]) -> str:
     return " ".join(show(v) for v in (lookup(job.config, k) for k in keys) if v is not None)
 
 
+def _choices(folder: Path) -> dict[str, Any]:
+    """The config options Hydra chose for the job in ``folder`` (``learner: gan_paper``), from
+    its ``.hydra/hydra.yaml``; empty when that is missing or unreadable. A summary's ``rows``
+    may name them as ``choices.<group>``: a preset of a plugin has the plugin's ``name``."""
+    try:
+        hydra = yaml.safe_load((folder / HYDRA_DIR / "hydra.yaml").read_text())
+        choices = hydra["hydra"]["runtime"]["choices"]
+    except (OSError, yaml.YAMLError, KeyError, TypeError):
+        return {}
+    return dict(choices) if isinstance(choices, dict) else {}
+
+
 def load_jobs(sweep_dir: Path) -> list[Job]:
     """The jobs under ``sweep_dir``, in job-number order."""
     if not sweep_dir.is_dir():
@@ -122,6 +135,8 @@ def load_jobs(sweep_dir: Path) -> list[Job]:
             config = yaml.safe_load(config_file.read_text()) or {}
         except (OSError, yaml.YAMLError) as err:
             raise DataError(f"{config_file} cannot be read ({err}); is the sweep damaged?") from err
+        if isinstance(config, dict) and "choices" not in config:
+            config["choices"] = _choices(folder)
         error_file = folder / ERROR_FILE
         metrics, state = report.read_metrics(folder)
         error = error_file.read_text().strip() if error_file.is_file() else None

@@ -99,6 +99,27 @@ def _unreadable(path: Path, err: Exception) -> str:
     return f"truncated or damaged: {first_line[:120]}"
 
 
+#: Epochs in which the discriminator should have separated real from generated (the
+#: ``balance`` report's ``peak_clean_accuracy``).
+EARLY_EPOCHS = 50
+
+
+def balance_report(history: list[dict[str, float]], window: int) -> dict[str, float]:
+    """How the game went, from the training ``history``: the discriminator's highest clean
+    accuracy in the first :data:`EARLY_EPOCHS` epochs and its epoch (it told real from
+    generated), and the mean clean accuracy of the last ``window`` epochs (where it ended)."""
+    from lfdkit.learners.gan.training import balance
+
+    clean = [balance(row) for row in history]
+    early = clean[:EARLY_EPOCHS]
+    peak = int(np.argmax(early))
+    return {
+        "peak_clean_accuracy": float(early[peak]),
+        "peak_epoch": peak + 1,
+        "final_clean_accuracy": float(np.mean(clean[-window:])),
+    }
+
+
 @LEARNERS.register("gan", GanConfig)
 class GanLearner(Learner):
     """Conditional GAN over whole trajectories (paper eq. 13-17); parameters:
@@ -294,6 +315,7 @@ class GanLearner(Learner):
                     "clean_accuracy",
                 )
             }
+            self._training["balance"] = balance_report(result.history, self.config.patience)
         saved = None
         if result.snapshot is not None:
             status = "interrupted" if result.stopped == "interrupted" else "finished"
