@@ -42,7 +42,8 @@ def available_memory() -> int:
     return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
 
 
-def _gib(n_bytes: float) -> str:
+def gib(n_bytes: float) -> str:
+    """``"1.5 GiB"``."""
     return f"{n_bytes / 2**30:.3g} GiB"
 
 
@@ -53,7 +54,7 @@ def check_memory(n_bytes: float, what: str, remedy: str) -> None:
     limit = available_memory()
     if n_bytes > limit:
         raise ConfigError(
-            f"{what} needs about {_gib(n_bytes)} of memory, more than the {_gib(limit)} "
+            f"{what} needs about {gib(n_bytes)} of memory, more than the {gib(limit)} "
             f"available; {remedy}"
         )
 

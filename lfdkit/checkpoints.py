@@ -9,7 +9,6 @@ library (movement-primitives, gmr) a model or a generaliser came from.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Sequence
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
@@ -19,6 +18,7 @@ import numpy as np
 
 from lfdkit.archive import read_npz
 from lfdkit.errors import CheckpointError
+from lfdkit.reading import read_json
 
 
 def library_version(distribution: str) -> str:
@@ -52,7 +52,7 @@ def read_meta(
             f"checkpoint folder {path} does not exist; point learner.checkpoint at the "
             "learner/ folder of a finished run (outputs/<run>/learner)"
         )
-    if not meta_file.is_file():
+    if not meta_file.exists():
         nested = path / "learner" / META_FILE
         hint = (
             f"did you mean {nested.parent}?"
@@ -62,7 +62,7 @@ def read_meta(
         )
         raise CheckpointError(f"checkpoint file {meta_file} is missing; {hint}")
     try:
-        meta = json.loads(meta_file.read_text())
+        meta = read_json(meta_file)
     except (OSError, ValueError) as err:
         raise CheckpointError(
             f"checkpoint file {meta_file} cannot be read ({type(err).__name__}: {err}); it is "

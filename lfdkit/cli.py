@@ -130,13 +130,27 @@ def _farewell(signal_name: str) -> str:
     return message
 
 
+def _write_error(out: Path, err: BaseException) -> None:
+    """Leave ``err`` as one line in ``out/error.txt``; a disk too full to take it does not
+    hide ``err`` itself."""
+    from lfdkit.atomic import write_text
+
+    try:
+        write_text(out / ERROR_FILE, f"{type(err).__name__}: {' '.join(str(err).split())}\n")
+    except (LfdError, OSError) as failed:
+        log.warning("could not write %s: %s", out / ERROR_FILE, failed)
+
+
 def run_job(cfg: Any) -> float | None:
     """One Hydra job: build the pipeline, run it into the job's output dir, report.
 
     Returns the ``objective`` metric (None without one) for a sweeper to minimise. A job that
     raises :class:`LfdError` leaves ``error.txt`` in its output dir; a single run then exits
     with code 2, while a multirun job logs the error and returns NaN (None without an
-    objective) so that the other jobs go on under any launcher; Optuna records a NaN trial as
+    objective) so that the other jobs go on under any launcher. Any other exception (a bug)
+    keeps its traceback in a single run; in a multirun it is logged with its traceback, left in
+    ``error.txt`` and the job fails like one that raised :class:`LfdError`, so that one job's
+    crash never takes the sweep's summary with it. Optuna records a NaN trial as
     failed, and ``lfdkit.experiments.launchers.FailedJobsCallback`` ends the multirun with
     code 2 naming the failed jobs.
     """
@@ -164,8 +178,14 @@ def run_job(cfg: Any) -> float | None:
             except RunInterrupted:
                 raise
             except LfdError as err:
-                (out / ERROR_FILE).write_text(f"{type(err).__name__}: {err}\n")
+                _write_error(out, err)
                 raise
+            except Exception as err:  # a bug: it keeps its traceback, but not the sweep's end
+                if not multirun:
+                    raise
+                log.exception("job %s crashed (%s in %s)", hydra_cfg.job.num, ERROR_FILE, out)
+                _write_error(out, err)
+                return math.nan if cfg.get("objective") else None
     except RunInterrupted as stopped:
         # The whole multirun stops too: the user or the scheduler asked for it.
         print(f"lfdkit: interrupted: {' '.join(str(stopped).split())}", file=sys.stderr)

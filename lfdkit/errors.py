@@ -1,8 +1,8 @@
 """The library's own error types.
 
-Every error a user can cause (bad data, a bad config value, an unknown plugin) is raised as a
-subclass of :class:`LfdError`. The CLI turns these into a one-line message and exit code 2;
-anything else is a bug and keeps its traceback.
+Every error a user can cause (bad data, a bad config value, an unknown plugin, a full disk) is
+raised as a subclass of :class:`LfdError`. The CLI turns these into a one-line message and exit
+code 2; anything else is a bug and keeps its traceback.
 """
 
 from __future__ import annotations
@@ -29,3 +29,8 @@ class PluginError(LfdError, KeyError):
 
 class CheckpointError(LfdError):
     """A saved model or run directory cannot be loaded."""
+
+
+class OutputError(LfdError):
+    """A file lfdkit writes cannot be written: the disk is full, or something that is not
+    lfdkit's own file (a link, a folder, a FIFO) stands where it goes."""

@@ -17,13 +17,14 @@ from typing import Any
 
 import numpy as np
 
-from lfdkit.config import plugin_entries, plugin_params, to_plain
+from lfdkit.config import PLUGIN_GROUPS, plugin_entries, plugin_params, to_plain
 from lfdkit.discovery import untrusted
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.evaluation import median_ms, score, score_generalisation
 from lfdkit.filters.resample import resample_demo
 from lfdkit.interrupt import RunInterrupted
 from lfdkit.learners.base import Learner
+from lfdkit.reading import read_yaml
 from lfdkit.robots.base import Execution
 from lfdkit.rundir import (
     CONFIG_FILE,
@@ -71,6 +72,30 @@ def split_demos(demos: DemoSet, n_test: int) -> tuple[DemoSet, DemoSet | None]:
     return demos.replace(train), demos.replace(test)
 
 
+def read_run_config(run_dir: Path) -> dict[str, Any]:
+    """The ``config.yaml`` of ``run_dir``; :class:`CheckpointError` naming the file, and the
+    key, when it is missing, not YAML, or not a config with a plugin per group."""
+    config_file = run_dir / CONFIG_FILE
+    try:
+        cfg = read_yaml(config_file)
+    except (OSError, ValueError) as err:
+        raise CheckpointError(f"{run_dir} is not an lfdkit run directory: {err}") from err
+    if not isinstance(cfg, dict):
+        raise CheckpointError(
+            f"{config_file} is damaged: it holds {type(cfg).__name__} {str(cfg)[:40]!r}, not a "
+            "config mapping; re-run the run that wrote it"
+        )
+    for group in PLUGIN_GROUPS:
+        node = cfg.get(group)
+        if not isinstance(node, dict) or not isinstance(node.get("name"), str):
+            found = "lacks it" if group not in cfg else f"has {group} = {str(node)[:40]!r}"
+            raise CheckpointError(
+                f"{config_file} is damaged: key '{group}' should be a mapping naming the "
+                f"plugin ({group}: {{name: ...}}), the file {found}; re-run the run that wrote it"
+            )
+    return cfg
+
+
 class Pipeline:
     """A configured run. ``cfg`` is the composed config (DictConfig or plain dict)."""
 
@@ -110,15 +135,10 @@ class Pipeline:
         A run dir's ``config.yaml`` may list ``plugins:``, and importing them runs their code:
         only plugins shipped with lfdkit are imported unless ``trust_plugins=True`` says that
         whoever wrote the run dir is trusted (a :class:`CheckpointError` names them)."""
-        import yaml
-
         from lfdkit import report
 
         run_dir = Path(run_dir)
-        try:
-            cfg = yaml.safe_load((run_dir / CONFIG_FILE).read_text())
-        except OSError as err:
-            raise CheckpointError(f"{run_dir} is not an lfdkit run directory: {err}") from err
+        cfg = read_run_config(run_dir)
         state = report.status(run_dir)
         if state != report.COMPLETE:
             hint = (
@@ -135,7 +155,13 @@ class Pipeline:
                 "Pipeline.from_run_dir(..., trust_plugins=True)"
             )
         cfg["learner"]["checkpoint"] = str(run_dir / LEARNER_DIR)
-        pipeline = cls(cfg)
+        try:
+            pipeline = cls(cfg)
+        except ConfigError as err:
+            raise CheckpointError(
+                f"{run_dir / CONFIG_FILE} holds a config lfdkit cannot build ({err}); it was "
+                "edited or written by another lfdkit version: re-run the run that wrote it"
+            ) from err
         pipeline.chain.load(run_dir / PREPROCESS_STATE)
         pipeline.learner = pipeline.learner_cls.load(run_dir / LEARNER_DIR)
         pipeline.fitted = True

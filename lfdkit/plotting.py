@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from lfdkit.atomic import atomic_path
+from lfdkit.atomic import atomic_path, own_folder
 
 if TYPE_CHECKING:
     from lfdkit.pipeline import Pipeline, RunResult
@@ -300,7 +300,7 @@ def plot_overview(pipeline: Pipeline, result: RunResult, path: Path) -> None:
 
 def draw_all(pipeline: Pipeline, result: RunResult, folder: Path) -> list[str]:
     """Draw every figure that applies; return their file names."""
-    folder.mkdir(parents=True, exist_ok=True)
+    own_folder(folder)
     made = []
     plot_overview(pipeline, result, folder / "overview.png")
     made.append("overview.png")

@@ -22,8 +22,8 @@ import logging
 import math
 import os
 import shlex
-import shutil
 import socket
+import stat
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -32,12 +32,26 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from lfdkit.atomic import atomic_path, remove_stale
+from lfdkit.archive import read_npz
+from lfdkit.atomic import (
+    UNWRITABLE,
+    atomic_path,
+    check_target,
+    discard,
+    in_the_way,
+    kind_of,
+    own_folder,
+    remove_stale,
+    replace_folder,
+    unwritable,
+)
 from lfdkit.atomic import write_text as write_text_atomic
 from lfdkit.errors import ConfigError, DataError
+from lfdkit.reading import read_json
 from lfdkit.rundir import (
     CONFIG_FILE,
     FIGURES_DIR,
+    LEARNER_DIR,
     METRICS_FILE,
     PREPROCESS_STATE,
     TRAJECTORIES_FILE,
@@ -86,6 +100,30 @@ def save_npz_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
         np.savez(tmp, **arrays)
 
 
+def _open_lock(lock: Path) -> int:
+    """A descriptor of the regular file ``lock``, created if missing; never through a link,
+    never waiting on a FIFO. :class:`OutputError` naming ``lock`` when a link, a folder or a
+    FIFO stands there."""
+    flags = os.O_CREAT | os.O_RDWR | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC
+    try:
+        fd = os.open(lock, flags, 0o644)
+    except OSError as err:
+        try:
+            found = kind_of(os.lstat(lock).st_mode)
+        except OSError:
+            found = None
+        if found is not None and found != "a regular file":
+            raise in_the_way(lock, found, "lock file") from err
+        if err.errno in UNWRITABLE:
+            raise unwritable(lock, err) from err
+        raise
+    mode = os.fstat(fd).st_mode
+    if not stat.S_ISREG(mode):
+        os.close(fd)
+        raise in_the_way(lock, kind_of(mode), "lock file")
+    return fd
+
+
 def _lock(lock: Path, out: Path) -> int:
     """An open descriptor of ``lock`` holding an exclusive ``flock``, with this process's
     pid, host and start time written in it; :class:`DirectoryInUse` naming the holder when
@@ -93,28 +131,35 @@ def _lock(lock: Path, out: Path) -> int:
     left by a killed run is free, and two processes can never both take it over."""
     me = {"pid": os.getpid(), "host": socket.gethostname(), "started": time.time()}
     while True:
-        fd = os.open(lock, os.O_CREAT | os.O_RDWR, 0o644)
+        fd = _open_lock(lock)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             try:
-                holder = json.loads(lock.read_text() or "{}")
+                holder = json.loads(os.pread(fd, 4096, 0) or b"{}")
             except (OSError, ValueError):
                 holder = {}
             os.close(fd)
+            holder = holder if isinstance(holder, dict) else {}
             raise DirectoryInUse(
                 f"{out} is being written by another lfdkit run (pid {holder.get('pid')} on "
                 f"{holder.get('host')}); give this run its own directory (hydra.run.dir=...)"
             ) from None
         try:  # the holder may have removed the file between our open and our flock
-            current = os.stat(lock).st_ino
+            current = os.lstat(lock).st_ino
         except FileNotFoundError:
             current = None
         if current == os.fstat(fd).st_ino:
             break
         os.close(fd)
-    os.ftruncate(fd, 0)
-    os.write(fd, json.dumps(me).encode())
+    try:
+        os.ftruncate(fd, 0)
+        os.write(fd, json.dumps(me).encode())
+    except OSError as err:
+        os.close(fd)
+        if err.errno in UNWRITABLE:
+            raise unwritable(lock, err) from err
+        raise
     return fd
 
 
@@ -131,7 +176,7 @@ def claim(out: Path) -> Iterator[None]:
     if out in _HELD:
         yield
         return
-    out.mkdir(parents=True, exist_ok=True)
+    own_folder(out)
     lock = out / LOCK_FILE
     _HELD[out] = _lock(lock, out)
     try:
@@ -227,12 +272,11 @@ def write(pipeline: Pipeline, result: RunResult) -> None:
         )
     objective_value(pipeline.cfg, result.metrics)
     result.metrics = {"status": COMPLETE, **result.metrics}
-    learner_dir = out / "learner"
     staging = out / ".learner.tmp"
-    shutil.rmtree(staging, ignore_errors=True)
-    pipeline.model.save(staging)
-    shutil.rmtree(learner_dir, ignore_errors=True)
-    os.replace(staging, learner_dir)
+    discard(staging)
+    check_target(out / LEARNER_DIR, folder=True)  # before the learner is saved
+    pipeline.model.save(own_folder(staging))
+    replace_folder(staging, out / LEARNER_DIR)
     pipeline.chain.save(out / PREPROCESS_STATE)
     write_text_atomic(out / CONFIG_FILE, yaml.safe_dump(pipeline.cfg, sort_keys=False))
     save_npz_atomic(out / TRAJECTORIES_FILE, result.trajectories)
@@ -264,11 +308,11 @@ def read_metrics(run_dir: Path | str) -> tuple[dict[str, Any] | None, str]:
     metrics.json: running, killed, or failed) or ``damaged`` (not JSON, not a mapping, or
     complete with scores that are not finite numbers)."""
     path = Path(run_dir) / METRICS_FILE
-    if not path.is_file():
+    if not path.exists():
         return None, UNFINISHED
     try:
-        metrics = json.loads(path.read_text())
-    except (OSError, ValueError):
+        metrics = read_json(path)
+    except (OSError, ValueError):  # a FIFO or a folder too: never waited on
         return None, DAMAGED
     if not isinstance(metrics, dict):
         return None, DAMAGED
@@ -293,11 +337,16 @@ NOT_FINISHED = {
 
 def read(run_dir: Path | str) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """``(metrics, trajectories)`` of a finished run directory; :class:`DataError` for a run
-    that did not finish (interrupted, killed or failed) or whose report is damaged."""
+    that did not finish (interrupted, killed or failed) or whose report is damaged, and
+    :class:`CheckpointError` naming ``trajectories.npz`` when it is missing or damaged."""
     run_dir = Path(run_dir)
     metrics, state = read_metrics(run_dir)
     if metrics is None or state != COMPLETE:
         raise DataError(f"{run_dir} {NOT_FINISHED.get(state, state)}: not a finished report")
-    with np.load(run_dir / TRAJECTORIES_FILE, allow_pickle=False) as archive:
-        trajectories = dict(archive)
+    trajectories = read_npz(
+        run_dir / TRAJECTORIES_FILE,
+        "trajectories file",
+        "the run dir is incomplete (copy the whole folder)",
+        "re-run the run that wrote it",
+    )
     return metrics, trajectories

@@ -8,11 +8,11 @@ how long or how verbosely to train (:data:`RESUME_MAY_CHANGE`) excepted.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 from lfdkit.errors import ConfigError
+from lfdkit.reading import read_json, read_yaml
 from lfdkit.rundir import CONFIG_FILE, METRICS_FILE, TRAINING_CHECKPOINT
 
 #: Learner keys that may differ between an interrupted run and the run that resumes it.
@@ -46,15 +46,13 @@ def find_resumable(cfg: dict[str, Any], root: Path, exclude: Path | None = None)
     checkpoint and whose config matches ``cfg`` (:func:`resume_signature`); ``exclude`` (the
     resuming run's own dir) and runs that a finished run under ``root`` already resumed are
     not picked. ConfigError when there is none."""
-    import yaml
-
     from lfdkit import report
 
     mine = resume_signature(cfg)
     resumed = set()
     for metrics_file in root.glob(f"**/{METRICS_FILE}"):
         try:
-            metrics = json.loads(metrics_file.read_text())
+            metrics = read_json(metrics_file)
             source = metrics["learner"]["resumed"]["from"]
         except (OSError, ValueError, KeyError, TypeError):
             continue
@@ -68,8 +66,8 @@ def find_resumable(cfg: dict[str, Any], root: Path, exclude: Path | None = None)
         if checkpoint.resolve() in resumed:
             continue
         try:
-            theirs = yaml.safe_load((run_dir / CONFIG_FILE).read_text())
-        except (OSError, yaml.YAMLError):
+            theirs = read_yaml(run_dir / CONFIG_FILE)
+        except (OSError, ValueError):
             continue
         if isinstance(theirs, dict) and resume_signature(theirs) == mine:
             found.append((checkpoint.stat().st_mtime, run_dir))

@@ -26,21 +26,23 @@ is left, the error is raised anyway.
 from __future__ import annotations
 
 import csv
+import errno
 import io
 import logging
 import os
-import stat
 from collections import Counter
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 
-from lfdkit.archive import NUMPY_READ_ERRORS
+from lfdkit.archive import NUMPY_READ_ERRORS, ArrayTooLarge, files_of, load_npy, load_npz
 from lfdkit.datasets.base import Dataset
 from lfdkit.errors import ConfigError, DataError
+from lfdkit.reading import NotRegularFile, read_bytes
 from lfdkit.registry import DATASETS
 from lfdkit.schema import Config, param
 from lfdkit.types import Demonstration, DemoSet, magnitude_problem
@@ -68,13 +70,22 @@ def _is_number(cell: str) -> bool:
     return True
 
 
+def _unopenable(path: Path, err: OSError) -> DataError:
+    """Why ``path`` could not be opened (:func:`lfdkit.reading.open_regular`), in one line."""
+    if isinstance(err, NotRegularFile) and err.errno == errno.EFBIG:
+        return _fail(path, f"is {err.strerror}; downsample it")
+    if isinstance(err, NotRegularFile):
+        return _fail(path, f"is {err.strerror}; put the recording itself there")
+    return _fail(
+        path, f"cannot be opened ({err.strerror or err}); check that it exists and is readable"
+    )
+
+
 def _read_text(path: Path) -> str:
     try:
-        data = path.read_bytes()
+        data = read_bytes(path, MAX_FILE_BYTES)
     except OSError as err:
-        raise _fail(
-            path, f"cannot be opened ({err.strerror or err}); check that it exists and is readable"
-        ) from err
+        raise _unopenable(path, err) from err
     if b"\x00" in data:
         raise _fail(path, "holds NUL bytes: it is a binary file, not CSV text; re-export it as CSV")
     try:
@@ -280,32 +291,38 @@ def _numpy_error(path: Path, err: Exception) -> DataError:
     )
 
 
-def _read_npy(path: Path, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
+@contextmanager
+def _numpy_errors(path: Path) -> Iterator[None]:
+    """Inside the block, what reading the NumPy file ``path`` raises becomes one DataError."""
     try:
-        positions = np.load(path, allow_pickle=False)
+        yield
+    except NotRegularFile as err:
+        raise _unopenable(path, err) from err
+    except ArrayTooLarge as err:
+        raise _fail(path, f"{err}; downsample it") from err
+    except OSError as err:
+        raise _unopenable(path, err) from err
     except NUMPY_READ_ERRORS as err:
         raise _numpy_error(path, err) from err
+
+
+def _read_npy(path: Path, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
+    with _numpy_errors(path):
+        positions = load_npy(path, MAX_FILE_BYTES)
     times = np.arange(len(positions) if positions.ndim else 0) / rate_hz
     _check_samples(path, positions, times, where=lambda i: f"row {i}")
     return positions, times
 
 
 def _read_npz(path: Path, rate_hz: float) -> tuple[np.ndarray, np.ndarray, str | None]:
-    try:
-        with np.load(path, allow_pickle=False) as archive:
-            if "positions" not in archive.files:
-                raise _fail(
-                    path,
-                    f"has no array named 'positions' (it holds {archive.files}); save it with "
-                    "numpy.savez(file, positions=..., times=...)",
-                )
-            arrays = {
-                key: archive[key] for key in ("positions", "times", "label") if key in archive.files
-            }
-    except DataError:
-        raise
-    except NUMPY_READ_ERRORS as err:
-        raise _numpy_error(path, err) from err
+    with _numpy_errors(path):
+        arrays = load_npz(path, ("positions", "times", "label"), MAX_FILE_BYTES)
+        if "positions" not in arrays:
+            raise _fail(
+                path,
+                f"has no array named 'positions' (it holds {files_of(path)}); save it with "
+                "numpy.savez(file, positions=..., times=...)",
+            )
     positions = arrays["positions"]
     default_times = np.arange(len(positions) if positions.ndim else 0) / rate_hz
     times = arrays.get("times", default_times)
@@ -365,32 +382,6 @@ def _walk(
             problems.append((path, f"links back to {real}, a folder already searched"))
         else:
             _walk(path, files, hidden, problems, seen | {real})
-
-
-def _check_regular(path: Path) -> None:
-    """Raise unless ``path`` is (or links to) a regular file of at most 1 GiB: reading a
-    FIFO waits forever, a device never ends."""
-    try:
-        info = path.stat()
-    except OSError as err:
-        raise _fail(
-            path, f"cannot be opened ({err.strerror or err}); check that it exists and is readable"
-        ) from err
-    if not stat.S_ISREG(info.st_mode):
-        kind = (
-            "a FIFO (named pipe)"
-            if stat.S_ISFIFO(info.st_mode)
-            else "a socket"
-            if stat.S_ISSOCK(info.st_mode)
-            else "a device"
-        )
-        raise _fail(path, f"is {kind}, not a regular file; put the recording itself there")
-    if info.st_size > MAX_FILE_BYTES:
-        raise _fail(
-            path,
-            f"is {info.st_size / 2**30:.1f} GiB, more than the {MAX_FILE_BYTES / 2**30:g} GiB "
-            "a demonstration file may be; downsample it",
-        )
 
 
 @dataclass(frozen=True)
@@ -524,7 +515,6 @@ class FilesDataset(Dataset):
         return [d for d in demos if d.n_dims == kept]
 
     def _read(self, path: Path, root: Path) -> Demonstration:
-        _check_regular(path)
         label = _label_from_name(path, root) or self.config.label
         suffix = path.suffix.lower()
         if suffix == ".csv":

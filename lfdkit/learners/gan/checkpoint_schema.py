@@ -202,8 +202,12 @@ def validate(data: Any, schema: Schema, path: Path, what: str) -> None:
         raise damaged(path, what, *found)
 
 
-def _same_lengths(meta: dict[str, Any], n_labels: int, path: Path, what: str, prefix: str) -> None:
-    """The per-class lists have one entry per label, the centre one coordinate per dim."""
+def _same_lengths(
+    meta: dict[str, Any], params: dict[str, Any], n_labels: int, path: Path, what: str, prefix: str
+) -> None:
+    """The per-class lists have one entry per label, the centre one coordinate per dim, and
+    each class's output length fits in memory (the resampling matrix to it is ``(points,
+    n_points)`` float64)."""
     for key in ("durations", "output_points"):
         if len(meta[key]) != n_labels:
             raise damaged(
@@ -216,12 +220,25 @@ def _same_lengths(meta: dict[str, Any], n_labels: int, path: Path, what: str, pr
             f"{prefix}centre",
             f"has {len(meta['centre'])} coordinates for n_dims={meta['n_dims']}",
         )
+    from lfdkit.budget import FLOAT64, available_memory, gib
+
+    limit, internal = available_memory(), int(params.get("n_points", 0))
+    for index, points in enumerate(meta["output_points"]):
+        n_bytes = FLOAT64 * float(points) * (internal + 4 * meta["n_dims"])
+        if n_bytes > limit:
+            raise damaged(
+                path,
+                what,
+                f"{prefix}output_points",
+                f"[{index}] = {points} points would take {gib(n_bytes)} to generate, more than "
+                f"the {gib(limit)} available",
+            )
 
 
 #: The normalisation and sizes :class:`~lfdkit.learners.gan.learner.GanLearner` keeps.
 META = {
     "units": text,
-    "durations": list_of(finite),
+    "durations": list_of(positive),
     "output_points": list_of(integer(2)),
     "centre": list_of(finite),
     "scale": positive,
@@ -313,6 +330,8 @@ def _weights_fit(
         problem = tensor()(found)
         if problem is None and tuple(found.shape) != shape:
             problem = f"has shape {tuple(found.shape)}, the networks need {shape}"
+        if problem is None and found.is_floating_point() and not bool(found.isfinite().all()):
+            problem = "holds NaN or inf values"
         if problem:
             raise damaged(path, what, f"{key}.{name}", problem)
     extra = sorted(set(weights) - set(expected))
@@ -359,7 +378,7 @@ def validate_learner(meta: Any, path: Path) -> None:
             f"learner={other}"
         )
     validate(meta, LEARNER_META, path, what)
-    _same_lengths(meta, len(meta["labels"]), path, what, "")
+    _same_lengths(meta, meta["params"], len(meta["labels"]), path, what, "")
 
 
 def validate_weights(weights: Any, meta: dict[str, Any], path: Path) -> None:
@@ -377,7 +396,7 @@ def validate_training(payload: Any, path: Path) -> None:
     networks and optimisers have the shapes its parameters describe."""
     what = "GAN training checkpoint"
     validate(payload, TRAINING, path, what)
-    _same_lengths(payload["meta"], len(payload["labels"]), path, what, "meta.")
+    _same_lengths(payload["meta"], payload["params"], len(payload["labels"]), path, what, "meta.")
     shapes = _network_shapes(payload["params"], len(payload["labels"]), payload["meta"]["n_dims"])
     trainer = payload["snapshot"]["trainer"]
     _weights_fit(trainer["G"], shapes["generator"], "snapshot.trainer.G", path, what)

@@ -7,7 +7,7 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
-from lfdkit.atomic import atomic_path
+from lfdkit.atomic import atomic_path, own_folder
 from lfdkit.learners.gan.training import HISTORY_COLUMNS
 
 CSV_NAME = "gan_training.csv"
@@ -16,7 +16,7 @@ FIGURE_NAME = "gan_losses.png"
 
 def write_csv(history: Sequence[dict[str, float]], path: Path) -> Path:
     """One row per epoch with :data:`HISTORY_COLUMNS`."""
-    path.parent.mkdir(parents=True, exist_ok=True)
+    own_folder(path.parent)
     with atomic_path(path) as tmp, tmp.open("w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(HISTORY_COLUMNS))
         writer.writeheader()
@@ -61,7 +61,7 @@ def plot_losses(history: Sequence[dict[str, float]], path: Path, title: str = ""
     if title:
         fig.suptitle(title)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
+    own_folder(path.parent)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110)
     plt.close(fig)

@@ -25,17 +25,18 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, BinaryIO
 
 import numpy as np
 
-from lfdkit.atomic import atomic_path, write_text
+from lfdkit.atomic import atomic_path, own_folder, write_text
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.filters.resample import resample_demo
 from lfdkit.interrupt import RunInterrupted, graceful_stop
 from lfdkit.learners.base import Learner
 from lfdkit.learners.gan import checkpoint_schema
 from lfdkit.learners.gan.config import GanConfig
+from lfdkit.reading import open_regular, read_json
 from lfdkit.registry import LEARNERS
 from lfdkit.rundir import FIGURES_DIR, TRAINING_CHECKPOINT
 from lfdkit.types import Demonstration, DemoSet, positions_usable
@@ -84,14 +85,34 @@ def _threads(n_threads: int) -> Iterator[None]:
         numba.set_num_threads(numba_before)
 
 
-def _unreadable(path: Path, err: Exception) -> str:
-    """Why torch could not read ``path``, in words (not torch's advice to unpickle unknown
-    files without ``weights_only``)."""
-    if path.is_file() and path.stat().st_size == 0:
+def read_torch(path: Path, what: str, remedy: str = "") -> Any:
+    """The torch checkpoint ``path`` (``weights_only``: tensors and plain data only), opened
+    as every file lfdkit reads (:func:`lfdkit.reading.open_regular`: a FIFO or a folder is
+    refused, never waited on); :class:`CheckpointError` ``"cannot read <what> <path> (why)"``
+    when it cannot be read."""
+    import torch
+
+    try:
+        handle = open_regular(path)
+    except OSError as err:
+        raise CheckpointError(f"cannot read {what} {path} ({err.strerror or err}){remedy}") from err
+    with handle:
+        try:
+            return torch.load(handle, map_location="cpu", weights_only=True)
+        except Exception as err:  # the unpickler raises many kinds on damaged files
+            raise CheckpointError(
+                f"cannot read {what} {path} ({_unreadable(handle, err)}){remedy}"
+            ) from err
+
+
+def _unreadable(handle: BinaryIO, err: Exception) -> str:
+    """Why torch could not read the file open at ``handle``, in words (not torch's advice to
+    unpickle unknown files without ``weights_only``)."""
+    handle.seek(0)
+    start = handle.read(4)
+    if not start:
         return "empty file"
-    with path.open("rb") as handle:
-        is_zip = handle.read(4) == b"PK\x03\x04"  # torch.save writes zip archives
-    if not is_zip:
+    if start != b"PK\x03\x04":  # torch.save writes zip archives
         return "not a torch checkpoint"
     if isinstance(err, pickle.UnpicklingError) or "weights_only" in str(err):
         return "not an lfdkit checkpoint, or truncated"
@@ -327,7 +348,7 @@ class GanLearner(Learner):
         path = self.checkpoint_path
         if path is None:
             return None
-        path.parent.mkdir(parents=True, exist_ok=True)
+        own_folder(path.parent)
         payload = {
             "format": CHECKPOINT_FORMAT,
             "status": status,
@@ -345,15 +366,11 @@ class GanLearner(Learner):
 
     def _read_resume(self, path: Path) -> dict[str, Any]:
         """The snapshot in checkpoint ``path``, checked against this learner and its data."""
-        import torch
-
-        try:
-            payload = torch.load(path, map_location="cpu", weights_only=True)
-        except Exception as err:  # the unpickler raises many kinds on damaged files
-            raise CheckpointError(
-                f"cannot read the GAN training checkpoint {path} ({_unreadable(path, err)}); "
-                "resume from another run or train from scratch"
-            ) from err
+        payload = read_torch(
+            path,
+            "the GAN training checkpoint",
+            "; resume from another run or train from scratch",
+        )
         if not isinstance(payload, dict) or payload.get("format") != CHECKPOINT_FORMAT:
             raise CheckpointError(
                 f"{path} is not an lfdkit GAN training checkpoint (format "
@@ -409,7 +426,8 @@ class GanLearner(Learner):
     def _label_index(self, label: str | None) -> int:
         if self._generator is None:
             raise DataError("learner 'gan' has not been fitted; call fit or load a checkpoint")
-        return self._labels.index(str(self.resolve_label(None if label is None else str(label))))
+        # a class of demonstrations without a label is learnt as None, not as "None"
+        return self._labels.index(self.resolve_label(None if label is None else str(label)))
 
     def _resampling_matrix(self, n_points: int) -> np.ndarray:
         """``(n_points, internal points)`` cubic-spline interpolation in normalised time, so
@@ -582,21 +600,13 @@ class GanLearner(Learner):
     @classmethod
     def load(cls, path: Path) -> GanLearner:
         """A learner ready to generate from a folder written by :meth:`save`."""
-        import torch
-
         path = Path(path)
         try:
-            meta = json.loads((path / META_FILE).read_text())
+            meta = read_json(path / META_FILE)
         except (OSError, ValueError) as err:
             raise CheckpointError(f"cannot read a 'gan' checkpoint in {path}: {err}") from err
         checkpoint_schema.validate_learner(meta, path / META_FILE)
-        try:
-            weights = torch.load(path / WEIGHTS_FILE, map_location="cpu", weights_only=True)
-        except Exception as err:  # the unpickler raises many kinds on damaged files
-            raise CheckpointError(
-                f"cannot read the GAN weights {path / WEIGHTS_FILE} "
-                f"({_unreadable(path / WEIGHTS_FILE, err)})"
-            ) from err
+        weights = read_torch(path / WEIGHTS_FILE, "the GAN weights")
         checkpoint_schema.validate_weights(weights, meta, path / WEIGHTS_FILE)
         learner = cls(**checkpoint_schema.upgraded(meta["params"]))
         learner._labels = list(meta["labels"])
