@@ -33,6 +33,9 @@ class Plugin:
     Config: ClassVar[type[Config]] = Config
     #: Whether ``Config`` was made from a constructor's signature (a plugin that declares none).
     signature_config: ClassVar[bool] = False
+    #: The floating-point type the plugin computes in: ``float32`` holds its float parameters
+    #: to float32's range (:func:`lfdkit.schema.precision_problem`).
+    precision: ClassVar[str] = "float64"
 
     def __init__(self, *args: Any, **params: Any) -> None:
         """``Plugin(config)`` takes an instance of the plugin's ``Config``; ``Plugin(**params)``

@@ -113,8 +113,11 @@ class Registry(Generic[T]):
                 cls.signature_config = False  # type: ignore[attr-defined]
                 if "owner" not in vars(config):
                     config.owner = owner
+                if "precision" not in vars(config):
+                    config.precision = getattr(cls, "precision", "float64")
             elif _own_constructor(cls) or not hasattr(cls, "Config"):
                 cls.Config = from_signature(cls, owner)  # type: ignore[attr-defined]
+                cls.Config.precision = getattr(cls, "precision", "float64")  # type: ignore[attr-defined]
                 cls.signature_config = True  # type: ignore[attr-defined]
             return cls
 

@@ -25,7 +25,10 @@ in the config's ``check()``.
 
 Every value is also held to what numpy and torch can take, whatever the plugin: numbers (also
 inside lists) must be finite, integers must fit in 64 bits, and a ``seed`` (or ``*_seed``) must
-lie in ``[0, 2**32 - 1]``.
+lie in ``[0, 2**32 - 1]``. A plugin that computes in float32 (the GAN, in torch) says so
+(``precision = "float32"`` on its class): its float parameters must then lie within float32's
+range, with room for the factors the computation multiplies them by (:data:`MARGIN`), since
+``learner.lr=1e300`` passes every float64 check and overflows in the first optimiser step.
 """
 
 from __future__ import annotations
@@ -46,6 +49,28 @@ MAX_INT = 2**63 - 1
 #: The largest seed every random generator lfdkit uses accepts (numpy's legacy ``seed``).
 MAX_SEED = 2**32 - 1
 _BOUNDS = ("ge", "gt", "le", "lt")
+#: The largest and the smallest positive normal float32, and the room kept inside them: a
+#: float32 parameter is multiplied by small factors before it is used (Adam takes 10 lr at
+#: its first step), so it must lie within ``[TINY * MARGIN, LARGEST / MARGIN]`` (or be 0).
+FLOAT32_LARGEST, FLOAT32_TINY, MARGIN = 3.4028234663852886e38, 1.1754943508222875e-38, 1e3
+
+
+def precision_problem(value: Any, precision: str) -> str | None:
+    """Why the float ``value`` (or a float in the list ``value``) cannot be computed with in
+    ``precision`` (``"float64"`` or ``"float32"``); ``None``: it can."""
+    if precision != "float32":
+        return None
+    if isinstance(value, (list, tuple)):
+        return next(filter(None, (precision_problem(v, precision) for v in value)), None)
+    if not isinstance(value, float) or value == 0.0:
+        return None
+    low, high = FLOAT32_TINY * MARGIN, FLOAT32_LARGEST / MARGIN
+    if low <= abs(value) <= high:
+        return None
+    return (
+        f"is beyond what float32 (the precision it is computed in) holds with room to compute: "
+        f"give 0 or a magnitude in [{low:.3g}, {high:.3g}]"
+    )
 
 
 def param(
@@ -191,6 +216,9 @@ class Config:
     """
 
     owner: ClassVar[str] = ""
+    #: The floating-point type the plugin computes in (the registry copies the plugin
+    #: class's ``precision``); float parameters must lie in its range (:func:`precision_problem`).
+    precision: ClassVar[str] = "float64"
 
     def __post_init__(self) -> None:
         hints = field_types(type(self))
@@ -216,7 +244,13 @@ class Config:
                 raise ConfigError(
                     f"{self._owner()}: {f.name} must {verb} {what}, got {_plain(value)!r}"
                 )
-            object.__setattr__(self, f.name, _widen(value, annotation))
+            value = _widen(value, annotation)
+            problem = precision_problem(value, self.precision)
+            if problem:
+                raise ConfigError(
+                    f"{self._owner()}: parameter '{f.name}' = {_plain(value)!r} {problem}"
+                )
+            object.__setattr__(self, f.name, value)
         self.check()
 
     def check(self) -> None:

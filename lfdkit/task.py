@@ -17,7 +17,11 @@ from typing import Any
 import numpy as np
 
 from lfdkit.errors import ConfigError, DataError
-from lfdkit.types import DemoSet
+from lfdkit.types import MAX_MAGNITUDE, DemoSet
+
+#: Start and goal closer than this fraction of their magnitude cannot be told apart in float64
+#: (after the affine map's arithmetic): a derived task moved that far is refused.
+MIN_RELATIVE_CHORD = 1e-9
 
 #: The keys of the ``task:`` node and their defaults (``conf/config.yaml`` sets the same).
 DEFAULTS: dict[str, Any] = {
@@ -67,6 +71,12 @@ def _point(value: Any, key: str, n_dims: int) -> np.ndarray:
         )
     if not np.all(np.isfinite(point)):
         raise ConfigError(f"{key} = {value!r} contains NaN or inf")
+    largest = float(np.max(np.abs(point)))
+    if largest > MAX_MAGNITUDE:
+        raise ConfigError(
+            f"{key} = {value!r} has a coordinate of magnitude {largest:.3g}, beyond the "
+            f"{MAX_MAGNITUDE:g} lfdkit computes with; give it in the dataset's units"
+        )
     return point
 
 
@@ -175,8 +185,44 @@ def derive_task(
     across /= max(float(np.linalg.norm(across)), 1e-300)
     angle = np.deg2rad(turn_deg)
     half = 0.5 * stretch * length * (np.cos(angle) * along + np.sin(angle) * across)
-    middle = 0.5 * (start + goal) + length * (shift[0] * along + shift[1] * across)
+    offset = length * (shift[0] * along + shift[1] * across)
+    middle = 0.5 * (start + goal) + offset
+    _check_derived(middle - half, middle + half, half, 0.5 * (start + goal), stretch, shift)
     return middle - half, middle + half
+
+
+def _check_derived(
+    start: np.ndarray,
+    goal: np.ndarray,
+    half: np.ndarray,
+    centre: np.ndarray,
+    stretch: float,
+    shift: Sequence[float],
+) -> None:
+    """Raise :class:`ConfigError` naming ``task.stretch`` or ``task.shift`` when the derived
+    ``start`` and ``goal`` (``half`` the chord apart; the demonstrations' chord has its middle
+    at ``centre``) lie beyond the range lfdkit computes with, or are so close compared with
+    their distance from the origin that float64 cannot tell them apart."""
+    stretched, shifted = f"task.stretch = {stretch!r}", f"task.shift = {list(shift)!r}"
+    with np.errstate(over="ignore", invalid="ignore"):
+        largest = float(np.max(np.abs(np.concatenate([start, goal]))))
+        chord = float(np.linalg.norm(goal - start))
+        half_length = float(np.linalg.norm(half))
+    if not np.isfinite(largest) or largest > MAX_MAGNITUDE:
+        cause = stretched if half_length >= 0.5 * largest else shifted
+        raise ConfigError(
+            f"{cause} puts the derived task's start and goal at magnitude {largest:.3g}, beyond "
+            f"the {MAX_MAGNITUDE:g} lfdkit computes with; lower it (or give task.start and "
+            "task.goal)"
+        )
+    if not chord > MIN_RELATIVE_CHORD * largest:
+        small = half_length <= MIN_RELATIVE_CHORD * float(np.max(np.abs(centre)))
+        cause = f"{stretched} shrinks" if small else f"{shifted} moves"
+        raise ConfigError(
+            f"{cause} the derived task so that its start and goal, {chord:.3g} apart at "
+            f"{largest:.3g} from the origin, cannot be told apart in float64; change it (or "
+            "give task.start and task.goal)"
+        )
 
 
 def resolve_task(node: Any, n_dims: int, demos: DemoSet | None) -> Task:

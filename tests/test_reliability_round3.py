@@ -356,3 +356,173 @@ def test_report_read_without_trajectories_names_the_file(mean_run: Path, tmp_pat
     with pytest.raises(CheckpointError, match=f"{run / 'trajectories.npz'} cannot be read"):
         report.read(run)
     assert isinstance(CheckpointError("x"), LfdError)
+
+
+# -- 4. values inside the accepted range that still break the numbers ------------------------
+
+#: How each metric scales when both trajectories are multiplied by ``s``.
+SCALING = {
+    "mse": 2,
+    "rmse": 1,
+    "dtw": 1,
+    "frechet": 1,
+    "dca": 0,
+    "procrustes": 0,
+    "jerk": 2,
+    "start_error": 1,
+    "goal_error": 1,
+}
+
+
+@pytest.mark.parametrize("scale", [1e80, 1e-90, 1e100, 1e-100])
+def test_every_metric_is_right_anywhere_in_the_accepted_range(scale: float) -> None:
+    from lfdkit.metrics.trajectory import FUNCTIONS
+
+    assert set(SCALING) == set(FUNCTIONS)
+    time = np.linspace(0.0, 1.0, 120)
+    reference = np.column_stack([time, np.sin(3.0 * time)])
+    candidate = (reference + 1e-3 * np.cos(7.0 * time)[:, None])[::2]  # another length too
+    for name, metric in FUNCTIONS.items():
+        unit = metric(candidate, reference)
+        scaled = metric(candidate * scale, reference * scale)
+        expected = unit * scale ** SCALING[name]
+        assert np.isfinite(scaled) and scaled == pytest.approx(expected, rel=1e-6), name
+    assert FUNCTIONS["dca"](candidate * scale, reference * scale) > 0.99
+
+
+@pytest.mark.parametrize("scale", [1e80, 1e-90])
+def test_a_run_on_demos_in_far_units_scores_a_good_reproduction_as_good(
+    cfg, tmp_path: Path, scale: float
+) -> None:
+    demos = tmp_path / "demos"
+    demos.mkdir()
+    for k in range(3):
+        np.save(demos / f"A_{k}.npy", (LINE + 0.01 * k) * scale)
+    node = cfg(*MEAN_RUN, "dataset=files", f"dataset.path={demos}", "metrics=[mse,dca]")
+    result = Pipeline.from_config(node, tmp_path / "run").run()
+    assert result.metrics["reproduction"]["dca"] > 0.99
+    assert report.status(tmp_path / "run") == report.COMPLETE
+
+
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [("lr", 1e300), ("lr", 1e38), ("lr", 1e-45), ("lr_discriminator", 1e300), ("r1", 1e300)],
+)
+def test_gan_floats_are_held_to_float32_where_torch_computes(key: str, value: float) -> None:
+    from lfdkit.errors import ConfigError
+    from lfdkit.registry import LEARNERS
+
+    with pytest.raises(ConfigError, match=f"parameter '{key}' = .* beyond what float32") as caught:
+        LEARNERS.build("gan", {key: value})
+    assert "\n" not in str(caught.value)
+    LEARNERS.build("gan", {key: 1e-3})
+    LEARNERS.build("mean", {"n_points": 10})  # float64 plugins keep their own ranges
+
+
+@pytest.mark.parametrize(
+    "params",
+    [
+        {"goal_motion": "drift", "goal_velocity": [1e300, 0.0]},
+        {"goal_motion": "jump", "goal_offset": [0.0, 1e300]},
+        {"goal_motion": "circle", "goal_radius": 1e300},
+    ],
+)
+def test_a_goal_motion_beyond_the_data_range_is_a_config_error(params: dict) -> None:
+    from lfdkit.errors import ConfigError
+    from lfdkit.registry import ROBOTS
+
+    key = next(k for k in params if k != "goal_motion")
+    with pytest.raises(ConfigError, match=f"robot.{key} = .* moves the goal by more than 1e\\+100"):
+        ROBOTS.build("kinematic", {"replan": "affine", **params})
+
+
+def test_a_huge_goal_motion_inside_the_range_is_one_line_not_an_index_error() -> None:
+    from lfdkit.datasets.handwriting import template
+    from lfdkit.registry import ROBOTS
+    from lfdkit.types import Demonstration
+
+    robot = ROBOTS.build(
+        "kinematic", {"replan": "affine", "goal_motion": "drift", "goal_velocity": [1e99, 0.0]}
+    )
+    with pytest.raises(DataError, match="left the arm's reach"):
+        robot.execute(Demonstration.from_positions(template("7", 300, 40.0), units="mm"))
+
+
+@pytest.mark.slow
+def test_a_job_that_crashes_does_not_take_the_sweep_summary_with_it(tmp_path: Path) -> None:
+    plugin = tmp_path / "crash.py"
+    plugin.write_text(
+        "from lfdkit.learners.mean import MeanLearner\n"
+        "from lfdkit.registry import LEARNERS\n\n"
+        "@LEARNERS.register('crash')\n"
+        "class Crash(MeanLearner):\n"
+        "    def fit(self, demos):\n"
+        "        raise IndexError('a bug in a plugin')\n"
+    )
+    sweep = tmp_path / "sweep"
+    done = run_cli(
+        ["-m", "plugins=[crash.py]", "learner.name=mean,crash", f"hydra.sweep.dir={sweep}"],
+        tmp_path,
+    )
+    assert done.returncode == 2, done.stderr
+    last = done.stderr.strip().splitlines()[-1]
+    assert last.startswith("lfdkit: error: 1 of 2 jobs") and "IndexError: a bug in a plugin" in last
+    summary = (sweep / "summary.md").read_text()
+    assert "1 of 2 jobs finished." in summary and "IndexError" in summary
+    assert (sweep / "1" / "error.txt").read_text() == "IndexError: a bug in a plugin\n"
+    assert report.status(sweep / "0") == report.COMPLETE
+
+
+# -- 7. the Python callback of the moving goal -----------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "answer",
+    [
+        "0.1, 0.2, 0.9",
+        {"x": 0.1, "y": 0.2, "z": 0.9},
+        [[0.1, 0.2, 0.9], [0.1, 0.2]],
+        (value for value in (0.1, 0.2, 0.9)),
+        np.zeros((0, 3)),
+        ["0.1", "0.2", "0.9"],
+        [True, False, True],
+        [0.1, 0.2, 1e200],
+        [[[0.1, 0.2, 0.9]]],
+    ],
+    ids=["str", "dict", "ragged", "generator", "empty", "strings", "bools", "huge", "3d"],
+)
+def test_a_goal_source_returning_no_goal_is_the_documented_data_error(answer: object) -> None:
+    from lfdkit.datasets.handwriting import template
+    from lfdkit.registry import ROBOTS
+    from lfdkit.types import Demonstration
+
+    robot = ROBOTS.build("kinematic", {"replan": "affine"})
+    robot.set_goal_source(lambda time_s: answer)
+    with pytest.raises(DataError, match="it must return the goal as 3 finite world coordinates"):
+        robot.execute(Demonstration.from_positions(template("7", 300, 40.0), units="mm"))
+
+
+# -- 9. checked before the expensive work, and blamed on the right thing --------------------
+
+
+@pytest.mark.parametrize(
+    ("overrides", "needle"),
+    [
+        (["task.start=[1e150,0]", "task.goal=[0,1]"], r"task.start = \[1e\+150, 0\]"),
+        (["task.via_points=[[1e200,0]]"], r"task.via_points\[0\] = \[1e\+200, 0\]"),
+        (["task.stretch=1e300"], "task.stretch = 1e\\+300 puts the derived task"),
+        (["task.shift=[1e300,0]"], r"task.shift = \[1e\+300, 0\] puts the derived task"),
+        (["task.shift=[1e20,0]"], r"task.shift = \[1e\+20, 0\] moves the derived task"),
+        (["task.stretch=1e-300"], "task.stretch = 1e-300 shrinks the derived task"),
+    ],
+)
+def test_task_values_are_blamed_before_the_gan_trains(
+    tmp_path: Path, overrides: list[str], needle: str
+) -> None:
+    from lfdkit.errors import ConfigError
+
+    node = compose(["experiment=gan_fast", "generaliser=affine", *overrides])
+    pipeline = Pipeline.from_config(node, tmp_path / "run")
+    with pytest.raises(ConfigError, match=needle):
+        pipeline.fit()
+    assert pipeline.train is None  # stopped before preprocessing, let alone training

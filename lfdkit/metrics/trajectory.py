@@ -24,7 +24,9 @@ raises :class:`~lfdkit.errors.DataError` naming the metric. Degenerate inputs ha
 values: ``dca`` is 0 when either trajectory is a single repeated point (distance correlation's
 convention for zero distance variance), ``procrustes`` is 0 against such a reference (the best
 similarity shrinks the candidate onto it), and ``jerk`` is 0 below 4 points. Distances are
-computed from coordinate differences, so the metrics are as exact far from the origin as near it.
+computed from coordinate differences, so the metrics are as exact far from the origin as near it,
+and every metric is right for values anywhere in the range lfdkit accepts (1e-100 to 1e100:
+``dca`` brings both trajectories to unit extent first).
 """
 
 from __future__ import annotations
@@ -130,13 +132,23 @@ def _centred_distances(points: np.ndarray) -> np.ndarray:
     return distances - row_means[:, None] - row_means[None, :] + row_means.mean()
 
 
+def _unit_extent(points: np.ndarray) -> np.ndarray:
+    """``points`` moved to their mean and divided by their largest coordinate there, so that
+    their distances are about 1 whatever the units (distance correlation does not change)."""
+    centred = points - points.mean(axis=0)
+    extent = float(np.max(np.abs(centred)))
+    return centred / extent if extent > 0 else centred
+
+
 def distance_correlation(x: np.ndarray, y: np.ndarray) -> float:
     """Distance correlation of paired samples ``x`` ``(n, p)`` and ``y`` ``(n, q)`` (V-statistic).
 
     A few milliseconds of numpy for a few hundred points; 0 when either sample has no distance
-    variance (a single repeated point).
+    variance (a single repeated point). Each sample is brought to unit extent first: the
+    statistic multiplies four distances, which would overflow for values of 1e80 and underflow
+    for values of 1e-80 (inside the accepted range of 1e+-100) and report 0 for equal shapes.
     """
-    a, b = _centred_distances(x), _centred_distances(y)
+    a, b = _centred_distances(_unit_extent(x)), _centred_distances(_unit_extent(y))
     covariance = float(np.mean(a * b))
     variance = float(np.sqrt(np.mean(a * a) * np.mean(b * b)))
     if variance <= 0.0 or not np.isfinite(variance):

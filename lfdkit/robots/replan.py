@@ -33,6 +33,7 @@ import numpy as np
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.generalisers._points import via_point_indices
 from lfdkit.robots._drawing import arc_length, sample_progress, speed_profile
+from lfdkit.types import MAX_MAGNITUDE
 
 #: ``time_s -> goal`` ``(3,)`` world metres at that time since the drawing started, or
 #: ``(k + 1, 3)``: the via-points to pass, in order, then the goal; ``None`` keeps the last.
@@ -82,6 +83,20 @@ class GoalMotion:
                 f"robot.goal_jump_s and robot.goal_radius must be >= 0 and robot.goal_period_s "
                 f"> 0; got {self.jump_s}, {self.radius}, {self.period_s}"
             )
+        for key, value in (
+            ("goal_velocity", self.velocity),
+            ("goal_offset", self.offset),
+            ("goal_radius", (self.radius,)),
+        ):
+            largest = max(abs(float(v)) for v in value)
+            if largest > MAX_MAGNITUDE:
+                raise ConfigError(
+                    f"robot.{key} = {list(value) if len(value) > 1 else value[0]} moves the goal "
+                    f"by more than {MAX_MAGNITUDE:g} dataset units (per second for a drift), "
+                    "beyond lfdkit's "
+                    "data range, where the re-planner's squared distances overflow; give a "
+                    "motion the pen could follow"
+                )
 
     def displacement(self, time_s: float) -> np.ndarray:
         """``(3,)`` dataset units the goal has moved by at ``time_s``."""
@@ -464,6 +479,22 @@ class Tick:
     goal: np.ndarray
 
 
+def goal_rows(wanted: object) -> np.ndarray | None:
+    """What a goal source returned as float ``(3,)`` or ``(k + 1, 3)`` world metres, or
+    ``None`` when it is no such thing: not an array or a list of real numbers (a string, a
+    mapping, a generator, a ragged list), empty, not finite or beyond lfdkit's data range."""
+    try:
+        rows = np.asarray(wanted)
+    except (TypeError, ValueError, OverflowError):  # ragged lists, objects numpy refuses
+        return None
+    if rows.dtype.kind not in "iuf" or rows.ndim not in (1, 2) or rows.size == 0:
+        return None
+    rows = rows.astype(float)
+    if rows.shape[-1] != 3 or not np.all(np.isfinite(rows)):
+        return None
+    return rows if float(np.max(np.abs(rows))) <= MAX_MAGNITUDE else None
+
+
 class OnlineRun:
     """Ticks a re-planner with a goal source until it is done; iterate :meth:`ticks`.
 
@@ -503,12 +534,14 @@ class OnlineRun:
         wanted = self.source(time_s)
         if wanted is None:
             return goal
-        checked = np.asarray(wanted, dtype=float)
-        if checked.ndim not in (1, 2) or checked.shape[-1] != 3 or not np.all(np.isfinite(checked)):
+        checked = goal_rows(wanted)
+        if checked is None:
+            shown = repr(wanted)
+            shown = shown if len(shown) <= 80 else f"{shown[:77]}..."
             raise DataError(
-                f"the goal source gave {wanted!r} at {time_s:.3f} s; it must return the goal as "
-                "3 finite world coordinates in metres, or rows [via-point, ..., goal] of 3 (or "
-                "None to keep the goal)"
+                f"the goal source gave {shown} ({type(wanted).__name__}) at {time_s:.3f} s; it "
+                "must return the goal as 3 finite world coordinates in metres, or rows "
+                "[via-point, ..., goal] of 3 (or None to keep the goal)"
             )
         return checked
 

@@ -126,6 +126,9 @@ class GanLearner(Learner):
     :class:`~lfdkit.learners.gan.config.GanConfig`."""
 
     config: GanConfig
+    #: torch trains in float32: its parameters must lie in that range (``lr=1e300`` would
+    #: overflow the first Adam step)
+    precision = "float32"
 
     def __init__(self, *args: Any, **params: Any) -> None:
         super().__init__(*args, **params)
