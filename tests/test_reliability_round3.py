@@ -526,3 +526,54 @@ def test_task_values_are_blamed_before_the_gan_trains(
     with pytest.raises(ConfigError, match=needle):
         pipeline.fit()
     assert pipeline.train is None  # stopped before preprocessing, let alone training
+
+
+# -- 6. lfdkit record's own inputs -----------------------------------------------------------
+
+RECORD = ["--robot", "kinematic", "--labels", "L", "--n-demos", "1"]
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["--sensor-noise-mm", "nan"], "--sensor-noise-mm = nan is not a finite number"),
+        (["--sensor-noise-mm", "inf"], "--sensor-noise-mm = inf is not a finite number"),
+        (["--spike-mm", "nan"], "--spike-mm = nan is not a finite number"),
+        (["--duration-s", "inf"], "--duration-s = inf is not a finite number"),
+        (["--origin", "0", "nan", "0.9"], r"--origin = \[0.0, nan, 0.9\] \(element 1\)"),
+        (["--labels", "A", "A", "--n-demos", "2"], r"--labels names \['A'\] more than once"),
+        (["--seed", "-1"], r"--seed = -1 should be an integer in \[0, 4294967295\]"),
+        (["--spike-rate", "0.7"], r"--spike-rate must be in \[0, 0.5\)"),
+        (["--set", "max_speed=nan"], "'max_speed' = nan is not a finite number"),
+        (["--set", "max_speed=1,2"], "gives several values"),
+    ],
+)
+def test_record_options_are_checked_as_config_values(
+    tmp_path: Path, argv: list[str], needle: str
+) -> None:
+    from lfdkit.errors import ConfigError
+    from lfdkit.robots.record import main
+
+    out = tmp_path / "demos"
+    with pytest.raises(ConfigError, match=needle):
+        main([str(out), *RECORD, *argv])
+    assert not out.exists()  # nothing written
+
+
+def test_record_takes_a_float_in_the_command_line_grammar(tmp_path: Path) -> None:
+    from lfdkit.robots.record import main
+
+    out = tmp_path / "demos"
+    assert main([str(out), *RECORD, "--set", "max_speed=1e-1", "--spike-rate", "0"]) == 0
+    settings = json.loads((out / "recording.json").read_text())
+    assert settings["robot"]["max_speed"] == 0.1
+
+
+def test_record_into_a_file_is_refused(tmp_path: Path) -> None:
+    from lfdkit.errors import ConfigError
+    from lfdkit.robots.record import main
+
+    out = tmp_path / "demos"
+    out.write_text("not a folder")
+    with pytest.raises(ConfigError, match=f"{out} is a regular file, not a folder"):
+        main([str(out), *RECORD])

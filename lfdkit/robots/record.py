@@ -17,16 +17,19 @@ dataset reads the folder (``dataset=files dataset.path=<out> dataset.units=mm``)
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
+import os
 import time
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
-import yaml
 
-from lfdkit.atomic import atomic_path, write_text
+from lfdkit.atomic import atomic_path, kind_of, own_folder, write_text
 from lfdkit.errors import ConfigError
+from lfdkit.schema import Config, param
 from lfdkit.types import Demonstration
 
 #: Recording plane: tilted like a writing board, so the SVD plane fit has work to do.
@@ -80,45 +83,93 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _robot_params(args: argparse.Namespace) -> dict[str, Any]:
+@dataclass(frozen=True)
+class RecordConfig(Config):
+    """``lfdkit record``'s options, checked as every config value is (:mod:`lfdkit.schema`):
+    finite numbers, seeds in ``[0, 2**32 - 1]``, ranges."""
+
+    owner: ClassVar[str] = "record"
+
+    labels: list[str] = param(("A", "G", "X"), "characters, each once")
+    n_demos: int = param(7, "demonstrations per character", ge=1)
+    robot: str = param("ur5e", "ur5e (simulated) or kinematic (ideal)")
+    size_mm: float = param(40.0, "character height", ge=1e-6, le=1e9)
+    duration_s: float = param(2.0, "mean human duration", gt=0)
+    variation: float = param(1.0, "human-like variation", ge=0)
+    sensor_noise_mm: float = param(0.15, "white noise, std", ge=0)
+    spike_rate: float = param(0.02, "fraction of samples", ge=0, lt=0.5)
+    spike_mm: float = param(12.0, "smallest spike size", ge=0)
+    rate_hz: int = param(100, "pen samples per second", ge=1)
+    seed: int = param(0, "same seed, same recordings")
+    origin: list[float] = param(DEFAULT_ORIGIN, "world position (m) of the characters' origin")
+    orientation_deg: list[float] = param(DEFAULT_ORIENTATION_DEG, "the board's rotation")
+
+    def check(self) -> None:
+        from lfdkit.datasets.handwriting import TEMPLATES
+
+        unknown = [label for label in self.labels if label not in TEMPLATES]
+        if unknown:
+            self.fail(f"no handwriting template for {unknown}; available: {sorted(TEMPLATES)}")
+        twice = sorted({label for label in self.labels if self.labels.count(label) > 1})
+        if twice:
+            self.fail(f"--labels names {twice} more than once; give each character once")
+
+    @classmethod
+    def from_args(cls, args: argparse.Namespace) -> RecordConfig:
+        """The options of ``args``; a bad value is a :class:`ConfigError` naming its flag."""
+        names = [f.name for f in dataclasses.fields(cls)]
+        try:
+            return cls(**{name: getattr(args, name) for name in names})
+        except ConfigError as err:
+            message = str(err)
+            for name in names:
+                flag = f"--{name.replace('_', '-')}"
+                message = message.replace(f"parameter '{name}'", flag)
+                message = message.replace(f": {name} must", f": {flag} must")
+            raise ConfigError(message) from err
+
+
+def _robot_params(args: argparse.Namespace, options: RecordConfig) -> dict[str, Any]:
     params: dict[str, Any] = {
-        "origin": list(args.origin),
-        "orientation_deg": list(args.orientation_deg),
+        "origin": list(options.origin),
+        "orientation_deg": list(options.orientation_deg),
         "scale": 0.001,
         "timing": "demonstration",
-        "control_freq": args.rate_hz,
+        "control_freq": options.rate_hz,
     }
-    if args.robot == "ur5e":
+    if options.robot == "ur5e":
         params["camera_frames"] = 0
     for item in args.set:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            raise ConfigError(f"record: --set needs KEY=VALUE, got {item!r}")
-        params[key.strip()] = yaml.safe_load(value)
+        params.update(_set_value(item))
     return params
 
 
-def _check_options(args: argparse.Namespace) -> None:
-    from lfdkit.datasets.handwriting import TEMPLATES
+def _set_value(item: str) -> dict[str, Any]:
+    """``--set KEY=VALUE`` as ``{KEY: value}``, the value parsed as on the ``lfdkit`` command
+    line (Hydra's grammar: ``1e-3`` is a float, ``[0, 1]`` a list)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
 
-    unknown = [label for label in args.labels if label not in TEMPLATES]
-    if unknown:
-        raise ConfigError(
-            f"record: no handwriting template for {unknown}; available: {sorted(TEMPLATES)}"
-        )
-    if args.n_demos < 1 or args.size_mm <= 0 or args.duration_s <= 0 or args.variation < 0:
-        raise ConfigError(
-            "record: --n-demos must be >= 1, --size-mm and --duration-s > 0, --variation >= 0"
-        )
-    if args.sensor_noise_mm < 0 or args.spike_mm < 0 or not 0 <= args.spike_rate < 0.5:
-        raise ConfigError(
-            "record: --sensor-noise-mm and --spike-mm must be >= 0, --spike-rate in [0, 0.5)"
-        )
+    key, sep, _ = item.partition("=")
+    if not sep or not key.strip():
+        raise ConfigError(f"record: --set needs KEY=VALUE, got {item!r}")
+    try:
+        override = OverridesParser.create().parse_override(item.strip())
+    except HydraException as err:
+        raise ConfigError(f"record: --set {item!r}: {' '.join(str(err).split())}") from err
+    if override.is_sweep_override() or override.is_delete():
+        raise ConfigError(f"record: --set {item!r} gives several values; give one")
+    return {override.get_key_element(): override.value()}
 
 
 def _check_out(out: Path, names: list[str], overwrite: bool) -> None:
-    if not out.exists():
+    if not out.exists() and not out.is_symlink():
         return
+    if not out.is_dir():
+        raise ConfigError(
+            f"record: {out} is {kind_of(os.lstat(out).st_mode)}, not a folder; give the "
+            "folder the recordings go to"
+        )
     existing = sorted(p.name for p in out.iterdir() if p.suffix.lower() in DEMO_SUFFIXES)
     foreign = [name for name in existing if name not in names]
     clashing = [name for name in existing if name in names]
@@ -139,30 +190,37 @@ def main(argv: list[str]) -> int:
     from lfdkit.registry import ROBOTS
 
     args = _parser().parse_args(argv)
-    _check_options(args)
-    names = [f"{label}_{i:02d}.npz" for label in args.labels for i in range(args.n_demos)]
+    options = RecordConfig.from_args(args)
+    names = [f"{label}_{i:02d}.npz" for label in options.labels for i in range(options.n_demos)]
     _check_out(args.out, names, args.overwrite)
     load_plugins()
-    params = _robot_params(args)
-    robot = ROBOTS.build(args.robot, params)
+    params = _robot_params(args, options)
+    robot = ROBOTS.build(options.robot, params)
     if not hasattr(robot, "plane"):
         raise ConfigError(
-            f"record: robot '{args.robot}' does not draw on a plane; use ur5e or kinematic"
+            f"record: robot '{options.robot}' does not draw on a plane; use ur5e or "
+            "kinematic"
         )
-    args.out.mkdir(parents=True, exist_ok=True)
-    motion_rng = np.random.default_rng(args.seed)
-    sensor_rng = np.random.default_rng([args.seed, 1])
+    own_folder(args.out)
+    motion_rng = np.random.default_rng(options.seed)
+    sensor_rng = np.random.default_rng([options.seed, 1])
     started = time.perf_counter()
     demos = []
-    for label in args.labels:
-        path = template(label, 2000, args.size_mm)
-        for index in range(args.n_demos):
-            positions, times = vary(path, motion_rng, 1000, args.duration_s, args.variation)
+    for label in options.labels:
+        path = template(label, 2000, options.size_mm)
+        for index in range(options.n_demos):
+            positions, times = vary(
+                path, motion_rng, 1000, options.duration_s, options.variation
+            )
             source = f"record:{label}#{index}"
             execution = robot.execute(Demonstration(positions, times, label, "mm", source))
             executed_mm = 1000.0 * execution.executed
             reading = corrupt(
-                executed_mm, sensor_rng, args.sensor_noise_mm, args.spike_rate, args.spike_mm
+                executed_mm,
+                sensor_rng,
+                options.sensor_noise_mm,
+                options.spike_rate,
+                options.spike_mm,
             )
             name = f"{label}_{index:02d}.npz"
             with atomic_path(args.out / name) as tmp:
