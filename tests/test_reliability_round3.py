@@ -577,3 +577,35 @@ def test_record_into_a_file_is_refused(tmp_path: Path) -> None:
     out.write_text("not a folder")
     with pytest.raises(ConfigError, match=f"{out} is a regular file, not a folder"):
         main([str(out), *RECORD])
+
+
+# -- 12. duplicate inputs --------------------------------------------------------------------
+
+
+def test_two_links_to_one_folder_do_not_load_its_demos_twice(tmp_path: Path) -> None:
+    from lfdkit.datasets.files import FilesDataset
+
+    root = _demos(tmp_path / "demos" / "A")
+    shared = _demos(tmp_path / "elsewhere" / "B", label="B")
+    for name in ("B1", "B2"):
+        (root.parent / name).symlink_to(shared, target_is_directory=True)
+    (root.parent / "A_again").symlink_to(root, target_is_directory=True)
+    with pytest.raises(DataError, match=r"sub-folder .*A_again links to .*A, a folder already"):
+        FilesDataset(path=str(root.parent)).load()
+    dataset = FilesDataset(path=str(root.parent), on_error="skip")
+    demos = dataset.load()
+    assert sorted(str(d.label) for d in demos) == ["A", "A", "B1", "B1"]  # each folder once
+    assert [e["file"] for e in dataset.report()["skipped_files"]] == ["A_again", "B2"]
+
+
+def test_a_file_reached_twice_is_read_once(tmp_path: Path) -> None:
+    from lfdkit.datasets.files import FilesDataset
+
+    root = _demos(tmp_path / "demos")
+    (root / "A_7.npy").symlink_to(root / "A_0.npy")
+    os.link(root / "A_1.npy", root / "A_8.npy")
+    with pytest.raises(DataError, match=r"file .*A_7.npy is the same file as .*A_0.npy"):
+        FilesDataset(path=str(root)).load()
+    dataset = FilesDataset(path=str(root), on_error="skip")
+    assert len(dataset.load()) == 2
+    assert [e["file"] for e in dataset.report()["skipped_files"]] == ["A_7.npy", "A_8.npy"]

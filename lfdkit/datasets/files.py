@@ -356,12 +356,15 @@ def _walk(
     files: list[Path],
     hidden: list[Path],
     problems: list[tuple[Path, str]],
-    seen: set[Path],
+    searched: dict[Path, Path],
+    lineage: frozenset[Path],
 ) -> None:
     """Collect every file under ``folder`` into ``files`` (demonstration files whose names
     start with ``.`` into ``hidden``; hidden folders are not searched), following links to
-    folders; a sub-folder that cannot be listed, or that
-    links back to one already searched, goes to ``problems`` with the reason."""
+    folders. Each folder is searched once: ``searched`` maps the real path of every folder
+    searched (or to be searched as itself, not through a link) to where; a sub-folder that
+    cannot be listed, that links back to one of ``lineage`` (the real folders above it) or to
+    a folder searched elsewhere goes to ``problems`` with the reason."""
     try:
         entries = sorted(os.scandir(folder), key=lambda entry: entry.name)
     except OSError as err:
@@ -376,12 +379,52 @@ def _walk(
         if entry.name.startswith("."):
             if path.suffix.lower() in SUFFIXES:
                 hidden.append(path)
-        elif not is_folder:
+            continue
+        if not is_folder:
             files.append(path)
-        elif (real := path.resolve()) in seen:
+            continue
+        real = path.resolve()
+        if real in lineage:
             problems.append((path, f"links back to {real}, a folder already searched"))
+        elif entry.is_symlink() and real in searched:
+            problems.append(
+                (path, f"links to {real}, a folder already searched (as {searched[real]})")
+            )
         else:
-            _walk(path, files, hidden, problems, seen | {real})
+            searched.setdefault(real, path)
+            _walk(path, files, hidden, problems, searched, lineage | {real})
+
+
+def _real_folders(root: Path) -> dict[Path, Path]:
+    """``{real path: path}`` of ``root`` and every folder under it that is no link (they are
+    searched as themselves: a link to one is a duplicate)."""
+    found = {root.resolve(): root}
+    for top, folders, _ in os.walk(root):
+        folders[:] = [name for name in folders if not name.startswith(".")]
+        for name in folders:
+            path = Path(top) / name
+            if not path.is_symlink():
+                found.setdefault(path.resolve(), path)
+    return found
+
+
+def _same_files(files: list[Path]) -> list[tuple[Path, str]]:
+    """``(path, reason)`` of each of ``files`` that is the same file (device and inode) as one
+    before it, files reached through no link first: read twice, its demonstration would count
+    twice."""
+    first: dict[tuple[int, int], Path] = {}
+    duplicates = []
+    for path in sorted(files, key=lambda p: (p.is_symlink(), p)):
+        try:
+            info = path.stat()
+        except OSError:
+            continue  # reading it says why
+        key = (info.st_dev, info.st_ino)
+        if key in first:
+            duplicates.append((path, f"is the same file as {first[key]}, already read"))
+        else:
+            first[key] = path
+    return duplicates
 
 
 @dataclass(frozen=True)
@@ -416,7 +459,8 @@ class FilesDataset(Dataset):
 
     def _files(self) -> tuple[list[Path], list[tuple[Path, str]]]:
         """The demonstration files under :attr:`path`, sorted, and the sub-folders that could
-        not be searched (``(folder, reason)``); raises if there are no files."""
+        not be searched and the files found twice (``(path, reason)``); raises if there are no
+        files."""
         root = self.folder
         if not root.exists():
             raise DataError(f"dataset 'files': folder {root} does not exist; check dataset.path")
@@ -428,9 +472,12 @@ class FilesDataset(Dataset):
         everything: list[Path] = []
         hidden: list[Path] = []
         folders: list[tuple[Path, str]] = []
-        _walk(root, everything, hidden, folders, {root.resolve()})
+        _walk(root, everything, hidden, folders, _real_folders(root), frozenset({root.resolve()}))
         everything.sort()
         files = [p for p in everything if p.suffix.lower() in SUFFIXES]
+        duplicates = _same_files(files)
+        folders += duplicates
+        files = [p for p in files if p not in {path for path, _ in duplicates}]
         if not files and not folders:
             others = [str(p.relative_to(root)) for p in everything][:5]
             found = f"; it holds {len(everything)} other file(s), e.g. {others}" if others else ""
@@ -451,7 +498,8 @@ class FilesDataset(Dataset):
         demos: list[Demonstration] = []
         skipped: list[dict[str, str]] = []
         for folder, reason in folders:
-            error = f"dataset 'files': sub-folder {folder} {reason}"
+            what = "sub-folder" if folder.is_dir() else "file"
+            error = f"dataset 'files': {what} {folder} {reason}"
             if self.config.on_error == "raise":
                 raise DataError(f"{error}; fix it, or set dataset.on_error=skip to leave it out")
             skipped.append(self._skip(folder, error))
