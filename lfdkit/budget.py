@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterable, Iterator
+from pathlib import Path
 from typing import TypeVar
 
 from lfdkit.errors import ConfigError
@@ -29,17 +30,113 @@ FLOAT64, FLOAT32 = 8, 4
 MAX_SIMULATED_S = 600.0
 
 
+#: Where the kernel shows this process's cgroups and resource use (tests point them elsewhere).
+PROC_SELF = Path("/proc/self")
+CGROUP_ROOT = Path("/sys/fs/cgroup")
+#: A cgroup v1 limit at least this large means "no limit" (the kernel writes 2^63 - page).
+UNLIMITED = 1 << 62
+
+
 def available_memory() -> int:
-    """Bytes of memory this process can still use: ``MemAvailable`` on Linux, else the
-    physical memory."""
+    """Bytes of memory this process can still use: the least of what the machine has left
+    (``MemAvailable`` on Linux, else the physical memory), what its cgroups allow (cgroup v2
+    ``memory.max``, v1 ``memory.limit_in_bytes``, minus what they use; a container's limit) and
+    what its address-space and data limits allow (``ulimit -v``, ``ulimit -d``)."""
+    found = [_machine_left(), *_cgroup_left(), *_rlimits_left()]
+    return max(0, min(found))
+
+
+def _machine_left() -> int:
     try:
         with open("/proc/meminfo") as meminfo:
             for line in meminfo:
                 if line.startswith("MemAvailable:"):
                     return int(line.split()[1]) * 1024
-    except OSError:
+    except (OSError, ValueError):
         pass
     return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+
+
+def _number(path: Path) -> int | None:
+    """The integer in the file ``path`` (``None``: absent, unreadable or ``max``)."""
+    try:
+        return int(path.read_text().split()[0])
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+def _reclaimable(stat_file: Path, key: str) -> int:
+    """The page cache the kernel would drop before refusing memory (``key`` in memory.stat)."""
+    try:
+        for line in stat_file.read_text().splitlines():
+            name, _, value = line.partition(" ")
+            if name == key:
+                return int(value)
+    except (OSError, ValueError):
+        pass
+    return 0
+
+
+def _cgroup_left() -> list[int]:
+    """Bytes each memory cgroup of this process (and each above it) has left, where set."""
+    try:
+        lines = (PROC_SELF / "cgroup").read_text().splitlines()
+    except OSError:
+        return []
+    left = []
+    for line in lines:
+        parts = line.split(":", 2)
+        if len(parts) != 3:
+            continue
+        _, controllers, path = parts
+        if controllers == "":  # cgroup v2: one unified hierarchy
+            root = CGROUP_ROOT if (CGROUP_ROOT / "cgroup.controllers").exists() else None
+            root = root or CGROUP_ROOT / "unified"
+            files = ("memory.max", "memory.current", "inactive_file")
+        elif "memory" in controllers.split(","):
+            root = CGROUP_ROOT / "memory"
+            files = ("memory.limit_in_bytes", "memory.usage_in_bytes", "total_inactive_file")
+        else:
+            continue
+        for folder in _up_from(root, path):
+            limit, used = _number(folder / files[0]), _number(folder / files[1])
+            if limit is not None and limit < UNLIMITED and used is not None:
+                used -= _reclaimable(folder / "memory.stat", files[2])
+                left.append(limit - max(used, 0))
+    return left
+
+
+def _up_from(root: Path, path: str) -> list[Path]:
+    """The folders of cgroup ``path`` under ``root``, from the deepest that exists up to
+    ``root`` (inside a container, the path names a folder outside its view: then ``root``)."""
+    folder = root / path.strip("/")
+    while folder != root and not folder.is_dir():
+        folder = folder.parent
+    chain = [folder]
+    while folder != root and root in folder.parents:
+        folder = folder.parent
+        chain.append(folder)
+    return chain
+
+
+def _rlimits_left() -> list[int]:
+    """Bytes ``ulimit -v`` (address space) and ``ulimit -d`` (data) leave, where set."""
+    import resource
+
+    left = []
+    for limit, field in ((resource.RLIMIT_AS, "VmSize:"), (resource.RLIMIT_DATA, "VmData:")):
+        soft, _ = resource.getrlimit(limit)
+        if soft == resource.RLIM_INFINITY:
+            continue
+        used = 0
+        try:
+            for line in (PROC_SELF / "status").read_text().splitlines():
+                if line.startswith(field):
+                    used = int(line.split()[1]) * 1024
+        except (OSError, ValueError):
+            pass
+        left.append(soft - used)
+    return left
 
 
 def gib(n_bytes: float) -> str:

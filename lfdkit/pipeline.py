@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from lfdkit.budget import check_memory, trajectory_bytes
 from lfdkit.config import PLUGIN_GROUPS, plugin_entries, plugin_params, to_plain
 from lfdkit.discovery import untrusted
 from lfdkit.errors import CheckpointError, ConfigError, DataError
@@ -25,6 +26,7 @@ from lfdkit.filters.resample import resample_demo
 from lfdkit.interrupt import RunInterrupted
 from lfdkit.learners.base import Learner
 from lfdkit.reading import read_yaml
+from lfdkit.registry import METRICS
 from lfdkit.robots.base import Execution
 from lfdkit.rundir import (
     CONFIG_FILE,
@@ -193,6 +195,7 @@ class Pipeline:
         if wanted is not None and str(wanted) not in labels:
             raise ConfigError(f"label={wanted!r} is not in the data; its classes: {labels}")
         split_demos(self.raw, self.n_test)
+        self._check_memory()
         if self.generaliser.active:
             # Points derived from the demonstrations are derived from the raw ones here (the
             # preprocessed ones differ by the outliers clipped: far less than the arm's reach).
@@ -208,6 +211,35 @@ class Pipeline:
                     except DataError as err:
                         raise DataError(f"task.{key} = {point.round(6).tolist()}: {err}") from err
         return self
+
+    def _check_memory(self) -> None:
+        """Refuse, before anything trains, a run whose trajectories or scores cannot fit in
+        memory (:func:`lfdkit.budget.check_memory`): the demonstrations, held in a few copies
+        at their longest (the stages' ``output_points``: a resampling filter, the
+        representation, the learner), and each metric's peak on trajectories of that length
+        (DTW of two 100,000-point demonstrations: 150 GiB)."""
+        assert self.raw is not None
+        longest = max(demo.n_points for demo in self.raw)
+        n_points = self.representation.output_points(self.chain.output_points(longest))
+        if self.learner is not None:  # (a checkpoint's learner is known once loaded)
+            n_points = self.learner.output_points(n_points)
+        held = max(longest, n_points)
+        remedy = "resample them (preprocess.filters.resample.n_points) or lower learner.n_points"
+        check_memory(
+            trajectory_bytes(len(self.raw) * held, self.raw.n_dims, copies=6),
+            f"the run's {len(self.raw)} demonstrations of up to {held} points",
+            remedy,
+        )
+        scored = dict(self.metrics)
+        if self.generaliser.active or self.robot.active:  # both are scored by dca, procrustes
+            scored.update({name: METRICS.build(name) for name in ("dca", "procrustes")})
+        for name, metric in scored.items():
+            check_memory(
+                metric.peak_bytes(n_points, n_points),
+                f"metric '{name}' on the run's {n_points}-point trajectories",
+                "resample the demonstrations (preprocess.filters.resample.n_points), lower "
+                f"learner.n_points or leave '{name}' out of metrics",
+            )
 
     def fit(self) -> Pipeline:
         """Load, split, preprocess, represent and learn (or load the learner checkpoint)."""

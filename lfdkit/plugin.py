@@ -79,6 +79,12 @@ class Plugin:
             name = "config"
         object.__setattr__(self, name, value)
 
+    def output_points(self, n_points: int) -> int:
+        """How many points the trajectories this plugin passes on have, for inputs of
+        ``n_points`` (the run's memory estimate, :meth:`lfdkit.Pipeline.validate`): the same
+        by default; a stage that resamples says so."""
+        return n_points
+
     def set_output_dir(self, folder: Path) -> None:
         """The run's output dir, for a plugin that writes files of its own there (the GAN's
         training log and checkpoint). Called before fitting; the default writes nothing."""

@@ -609,3 +609,92 @@ def test_a_file_reached_twice_is_read_once(tmp_path: Path) -> None:
     dataset = FilesDataset(path=str(root), on_error="skip")
     assert len(dataset.load()) == 2
     assert [e["file"] for e in dataset.report()["skipped_files"]] == ["A_7.npy", "A_8.npy"]
+
+
+# -- 8. memory against the limits that really apply -----------------------------------------
+
+
+def _fake_cgroups(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, version: int) -> Path:
+    """A cgroup tree in ``tmp_path`` limiting this process to 1 GiB, 256 MiB of it used."""
+    from lfdkit import budget
+
+    proc, root = tmp_path / "proc", tmp_path / "cgroup"
+    proc.mkdir()
+    if version == 2:
+        (proc / "cgroup").write_text("0::/lab/job\n")
+        (root / "lab" / "job").mkdir(parents=True)
+        (root / "cgroup.controllers").write_text("memory\n")
+        (root / "lab" / "memory.max").write_text(f"{1 << 30}\n")
+        (root / "lab" / "memory.current").write_text(f"{1 << 28}\n")
+        (root / "lab" / "job" / "memory.max").write_text("max\n")
+    else:
+        (proc / "cgroup").write_text("5:cpu:/\n4:memory:/lab\n")
+        (root / "memory" / "lab").mkdir(parents=True)
+        (root / "memory" / "lab" / "memory.limit_in_bytes").write_text(f"{1 << 30}\n")
+        (root / "memory" / "lab" / "memory.usage_in_bytes").write_text(f"{(1 << 28) + 4096}\n")
+        (root / "memory" / "lab" / "memory.stat").write_text("total_inactive_file 4096\n")
+    monkeypatch.setattr(budget, "PROC_SELF", proc)
+    monkeypatch.setattr(budget, "CGROUP_ROOT", root)
+    return root
+
+
+@pytest.mark.parametrize("version", [1, 2])
+def test_the_budget_is_the_cgroup_limit_where_one_applies(
+    cfg, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, version: int
+) -> None:
+    from lfdkit.budget import available_memory
+    from lfdkit.errors import ConfigError
+    from lfdkit.registry import LEARNERS
+
+    _fake_cgroups(tmp_path, monkeypatch, version)
+    assert available_memory() == (1 << 30) - (1 << 28)
+    with pytest.raises(ConfigError, match="more than the 0.75 GiB available"):
+        LEARNERS.build("gan", {"width": 4096, "depth": 4})
+
+
+def test_the_budget_is_the_address_space_limit_where_one_applies(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    limited = (
+        "import resource; resource.setrlimit(resource.RLIMIT_AS, (3 << 30, 3 << 30)); "
+        "from lfdkit.budget import available_memory; print(available_memory())"
+    )
+    done = subprocess.run([sys.executable, "-c", limited], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert 0 < int(done.stdout) <= 3 << 30
+
+
+def test_huge_demos_without_resampling_are_refused_before_the_fit(cfg, tmp_path: Path) -> None:
+    from lfdkit.errors import ConfigError
+
+    demos = tmp_path / "demos"
+    demos.mkdir()
+    time = np.linspace(0.0, 1.0, 100_000)
+    for k in range(2):
+        np.save(demos / f"A_{k}.npy", np.column_stack([time, np.sin(3.0 * time) + 0.01 * k]))
+    node = cfg("learner=mean", "preprocess=none", "dataset=files", f"dataset.path={demos}")
+    node.metrics = ["mse", "dtw"]
+    pipeline = Pipeline.from_config(node)
+    with pytest.raises(ConfigError, match="metric 'dtw' on the run's 100000-point trajectories"):
+        pipeline.fit()
+    assert pipeline.train is None  # refused before preprocessing and fitting
+
+
+def test_a_learner_asked_for_ten_million_points_is_refused_before_the_fit(cfg) -> None:
+    from lfdkit.errors import ConfigError
+
+    pipeline = Pipeline.from_config(cfg("learner.n_points=10000000", "metrics=[mse,dtw]"))
+    with pytest.raises(ConfigError, match="10000000-point trajectories needs about"):
+        pipeline.fit()
+    assert pipeline.train is None
+
+
+@pytest.mark.parametrize("name", ["dtw", "frechet", "dca"])
+def test_a_pairwise_metric_checks_its_peak_before_allocating(name: str) -> None:
+    from lfdkit.errors import ConfigError
+    from lfdkit.metrics.trajectory import FUNCTIONS
+
+    long = np.zeros((1_000_000, 2))
+    with pytest.raises(ConfigError, match=f"metric '{name}' on trajectories of 1000000"):
+        FUNCTIONS[name](long, long)

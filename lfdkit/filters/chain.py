@@ -57,6 +57,12 @@ class FilterChain:
     def __iter__(self):
         return iter(self.steps)
 
+    def output_points(self, n_points: int) -> int:
+        """Points per trajectory after every step, for inputs of ``n_points``."""
+        for _, step in self.steps:
+            n_points = step.output_points(n_points)
+        return n_points
+
     def find(self, name: str) -> Filter | None:
         """The first step whose filter is registered as ``name``."""
         return next((f for _, f in self.steps if f.registry_name == name), None)

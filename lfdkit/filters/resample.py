@@ -56,6 +56,9 @@ class ResampleFilter(Filter):
 
     config: ResampleConfig
 
+    def output_points(self, n_points: int) -> int:
+        return self.config.n_points
+
     def transform(self, demos: DemoSet) -> DemoSet:
         return demos.replace(
             [resample_demo(d, self.config.n_points, self.config.by) for d in demos]

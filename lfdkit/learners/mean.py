@@ -59,6 +59,9 @@ class MeanLearner(PerLabelLearner):
     architecture = ("n_points",)
     own_positions = True  # linear interpolation of the mean of checked demonstrations
 
+    def output_points(self, n_points: int) -> int:
+        return self.config.n_points or n_points
+
     def _fit_label(self, demos: DemoSet) -> dict[str, np.ndarray]:
         n_points = self.config.n_points or demos[0].n_points
         aligned = np.stack([resample_demo(d, n_points).positions for d in demos])

@@ -16,3 +16,8 @@ class Metric(ABC):
 
     @abstractmethod
     def __call__(self, candidate: np.ndarray, reference: np.ndarray) -> float: ...
+
+    def peak_bytes(self, n_candidate: int, n_reference: int) -> float:
+        """Memory the metric takes at its peak for trajectories of these lengths (the run
+        checks it before anything trains); the default: nothing beyond its inputs."""
+        return 0.0

@@ -33,9 +33,38 @@ from __future__ import annotations
 
 import numpy as np
 
+from lfdkit.budget import FLOAT64, check_memory
 from lfdkit.errors import DataError
 from lfdkit.metrics.base import Metric
 from lfdkit.registry import METRICS
+
+#: How many ``(n_candidate, n_reference)`` float64 matrices a metric holds at its peak (the
+#: others hold a few arrays of their inputs' size): dynamic programmes hold the cost and the
+#: accumulated cost, distance correlation two distance matrices, their centred copies and
+#: products (for the candidate resampled to the reference's length).
+PAIRWISE_MATRICES = {"dtw": 2, "frechet": 2, "dca": 6}
+#: Below this, a metric's peak is not worth the check (reading the memory limits costs more).
+CHECKED_FROM_BYTES = 64 << 20
+
+
+def peak_bytes(name: str, n_candidate: int, n_reference: int) -> float:
+    """Memory the metric ``name`` takes at its peak for trajectories of these lengths."""
+    if name == "dca":
+        n_candidate = n_reference  # resampled to the reference first
+    return FLOAT64 * PAIRWISE_MATRICES.get(name, 0) * float(n_candidate + 1) * (n_reference + 1)
+
+
+def check_peak(name: str, n_candidate: int, n_reference: int) -> None:
+    """:class:`~lfdkit.errors.ConfigError` when the metric ``name`` would take more memory
+    than is available (:func:`lfdkit.budget.check_memory`), before it allocates it."""
+    n_bytes = peak_bytes(name, n_candidate, n_reference)
+    if n_bytes > CHECKED_FROM_BYTES:
+        check_memory(
+            n_bytes,
+            f"metric '{name}' on trajectories of {n_candidate} and {n_reference} points",
+            "resample the demonstrations (preprocess.filters.resample.n_points) or leave "
+            f"'{name}' out of metrics",
+        )
 
 
 def check_trajectory(name: str, role: str, positions: object) -> np.ndarray:
@@ -115,13 +144,20 @@ def _kernels():
     return _dp
 
 
+def _checked(name: str, candidate: object, reference: object) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`check_pair`, then :func:`check_peak` for the pair's lengths."""
+    candidate, reference = check_pair(name, candidate, reference)
+    check_peak(name, len(candidate), len(reference))
+    return candidate, reference
+
+
 def dtw(candidate: np.ndarray, reference: np.ndarray) -> float:
-    costs = _distances(*check_pair("dtw", candidate, reference), "sqeuclidean")
+    costs = _distances(*_checked("dtw", candidate, reference), "sqeuclidean")
     return float(np.sqrt(_kernels().dtw_accumulated(costs)))
 
 
 def frechet(candidate: np.ndarray, reference: np.ndarray) -> float:
-    costs = _distances(*check_pair("frechet", candidate, reference), "euclidean")
+    costs = _distances(*_checked("frechet", candidate, reference), "euclidean")
     return float(_kernels().frechet_accumulated(costs))
 
 
@@ -157,7 +193,7 @@ def distance_correlation(x: np.ndarray, y: np.ndarray) -> float:
 
 
 def dca(candidate: np.ndarray, reference: np.ndarray) -> float:
-    candidate, reference = check_pair("dca", candidate, reference)
+    candidate, reference = _checked("dca", candidate, reference)
     return distance_correlation(resample_to(candidate, len(reference)), reference)
 
 
@@ -221,6 +257,9 @@ def _register(name: str, function, candidate_only: bool = False) -> None:
         (Metric,),
         {
             "__call__": lambda self, candidate, reference: function(candidate, reference),
+            "peak_bytes": lambda self, n_candidate, n_reference: peak_bytes(
+                name, n_candidate, n_reference
+            ),
             "__doc__": doc,
             "__module__": __name__,
             "candidate_only": candidate_only,

@@ -129,6 +129,9 @@ class BezierRepresentation(Representation):
 
     config: BezierConfig
 
+    def output_points(self, n_points: int) -> int:
+        return self.config.n_points or n_points
+
     def __init__(self, *args: Any, **params: Any) -> None:
         super().__init__(*args, **params)
         self.controls: list[np.ndarray] = []  # per demo: (n_controls, n_dims)

@@ -198,8 +198,7 @@ def main(argv: list[str]) -> int:
     robot = ROBOTS.build(options.robot, params)
     if not hasattr(robot, "plane"):
         raise ConfigError(
-            f"record: robot '{options.robot}' does not draw on a plane; use ur5e or "
-            "kinematic"
+            f"record: robot '{options.robot}' does not draw on a plane; use ur5e or kinematic"
         )
     own_folder(args.out)
     motion_rng = np.random.default_rng(options.seed)
@@ -209,9 +208,7 @@ def main(argv: list[str]) -> int:
     for label in options.labels:
         path = template(label, 2000, options.size_mm)
         for index in range(options.n_demos):
-            positions, times = vary(
-                path, motion_rng, 1000, options.duration_s, options.variation
-            )
+            positions, times = vary(path, motion_rng, 1000, options.duration_s, options.variation)
             source = f"record:{label}#{index}"
             execution = robot.execute(Demonstration(positions, times, label, "mm", source))
             executed_mm = 1000.0 * execution.executed
