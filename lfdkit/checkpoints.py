@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from lfdkit.archive import read_npz
+from lfdkit.config import override
 from lfdkit.errors import CheckpointError
 from lfdkit.reading import read_json
 
@@ -75,7 +76,7 @@ def read_meta(
     if meta["learner"] != learner:
         raise CheckpointError(
             f"checkpoint {path} holds learner '{meta['learner']}', not '{learner}'; load it "
-            f"with learner={meta['learner']} learner.checkpoint={path}"
+            f"with learner={meta['learner']} {override('learner.checkpoint', path)}"
         )
     for key, kind in required.items():
         if not isinstance(meta.get(key), kind):

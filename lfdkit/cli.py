@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import importlib
 import logging
-import math
 import os
 import shlex
 import sys
@@ -20,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from lfdkit.config import register_resolvers
-from lfdkit.errors import ConfigError, LfdError
+from lfdkit.errors import ConfigError, LfdError, one_line, printable
 from lfdkit.rundir import ERROR_FILE, TRAINING_CHECKPOINT
 
 log = logging.getLogger("lfdkit")
@@ -42,9 +41,30 @@ COMMANDS = {
 }
 
 
+class EscapeForTerminal(logging.Filter):
+    """A handler filter that writes every character of a record's message that would act on
+    a terminal as its escape (:func:`lfdkit.errors.printable`): log lines name files, and a
+    file name may hold an escape sequence."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        message = record.getMessage()
+        shown = printable(message)
+        if shown != message:
+            record.msg, record.args = shown, ()
+        return True
+
+
+def escape_logs() -> None:
+    """Add :class:`EscapeForTerminal` to each handler of the root logger (Hydra's console and
+    file handlers, configured by the time a job or a multirun starts); idempotent."""
+    for handler in logging.getLogger().handlers:
+        if not any(isinstance(f, EscapeForTerminal) for f in handler.filters):
+            handler.addFilter(EscapeForTerminal())
+
+
 def fail(message: str) -> int:
     """Print ``message`` as one ``lfdkit: error:`` line; return exit code 2."""
-    print(f"lfdkit: error: {' '.join(str(message).split())}", file=sys.stderr)
+    print(f"lfdkit: error: {one_line(message)}", file=sys.stderr)
     return 2
 
 
@@ -98,17 +118,20 @@ def list_plugins(argv: list[str]) -> int:
 def _resume_hint(out: Path) -> str:
     """``resume with: lfdkit ...`` for the job in ``out``: the job's own overrides plus
     ``learner.resume``; a multirun job is resumed in place, so that its sweep folder ends
-    complete."""
+    complete. Each word is quoted for the shell, and the run dir for Hydra's grammar too
+    (:func:`lfdkit.config.override`: a comma or a space in it would break the pasted command)."""
     from hydra.core.hydra_config import HydraConfig
+
+    from lfdkit.config import override
 
     overrides = [
         o
         for o in HydraConfig.get().overrides.task
         if not o.startswith(("learner.resume=", "hydra.run.dir="))
     ]
-    words = ["lfdkit", *overrides, f"learner.resume={out}"]
+    words = ["lfdkit", *overrides, override("learner.resume", out)]
     if _IN_PLACE:
-        words.append(f"hydra.run.dir={out}")
+        words.append(override("hydra.run.dir", out))
     return "resume with: " + shlex.join(words)
 
 
@@ -146,13 +169,13 @@ def run_job(cfg: Any) -> float | None:
 
     Returns the ``objective`` metric (None without one) for a sweeper to minimise. A job that
     raises :class:`LfdError` leaves ``error.txt`` in its output dir; a single run then exits
-    with code 2, while a multirun job logs the error and returns NaN (None without an
-    objective) so that the other jobs go on under any launcher. Any other exception (a bug)
-    keeps its traceback in a single run; in a multirun it is logged with its traceback, left in
-    ``error.txt`` and the job fails like one that raised :class:`LfdError`, so that one job's
-    crash never takes the sweep's summary with it. Optuna records a NaN trial as
-    failed, and ``lfdkit.experiments.launchers.FailedJobsCallback`` ends the multirun with
-    code 2 naming the failed jobs.
+    with code 2, while a multirun job logs the error and returns None (no value) so that the
+    other jobs go on under any launcher. Any other exception (a bug) keeps its traceback in a
+    single run; in a multirun it is logged with its traceback and left in ``error.txt``, and
+    the job fails like one that raised :class:`LfdError`: one job's crash never takes the
+    sweep's summary with it. Optuna records a trial without a value as failed and goes on (a
+    NaN would make its sweeper raise), and ``lfdkit.experiments.launchers.FailedJobsCallback``
+    ends the multirun with code 2 naming the failed jobs.
     """
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
@@ -162,6 +185,7 @@ def run_job(cfg: Any) -> float | None:
     from lfdkit.pipeline import Pipeline
     from lfdkit.report import DirectoryInUse, claim, objective_value
 
+    escape_logs()
     hydra_cfg = HydraConfig.get()
     out = Path(hydra_cfg.runtime.output_dir)
     multirun = hydra_cfg.mode == RunMode.MULTIRUN
@@ -185,22 +209,24 @@ def run_job(cfg: Any) -> float | None:
                     raise
                 log.exception("job %s crashed (%s in %s)", hydra_cfg.job.num, ERROR_FILE, out)
                 _write_error(out, err)
-                return math.nan if cfg.get("objective") else None
+                return None
     except RunInterrupted as stopped:
         # The whole multirun stops too: the user or the scheduler asked for it.
-        print(f"lfdkit: interrupted: {' '.join(str(stopped).split())}", file=sys.stderr)
+        print(f"lfdkit: interrupted: {one_line(stopped)}", file=sys.stderr)
         if stopped.checkpoint is not None:
-            print(f"lfdkit: partial report in {out}; {_resume_hint(out)}", file=sys.stderr)
+            print(
+                one_line(f"lfdkit: partial report in {out}; {_resume_hint(out)}"), file=sys.stderr
+            )
         sys.exit(stopped.exit_code)
     except KeyboardInterrupt:  # the second Ctrl-C in GAN training: abort without saving
-        print(_farewell("SIGINT"), file=sys.stderr)
+        print(one_line(_farewell("SIGINT")), file=sys.stderr)
         sys.exit(130)
     except LfdError as err:
         if not multirun:
             sys.exit(fail(str(err)))
         where = "" if isinstance(err, DirectoryInUse) else f" ({ERROR_FILE} in {out})"
         log.error("job %s failed%s: %s", hydra_cfg.job.num, where, err)
-        return math.nan if cfg.get("objective") else None
+        return None
     finally:
         _RUN_DIR = None
     log.info("report in %s (%s)", out, headline(result.metrics))
@@ -356,8 +382,11 @@ def _main(argv: list[str]) -> int | None:
             compose_checked(overrides)  # a bad override: one line and exit 2, before Hydra's
     except LfdError as err:
         return fail(str(err))
+    from lfdkit.experiments.launchers import sweep_failures_reported
+
     sys.argv = [sys.argv[0], *argv]
-    hydra.main(config_path=str(folder), config_name="config", version_base="1.3")(run_job)()
+    with sweep_failures_reported():
+        hydra.main(config_path=str(folder), config_name="config", version_base="1.3")(run_job)()
     return 0
 
 

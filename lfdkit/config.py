@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import secrets
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -17,6 +18,28 @@ PLUGIN_GROUPS = ("dataset", "representation", "learner", "generaliser", "robot")
 PIPELINE_KEYS = {
     "learner": ("checkpoint", "resume"),
 }
+
+
+#: Values Hydra's override grammar reads as they are: anything else is quoted by :func:`hydra_quote`.
+_PLAIN_VALUE = re.compile(r"[A-Za-z0-9_./:+@%-]+")
+
+
+def hydra_quote(value: object) -> str:
+    """``value`` written for an override (``key=VALUE``) so that Hydra reads it back as it is:
+    quoted (``'a,b (copy)/r1'``) when it holds a character of the override grammar (a comma
+    would make a sweep, a space or parenthesis a syntax error), a quote or a backslash before
+    a quote escaped, and ``${`` escaped so that OmegaConf does not resolve it. Quote the whole
+    override for the shell too (``shlex.quote``)."""
+    text = str(value)
+    if _PLAIN_VALUE.fullmatch(text):
+        return text
+    escaped = re.sub(r"(\\*)('|$)", lambda m: 2 * m.group(1) + ("\\'" if m.group(2) else ""), text)
+    return "'" + escaped.replace("${", "\\${") + "'"
+
+
+def override(key: str, value: object) -> str:
+    """``key=VALUE`` with the value :func:`hydra_quote`-d."""
+    return f"{key}={hydra_quote(value)}"
 
 
 def _run_id() -> str:

@@ -21,7 +21,7 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
-from lfdkit.errors import LfdError
+from lfdkit.errors import LfdError, one_line
 
 log = logging.getLogger(__name__)
 
@@ -124,7 +124,7 @@ def exit_on_signal(farewell: Callable[[str], str]) -> Iterator[None]:
     def handle(signum: int, frame: FrameType | None) -> None:
         try:
             message = farewell(signal.Signals(signum).name)
-            print(" ".join(message.split()), file=sys.stderr, flush=True)
+            print(one_line(message), file=sys.stderr, flush=True)
         finally:
             os._exit(128 + signum)
 

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from lfdkit.budget import check_memory, trajectory_bytes
-from lfdkit.config import PLUGIN_GROUPS, plugin_entries, plugin_params, to_plain
+from lfdkit.config import PLUGIN_GROUPS, override, plugin_entries, plugin_params, to_plain
 from lfdkit.discovery import untrusted
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.evaluation import median_ms, score, score_generalisation
@@ -144,7 +144,7 @@ class Pipeline:
         state = report.status(run_dir)
         if state != report.COMPLETE:
             hint = (
-                f"; continue its training with learner.resume={run_dir}"
+                f"; continue its training with {override('learner.resume', run_dir)}"
                 if (run_dir / TRAINING_CHECKPOINT).is_file()
                 else ""
             )

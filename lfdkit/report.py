@@ -46,6 +46,7 @@ from lfdkit.atomic import (
     unwritable,
 )
 from lfdkit.atomic import write_text as write_text_atomic
+from lfdkit.config import override
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.reading import read_json
 from lfdkit.rundir import (
@@ -223,14 +224,36 @@ def _finite(value: Any) -> bool:
     return True
 
 
+def _number(value: Any) -> bool:
+    """Whether ``value`` is one finite real number (not a boolean, a string or a list)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _is_number_key(key: str) -> bool:
+    """Whether the score ``key`` must hold one number: every reproduction score and the
+    generation time, and anywhere else a metric's name (``generalisation.dca``,
+    ``robot.demo_procrustes``) or a unit (``*_mm``, ``*_ms``, ``*_s``) ending its last part."""
+    from lfdkit.metrics.trajectory import FUNCTIONS
+
+    if key.startswith("reproduction.") or key == "generation_ms":
+        return True
+    last = key.rsplit(".", 1)[-1]
+    return last.endswith(("_mm", "_ms", "_s")) or any(
+        last == name or last.endswith(f"_{name}") for name in FUNCTIONS
+    )
+
+
 def unscored(metrics: dict[str, Any]) -> list[str]:
-    """The keys of :data:`SCORES` in ``metrics`` whose values are not finite (NaN or inf, or
-    ``null`` in a ``metrics.json``, also inside lists); a report with any is not complete.
-    Labels (``*.name``, ``generalisation.off_chord``, booleans) are not scores."""
+    """The keys of :data:`SCORES` in ``metrics`` whose values are not finite numbers (NaN or
+    inf, ``null`` in a ``metrics.json``, also inside lists; a string or a list where one
+    number belongs, :func:`_is_number_key`); a report with any is not complete. Labels
+    (``*.name``, ``generalisation.off_chord``, booleans) and points (``generalisation.task``)
+    are not scores."""
     return [
         key
         for key, value in flatten(metrics).items()
-        if key.startswith(SCORES) and not _finite(value)
+        if key.startswith(SCORES)
+        and not (_number(value) if _is_number_key(key) else _finite(value))
     ]
 
 
@@ -296,7 +319,7 @@ def write_incomplete(out: Path, interrupted: RunInterrupted, metrics: dict[str, 
         "signal": interrupted.signal_name,
         "message": str(interrupted),
         "checkpoint": None if checkpoint is None else str(checkpoint),
-        "resume": None if checkpoint is None else shlex.quote(f"learner.resume={out}"),
+        "resume": None if checkpoint is None else shlex.quote(override("learner.resume", out)),
         "at": time.strftime("%Y-%m-%dT%H:%M:%S"),
     }
     write_json_atomic(out / METRICS_FILE, {"status": INCOMPLETE, "interrupted": info, **metrics})

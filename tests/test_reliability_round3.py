@@ -12,6 +12,8 @@ import json
 import os
 import shutil
 import signal
+import subprocess
+import sys
 import zipfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -698,3 +700,344 @@ def test_a_pairwise_metric_checks_its_peak_before_allocating(name: str) -> None:
     long = np.zeros((1_000_000, 2))
     with pytest.raises(ConfigError, match=f"metric '{name}' on trajectories of 1000000"):
         FUNCTIONS[name](long, long)
+
+
+# -- 10. launchers and sweepers misconfigured ------------------------------------------------
+
+BASIC = "hydra._internal.core_plugins.basic_sweeper.BasicSweeper"
+OPTUNA = "hydra_plugins.hydra_optuna_sweeper.optuna_sweeper.OptunaSweeper"
+JOBLIB = "hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher"
+SUBMITIT = "hydra_plugins.hydra_submitit_launcher.submitit_launcher.LocalLauncher"
+RAY = "hydra_plugins.hydra_ray_launcher.ray_launcher.RayLauncher"
+
+
+def _multirun(
+    tmp_path: Path, launcher: dict, sweeper: dict | None = None, task: tuple[str, ...] = ()
+) -> object:
+    from omegaconf import OmegaConf
+
+    return OmegaConf.create(
+        {
+            "hydra": {
+                "sweep": {"dir": str(tmp_path / "sweep")},
+                "launcher": launcher,
+                "sweeper": sweeper or {"_target_": BASIC, "params": None},
+                "overrides": {"task": list(task)},
+            }
+        }
+    )
+
+
+@pytest.mark.parametrize(
+    ("launcher", "sweeper", "task", "needle"),
+    [
+        ({"_target_": JOBLIB, "n_jobs": 0}, None, (), "hydra.launcher.n_jobs = 0 should be"),
+        ({"_target_": SUBMITIT, "timeout_min": 0}, None, (), "hydra.launcher.timeout_min = 0"),
+        ({"_target_": SUBMITIT, "cpus_per_task": 0}, None, (), "hydra.launcher.cpus_per_task"),
+        (
+            {"_target_": RAY, "ray": {"init": {"address": "127.0.0.1:1"}}},
+            None,
+            (),
+            "no Ray cluster answers there",
+        ),
+        (
+            {"_target_": RAY, "ray": {"init": {"address": "nowhere"}}},
+            None,
+            (),
+            "should be HOST:PORT",
+        ),
+        ({}, {"_target_": OPTUNA, "n_trials": 0}, (), "hydra.sweeper.n_trials = 0"),
+        ({}, {"_target_": OPTUNA, "n_jobs": 0}, (), "hydra.sweeper.n_jobs = 0"),
+        (
+            {},
+            {"_target_": OPTUNA, "storage": "sqlite:////no/such/folder/study.db"},
+            (),
+            "its folder /no/such/folder does not exist",
+        ),
+        (
+            {},
+            {"_target_": OPTUNA, "params": {"learner.lr": "interval(nan, 1e-2)"}},
+            (),
+            "hydra.sweeper.params.learner.lr: 'interval\\(nan, 1e-2\\)' should be",
+        ),
+        ({}, {"_target_": OPTUNA}, ("learner.lr=tag(log, interval(0, 1))",), "on a log scale"),
+        ({}, {"_target_": OPTUNA}, ("learner.lr=interval(1, 0.1)",), "low=1.0, high=0.1"),
+        ({}, {"_target_": OPTUNA}, ("seed=range(0, 5, 0)",), "needs a nonzero step"),
+        ({}, {"_target_": OPTUNA}, ("seed=range(5, 0)",), "holds no value"),
+    ],
+)
+def test_a_misconfigured_launcher_or_sweeper_is_refused_before_any_job(
+    tmp_path: Path, launcher: dict, sweeper: dict | None, task: tuple[str, ...], needle: str
+) -> None:
+    from lfdkit.errors import ConfigError
+    from lfdkit.experiments.checks import check_multirun
+
+    with pytest.raises(ConfigError, match=needle) as caught:
+        check_multirun(_multirun(tmp_path, launcher, sweeper, task))
+    assert "\n" not in str(caught.value)
+    good = {"_target_": OPTUNA, "n_trials": 2, "storage": f"sqlite:///{tmp_path}/s.db"}
+    check_multirun(_multirun(tmp_path, {"_target_": JOBLIB, "n_jobs": -1}, good))
+
+
+def _claim_in_child(sweep_dir: Path, then: str) -> subprocess.Popen[str]:
+    """A process that claims ``sweep_dir`` for a multirun, then runs ``then`` (Python)."""
+    script = (
+        "import sys, time\n"
+        "from omegaconf import OmegaConf\n"
+        "from lfdkit.experiments import launchers\n"
+        f"config = OmegaConf.create({{'hydra': {{'sweep': {{'dir': {str(sweep_dir)!r}}}, "
+        f"'sweeper': {{'_target_': {BASIC!r}, 'params': None}}, "
+        "'overrides': {'task': ['seed=1,2']}}})\n"
+        "launchers.claim_sweep(config)\n"
+        "print('claimed', flush=True)\n"
+        f"{then}\n"
+    )
+    return subprocess.Popen(
+        [sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+
+
+def test_a_dead_multirun_does_not_hold_its_sweep_dir(tmp_path: Path) -> None:
+    from lfdkit.experiments import launchers
+
+    sweep_dir = tmp_path / "sweep"
+    config = _multirun(tmp_path, {})
+    alive = _claim_in_child(sweep_dir, "time.sleep(60)")
+    assert alive.stdout is not None and alive.stdout.readline().strip() == "claimed"
+    with pytest.raises(launchers.ConfigError, match="belongs to another multirun .*still running"):
+        launchers.claim_sweep(config)
+    alive.kill()  # as SIGKILL or a lost node would: it never ended
+    alive.wait()
+    (sweep_dir / "0" / ".hydra").mkdir(parents=True)  # the dead multirun's first job
+    launchers.claim_sweep(config)  # a retry takes the dir over
+    assert launchers.sweep_owner(sweep_dir)["pid"] == os.getpid()
+    launchers.end_sweep(sweep_dir)
+    with pytest.raises(launchers.ConfigError, match="belongs to another multirun .*it ended at"):
+        launchers.claim_sweep(config)  # a multirun that ended keeps it
+    other = tmp_path / "other"
+    done = _claim_in_child(other / "sweep", "sys.exit(0)")  # exits without ending the sweep
+    assert done.wait() == 0
+    launchers.claim_sweep(_multirun(other, {}))
+
+
+@pytest.mark.slow
+def test_an_optuna_sweep_whose_every_trial_fails_ends_with_a_summary(tmp_path: Path) -> None:
+    pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
+    sweep = tmp_path / "sweep"
+    done = run_cli(
+        [
+            "-m",
+            "experiment=tune_gan",
+            "hydra.sweeper.n_trials=2",
+            "learner.width=-1",  # every trial fails on its config
+            f"hydra.sweep.dir={sweep}",
+        ],
+        tmp_path,
+    )
+    assert done.returncode == 2, done.stderr
+    last = done.stderr.strip().splitlines()[-1]
+    assert last.startswith("lfdkit: error: the multirun in") and "No trials are completed" in last
+    assert "Traceback" not in done.stderr
+    assert "0 of 2 jobs finished." in (sweep / "summary.md").read_text()
+
+
+@pytest.mark.slow
+def test_a_misconfigured_launcher_is_one_line_from_the_cli(tmp_path: Path) -> None:
+    done = run_cli(["-m", "seed=1,2", "hydra/launcher=joblib", "hydra.launcher.n_jobs=0"], tmp_path)
+    assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
+    assert done.stderr.strip().splitlines()[-1].startswith("lfdkit: error: hydra.launcher.n_jobs")
+
+
+# -- 11. what reaches the terminal and the summary --------------------------------------------
+
+
+def test_escape_sequences_reach_the_terminal_escaped(capsys: pytest.CaptureFixture[str]) -> None:
+    import logging
+
+    from lfdkit.cli import EscapeForTerminal, fail
+
+    assert fail("bad file /data/\x1b[2J\x1b]0;owned\x07A_1.csv\u202e") == 2
+    shown = capsys.readouterr().err
+    assert "\x1b" not in shown and "\x07" not in shown and "\u202e" not in shown
+    assert "\\x1b[2J\\x1b]0;owned\\x07A_1.csv\\u202e" in shown
+    record = logging.LogRecord("lfdkit", logging.WARNING, "", 0, "skipped %s", ("\x1b[31m",), None)
+    EscapeForTerminal().filter(record)
+    assert record.getMessage() == "skipped \\x1b[31m"
+
+
+@pytest.mark.slow
+def test_a_bad_file_named_with_escapes_is_named_escaped_by_the_cli(tmp_path: Path) -> None:
+    demos = _demos(tmp_path / "demos")
+    (demos / "A_\x1b[31mred.csv").write_text("not,a\nheader,1\n")
+    done = run_cli(
+        [*MEAN_RUN, "dataset=files", f"dataset.path={demos}", "timing_repeats=1"], tmp_path
+    )
+    assert done.returncode == 2 and "\x1b" not in done.stderr, done.stderr
+    assert "A_\\x1b[31mred.csv" in done.stderr
+
+
+def _planned_sweep(tmp_path: Path) -> Path:
+    """A sweep dir claimed for 6 jobs, of which 2 finished."""
+    from lfdkit.experiments import launchers
+
+    sweep_dir = tmp_path / "sweep"
+    config = _multirun(tmp_path, {}, task=("seed=1,2,3,4,5,6",))
+    launchers.claim_sweep(config)
+    for number in (0, 1):
+        folder = sweep_dir / str(number)
+        (folder / ".hydra").mkdir(parents=True)
+        (folder / ".hydra" / "config.yaml").write_text(f"seed: {number + 1}\n")
+        (folder / ".hydra" / "overrides.yaml").write_text(f"- seed={number + 1}\n")
+        metrics = {"status": "complete", "reproduction": {"mse": 1.0}, "generation_ms": 0.1}
+        (folder / "metrics.json").write_text(json.dumps(metrics))
+        launchers.stamp_job(sweep_dir, folder)
+    launchers.end_sweep(sweep_dir)
+    return sweep_dir
+
+
+@pytest.mark.parametrize("damage", ["truncated", "not a mapping", "jobs a string"])
+def test_a_damaged_sweep_file_does_not_make_the_summary_lie(tmp_path: Path, damage: str) -> None:
+    from lfdkit.experiments import launchers
+    from lfdkit.experiments.summary import write_summary
+
+    sweep_dir = _planned_sweep(tmp_path)
+    assert "2 of 6 jobs finished." in write_summary(sweep_dir)
+    owner_file = sweep_dir / launchers.SWEEP_FILE
+    owner = json.loads(owner_file.read_text())
+    owner_file.write_text(
+        {
+            "truncated": owner_file.read_text()[:20],
+            "not a mapping": "[1, 2]",
+            "jobs a string": json.dumps({**owner, "jobs": "all of them"}),
+        }[damage]
+    )
+    text = write_summary(sweep_dir)
+    assert "2 of 2 jobs finished" not in text
+    assert "2 of the 2 job folders finished; the multirun's plan is lost" in text
+    message = launchers.failure_message(sweep_dir)
+    assert message is not None and "cannot be checked" in message
+
+
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [
+        (("reproduction", "mse"), "0.1"),
+        (("reproduction", "mse"), [0.1]),
+        (("reproduction", "mse"), True),
+        (("generation_ms",), "1.0"),
+        (("generalisation", "dca"), "1.0"),
+        (("robot", "demo_procrustes"), [0.1, 0.2]),
+        (("robot", "tracking_rms_mm"), "small"),
+    ],
+)
+def test_string_or_list_scores_do_not_count_as_finished(
+    tmp_path: Path, key: tuple[str, ...], value: object
+) -> None:
+    metrics: dict = {
+        "status": "complete",
+        "reproduction": {"mse": 1.0},
+        "generation_ms": 0.1,
+        "generalisation": {"name": "affine", "off_chord": "scaled", "dca": 1.0},
+        "robot": {"name": "kinematic", "demo_procrustes": 0.1, "tracking_rms_mm": 0.0},
+    }
+    (tmp_path / "metrics.json").write_text(json.dumps(metrics))
+    assert report.status(tmp_path) == report.COMPLETE  # labels are no scores
+    node = metrics
+    for part in key[:-1]:
+        node = node[part]
+    node[key[-1]] = value
+    (tmp_path / "metrics.json").write_text(json.dumps(metrics))
+    assert report.status(tmp_path) == report.DAMAGED
+
+
+def test_lfdkit_summary_refuses_a_single_run_dir(
+    mean_run: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from lfdkit.cli import main
+
+    run = _copy(mean_run, tmp_path)
+    (run / ".hydra").mkdir()
+    (run / ".hydra" / "config.yaml").write_text((run / "config.yaml").read_text())
+    before = sorted(p.name for p in run.iterdir())
+    assert main(["summary", str(run)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("lfdkit: error: ") and "is the directory of a single run" in err
+    assert sorted(p.name for p in run.iterdir()) == before  # nothing written into it
+
+
+@pytest.mark.parametrize(
+    "run_dir",
+    ["a,b (copy)/r1", "it's here/r1", "x=y/[1]", "back\\slash'/r", "${oops}/r", "plain/r-1.2"],
+)
+def test_a_printed_resume_command_reads_back_as_its_run_dir(run_dir: str) -> None:
+    import shlex
+
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from omegaconf import OmegaConf
+
+    from lfdkit.config import override
+
+    words = shlex.split(shlex.join(["lfdkit", override("learner.resume", run_dir)]))
+    parsed = OverridesParser.create().parse_override(words[1])
+    assert not parsed.is_sweep_override()
+    value = OmegaConf.to_container(OmegaConf.create({"v": parsed.value()}), resolve=True)["v"]
+    assert value == run_dir
+
+
+def _no_space(monkeypatch: pytest.MonkeyPatch, name: str) -> None:
+    """Make every write of a file called ``name`` fail as on a full disk."""
+    import errno
+
+    real = Path.write_text
+
+    def write_text(self: Path, *args: object, **kwargs: object) -> int:
+        if self.name.startswith(f".{Path(name).stem}.") or self.name == name:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(self, *args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(Path, "write_text", write_text)
+
+
+def test_a_full_disk_is_one_line_and_leaves_nothing_half_written(
+    cfg, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    out = tmp_path / "run"
+    _no_space(monkeypatch, "metrics.json")
+    with pytest.raises(
+        OutputError, match=r"cannot write .*metrics.json \(No space left on device\)"
+    ):
+        Pipeline.from_config(cfg(*MEAN_RUN, "timing_repeats=1"), out).run()
+    assert report.status(out) == report.UNFINISHED
+    assert not [p.name for p in out.iterdir() if ".tmp" in p.name]
+
+
+@pytest.mark.slow
+def test_a_full_disk_is_one_line_from_the_cli(tmp_path: Path) -> None:
+    script = (
+        "import errno, sys\n"
+        "from pathlib import Path\n"
+        "real = Path.write_text\n"
+        "def full(self, *a, **k):\n"
+        "    if self.name.startswith('.metrics.'):\n"
+        "        raise OSError(errno.ENOSPC, 'No space left on device')\n"
+        "    return real(self, *a, **k)\n"
+        "Path.write_text = full\n"
+        "from lfdkit.cli import main\n"
+        "sys.exit(main(sys.argv[1:]))\n"
+    )
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            script,
+            "experiment=quick",
+            "report.figures=false",
+            "hydra.run.dir=run",
+        ],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
+    assert done.stderr.strip().splitlines()[-1].startswith("lfdkit: error: cannot write")

@@ -42,14 +42,15 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from hydra.experimental.callback import Callback
 
 from lfdkit import report
+from lfdkit.archive import NUMPY_READ_ERRORS, load_npz
 from lfdkit.atomic import atomic_path, write_text
-from lfdkit.errors import DataError
-from lfdkit.experiments.launchers import job_overrides, varying_overrides
-from lfdkit.rundir import CONFIG_FILE, ERROR_FILE, HYDRA_DIR, TRAJECTORIES_FILE
+from lfdkit.errors import DataError, LfdError, printable
+from lfdkit.experiments.launchers import job_overrides, read_owner, varying_overrides
+from lfdkit.reading import read_text, read_yaml
+from lfdkit.rundir import CONFIG_FILE, ERROR_FILE, HYDRA_DIR, METRICS_FILE, TRAJECTORIES_FILE
 
 log = logging.getLogger(__name__)
 
@@ -111,20 +112,31 @@ def load_jobs(sweep_dir: Path) -> list[Job]:
     """The jobs under ``sweep_dir``, in job-number order."""
     if not sweep_dir.is_dir():
         raise DataError(f"{sweep_dir} is not a directory; give a multirun directory")
+    run_files = [
+        name for name in (HYDRA_DIR, CONFIG_FILE, METRICS_FILE) if (sweep_dir / name).exists()
+    ]
+    if run_files:
+        raise DataError(
+            f"{sweep_dir} is the directory of a single run (it holds {', '.join(run_files)}), "
+            "not of a multirun; give the multirun's directory, which holds one folder per job "
+            "(outputs/multirun/...)"
+        )
     jobs = []
     for folder in sorted(sweep_dir.iterdir(), key=lambda p: (len(p.name), p.name)):
         config_file = folder / HYDRA_DIR / CONFIG_FILE
         if not config_file.is_file():
             config_file = folder / CONFIG_FILE
-        if not folder.is_dir() or not config_file.is_file():
+        if folder.name.startswith(".") or not folder.is_dir() or not config_file.is_file():
             continue
         try:
-            config = yaml.safe_load(config_file.read_text()) or {}
-        except (OSError, yaml.YAMLError) as err:
+            config = read_yaml(config_file) or {}
+        except (OSError, ValueError) as err:
             raise DataError(f"{config_file} cannot be read ({err}); is the sweep damaged?") from err
+        if not isinstance(config, dict):
+            raise DataError(f"{config_file} holds no config mapping; is the sweep damaged?")
         error_file = folder / ERROR_FILE
         metrics, state = report.read_metrics(folder)
-        error = error_file.read_text().strip() if error_file.is_file() else None
+        error = _error_of(error_file)
         if metrics is not None and state == report.INCOMPLETE:
             interrupted = metrics.get("interrupted") or {}
             error = f"interrupted by {interrupted.get('signal')}: {interrupted.get('message')}"
@@ -138,6 +150,16 @@ def load_jobs(sweep_dir: Path) -> list[Job]:
             "give the directory of a multirun (outputs/multirun/...)"
         )
     return jobs
+
+
+def _error_of(error_file: Path) -> str | None:
+    """The one line a failed job left in ``error_file`` (``None``: it left none)."""
+    if not error_file.exists():
+        return None
+    try:
+        return read_text(error_file).strip() or "error.txt is empty"
+    except (OSError, ValueError) as err:
+        return f"its error.txt cannot be read ({err})"
 
 
 def missing_jobs(sweep_dir: Path, jobs: Sequence[Job]) -> dict[str, list[str]]:
@@ -256,14 +278,21 @@ def markdown(table: Table, jobs: Sequence[Job], spec: dict[str, Any]) -> str:
             lines.append(f"Mean over {key} in {{{', '.join(swept)}}}.")
     failed = [j for j in jobs if j.metrics is None]
     missing = missing_jobs(jobs[0].folder.parent, jobs)
-    lines.append(f"{len(jobs) - len(failed)} of {len(jobs) + len(missing)} jobs finished.")
+    _, damaged = read_owner(jobs[0].folder.parent)
+    if damaged:  # the plan is lost: how many jobs there should be is unknown
+        lines.append(
+            f"{len(jobs) - len(failed)} of the {len(jobs)} job folders finished; the multirun's "
+            f"plan is lost ({damaged}): jobs that never started cannot be listed."
+        )
+    else:
+        lines.append(f"{len(jobs) - len(failed)} of {len(jobs) + len(missing)} jobs finished.")
     for job in failed:
         settings = " ".join(job_overrides(job.folder))
         named = f"{job.folder.name} ({settings})" if settings else job.folder.name
         lines.append(f"- job {named} failed: {job.error}")
     for number, overrides in missing.items():
         lines.append(f"- job {number} ({' '.join(overrides)}) never started")
-    return "\n".join(lines) + "\n"
+    return "\n".join(printable(line) for line in lines) + "\n"
 
 
 def ranks_table(table: Table) -> list[str]:
@@ -315,6 +344,23 @@ def write_tables(table: Table, jobs: Sequence[Job], spec: dict[str, Any], out: P
             writer.writerow([job.folder.name, "ok" if job.metrics else "failed", *values, *metrics])
 
 
+def _drawn(job: Job) -> dict[str, np.ndarray]:
+    """The trajectories of ``job`` the grid draws: ``demos`` ``(k, n, d)``, ``generated``
+    ``(n, d)`` and, if any, ``generalised``; none (an empty panel, with a warning) when its
+    ``trajectories.npz`` cannot be read or lacks them."""
+    empty: dict[str, np.ndarray] = {"demos": np.zeros((0, 2, 2)), "generated": np.zeros((0, 2))}
+    try:
+        saved = load_npz(job.folder / TRAJECTORIES_FILE, ("demos", "generated", "generalised"))
+    except NUMPY_READ_ERRORS as err:
+        log.warning("summary grid: %s cannot be read (%s)", job.folder / TRAJECTORIES_FILE, err)
+        return empty
+    shapes = {key: np.shape(value) for key, value in saved.items()}
+    if len(shapes.get("demos", ())) != 3 or len(shapes.get("generated", ())) != 2:
+        log.warning("summary grid: %s lacks demos or generated", job.folder / TRAJECTORIES_FILE)
+        return empty
+    return saved
+
+
 def plot_grid(jobs: Sequence[Job], spec: dict[str, Any], path: Path) -> bool:
     """Panels of trajectories: one row per ``panels`` combination, one column per method."""
     from lfdkit.plotting import pyplot
@@ -344,19 +390,17 @@ def plot_grid(jobs: Sequence[Job], spec: dict[str, Any], path: Path) -> bool:
                 and tuple(show(lookup(j.config, k)) for k in panel_keys) == combo
             ]
             for i, job in enumerate(matching):
-                with np.load(job.folder / TRAJECTORIES_FILE) as saved:
-                    if i == 0:
-                        for k, demo in enumerate(saved["demos"]):
-                            label = "demonstrations" if k == 0 else None
-                            ax.plot(demo[:, 0], demo[:, 1], color="0.7", lw=0.6, label=label)
-                        ax.plot(
-                            *saved["generated"][:, :2].T, color="tab:red", lw=1.4, label="learned"
-                        )
-                    if "generalised" in saved.files:
-                        generalised = saved["generalised"][:, :2]
-                        label = "generalised" if i == 0 else None
-                        ax.plot(*generalised.T, color="tab:blue", lw=1.2, ls="--", label=label)
-                        ax.plot(*generalised[-1], "x", color="tab:blue", ms=5)
+                saved = _drawn(job)
+                if i == 0:
+                    for k, demo in enumerate(saved["demos"]):
+                        label = "demonstrations" if k == 0 else None
+                        ax.plot(demo[:, 0], demo[:, 1], color="0.7", lw=0.6, label=label)
+                    ax.plot(*saved["generated"][:, :2].T, color="tab:red", lw=1.4, label="learned")
+                if "generalised" in saved:
+                    generalised = saved["generalised"][:, :2]
+                    label = "generalised" if i == 0 else None
+                    ax.plot(*generalised.T, color="tab:blue", lw=1.2, ls="--", label=label)
+                    ax.plot(*generalised[-1], "x", color="tab:blue", ms=5)
             if r == 0 and c == 0:
                 ax.legend(loc="best", fontsize=7)
             ax.set_aspect("equal", adjustable="datalim")
@@ -396,7 +440,7 @@ def main(argv: list[str]) -> int:
     parser.add_argument("directory", type=Path, help="the multirun directory (its job folders)")
     args = parser.parse_args(argv)
     print(write_summary(args.directory), end="")
-    print(f"written to {args.directory}: {', '.join(SUMMARY_FILES)}")
+    print(printable(f"written to {args.directory}: {', '.join(SUMMARY_FILES)}"))
     return 0
 
 
@@ -410,7 +454,7 @@ class SummaryCallback(Callback):
         sweep_dir = Path(str(config.hydra.sweep.dir))
         try:
             write_summary(sweep_dir)
-        except DataError as err:
+        except LfdError as err:
             log.error("no multirun summary written: %s", err)
             return
         log.info("multirun summary in %s", sweep_dir / "summary.md")
