@@ -7,15 +7,16 @@ a hang, data written outside the run dir, or a result that claims what it does n
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import os
 import shutil
-import signal
 import subprocess
 import sys
+import threading
 import zipfile
-from collections.abc import Iterator
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -30,20 +31,32 @@ LINE = np.column_stack([np.linspace(0.0, 10.0, 30), np.linspace(0.0, 5.0, 30) **
 MEAN_RUN = ["learner=mean", "generaliser=none", "robot=none", "preprocess=planar"]
 
 
-@pytest.fixture
-def no_hang() -> Iterator[None]:
-    """Fail the test (instead of waiting forever) when its body blocks for 20 s."""
+def _within(
+    call: Callable[[], object], fifos: tuple[Path, ...] = (), seconds: float = 20
+) -> object:
+    """``call()``, run in a thread: a call that blocks for ``seconds`` (waiting on one of the
+    ``fifos``: a C library's ``open`` cannot be interrupted) fails the test, after the FIFOs
+    are opened for writing to let the thread go."""
+    outcome: dict[str, object] = {}
 
-    def expired(signum: int, frame: object) -> None:
-        raise TimeoutError("blocked for 20 s (waiting on a FIFO?)")
+    def target() -> None:
+        try:
+            outcome["value"] = call()
+        except BaseException as err:  # handed to the test's thread
+            outcome["error"] = err
 
-    previous = signal.signal(signal.SIGALRM, expired)
-    signal.alarm(20)
-    try:
-        yield
-    finally:
-        signal.alarm(0)
-        signal.signal(signal.SIGALRM, previous)
+    thread = threading.Thread(target=target, daemon=True)
+    thread.start()
+    thread.join(seconds)
+    if thread.is_alive():
+        for fifo in fifos:
+            with contextlib.suppress(OSError):
+                os.close(os.open(fifo, os.O_WRONLY | os.O_NONBLOCK))
+        thread.join(5)
+        pytest.fail(f"blocked for {seconds} s, waiting on {[str(f) for f in fifos]}")
+    if "error" in outcome:
+        raise outcome["error"]  # type: ignore[misc]
+    return outcome.get("value")
 
 
 def _plant(path: Path, kind: str, victim: Path) -> None:
@@ -68,25 +81,27 @@ def _demos(folder: Path, n: int = 2, label: str = "A") -> Path:
 
 @pytest.mark.parametrize("kind", ["symlink", "folder", "fifo"])
 def test_a_lock_file_that_is_no_file_is_refused_not_written_through(
-    tmp_path: Path, kind: str, no_hang: None
+    tmp_path: Path, kind: str
 ) -> None:
     out = tmp_path / "run"
     out.mkdir()
     victim = tmp_path / "precious.txt"
     victim.write_text("precious")
     _plant(out / report.LOCK_FILE, kind, victim)
-    with (
-        pytest.raises(OutputError, match=f"{out / report.LOCK_FILE} is a") as caught,
-        report.claim(out),
-    ):
-        pass
+
+    def claim() -> None:
+        with report.claim(out):
+            pass
+
+    with pytest.raises(OutputError, match=f"{out / report.LOCK_FILE} is a") as caught:
+        _within(claim, (out / report.LOCK_FILE,))
     assert "\n" not in str(caught.value)
     assert victim.read_text() == "precious"
 
 
 @pytest.mark.parametrize("kind", ["symlink", "folder", "fifo"])
 def test_atomic_writes_never_follow_a_link_or_replace_a_foreign_file(
-    tmp_path: Path, kind: str, no_hang: None
+    tmp_path: Path, kind: str
 ) -> None:
     from lfdkit.atomic import write_text
 
@@ -95,7 +110,7 @@ def test_atomic_writes_never_follow_a_link_or_replace_a_foreign_file(
     target = tmp_path / "metrics.json"
     _plant(target, kind, victim)
     with pytest.raises(OutputError, match=f"{target} is a"):
-        write_text(target, "{}")
+        _within(lambda: write_text(target, "{}"), (target,))
     assert victim.read_text() == "precious"
     # A link planted under the temporary name (it is predictable: .NAME.PID.tmp.SUFFIX) is
     # replaced by a file of lfdkit's own, not written through.
@@ -171,30 +186,31 @@ def _copy(run: Path, tmp_path: Path) -> Path:
 )
 @pytest.mark.parametrize("kind", ["fifo", "folder"])
 def test_a_checkpoint_file_that_is_no_file_is_named_not_waited_on(
-    request: pytest.FixtureRequest,
+    gan_run: Path,
+    mean_run: Path,
     tmp_path: Path,
     run_name: str,
     file: str,
     kind: str,
-    no_hang: None,
 ) -> None:
-    run = _copy(request.getfixturevalue(run_name), tmp_path)
+    run = _copy(gan_run if run_name == "gan_run" else mean_run, tmp_path)
     (run / file).unlink()
     _plant(run / file, kind, run)
     with pytest.raises(CheckpointError) as caught:
-        Pipeline.from_run_dir(run)
+        _within(lambda: Pipeline.from_run_dir(run), (run / file,))
     message = str(caught.value)
     assert str(run / file) in message and "\n" not in message, message
-    assert ("FIFO" if kind == "fifo" else "folder") in message
+    found = "a FIFO (named pipe)" if kind == "fifo" else "a folder"
+    assert f"{found}, not a regular file" in message, message
 
 
 def test_report_files_that_are_no_files_are_not_finished_reports(
-    mean_run: Path, tmp_path: Path, no_hang: None
+    mean_run: Path, tmp_path: Path
 ) -> None:
     run = _copy(mean_run, tmp_path)
     (run / "metrics.json").unlink()
     os.mkfifo(run / "metrics.json")
-    assert report.status(run) == report.DAMAGED
+    assert _within(lambda: report.status(run), (run / "metrics.json",)) == report.DAMAGED
     with pytest.raises(DataError, match="not a finished report"):
         report.read(run)
 

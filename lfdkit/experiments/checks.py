@@ -17,7 +17,7 @@ import os
 import socket
 from collections.abc import Iterator, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeGuard
 
 from lfdkit.errors import ConfigError
 
@@ -41,7 +41,7 @@ def _plain(node: Any) -> dict[str, Any]:
 
     if isinstance(node, DictConfig):
         plain = OmegaConf.to_container(node, resolve=False)
-        return plain if isinstance(plain, dict) else {}
+        return {str(k): v for k, v in plain.items()} if isinstance(plain, dict) else {}
     return dict(node) if isinstance(node, Mapping) else {}
 
 
@@ -98,7 +98,8 @@ def check_launcher(launcher: dict[str, Any]) -> None:
         check_ray_address(init.get("address"))
 
 
-def _real(value: Any) -> bool:
+def _real(value: Any) -> TypeGuard[float]:
+    """Whether ``value`` is a finite real number (not a boolean)."""
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
@@ -197,13 +198,13 @@ def check_search_space(where: str, override: str) -> None:
                     f"two finite numbers with low <= high{scale}; got low={low}, high={high}"
                 )
         elif isinstance(space, RangeSweep):
-            values = [space.start, space.stop, space.step]
-            if not all(_real(v) for v in values) or space.step == 0:
+            start, stop, step = space.start, space.stop, space.step
+            if not (_real(start) and _real(stop) and _real(step)) or step == 0:
                 raise ConfigError(f"{where}: {override.split('=', 1)[1]!r} needs a nonzero step")
-            if (space.stop - space.start) * space.step <= 0:
+            if (stop - start) * step <= 0:
                 raise ConfigError(
-                    f"{where}: {override.split('=', 1)[1]!r} holds no value (start {space.start}, "
-                    f"stop {space.stop}, step {space.step})"
+                    f"{where}: {override.split('=', 1)[1]!r} holds no value (start {start}, "
+                    f"stop {stop}, step {step})"
                 )
         elif isinstance(space, ChoiceSweep) and not space.list:
             raise ConfigError(f"{where}: {override!r} offers no value")

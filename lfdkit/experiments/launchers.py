@@ -172,11 +172,11 @@ def _take_over(path: Path, owner: dict[str, Any]) -> int:
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except BlockingIOError:
-        other = sweep_owner(sweep_dir) or {}
+        alive = sweep_owner(sweep_dir) or {}
         os.close(fd)
         raise ConfigError(
-            f"{sweep_dir} belongs to another multirun (pid {other.get('pid')} on "
-            f"{other.get('host')}, started {other.get('started')}, still running); {SWEEP_HINT}"
+            f"{sweep_dir} belongs to another multirun (pid {alive.get('pid')} on "
+            f"{alive.get('host')}, started {alive.get('started')}, still running); {SWEEP_HINT}"
         ) from None
     other, problem = read_owner(sweep_dir)
     if other is None or other.get("ended"):
