@@ -69,6 +69,14 @@ def check_target(path: Path | str, folder: bool = False) -> None:
         raise in_the_way(path, kind_of(mode), "folder" if folder else "file")
 
 
+def remove_own(path: Path | str) -> None:
+    """Remove the file ``path`` lfdkit wrote (an earlier run's report), if there is one;
+    :class:`OutputError` when something else stands there (a link, a folder, a FIFO): it is
+    not lfdkit's to remove, nor to write over later."""
+    check_target(path)
+    Path(path).unlink(missing_ok=True)
+
+
 def own_folder(path: Path | str) -> Path:
     """``path`` created as a folder of lfdkit's own (with its parents); :class:`OutputError`
     when a link or a file stands there."""

@@ -180,6 +180,7 @@ def run_job(cfg: Any) -> float | None:
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
 
+    from lfdkit.atomic import remove_own
     from lfdkit.experiments.launchers import stamp_job
     from lfdkit.interrupt import RunInterrupted
     from lfdkit.pipeline import Pipeline
@@ -193,7 +194,7 @@ def run_job(cfg: Any) -> float | None:
     _RUN_DIR, _IN_PLACE = out, multirun
     try:
         with claim(out):  # another live run in this dir: stop before touching its files
-            (out / ERROR_FILE).unlink(missing_ok=True)  # left by an earlier run into this dir
+            remove_own(out / ERROR_FILE)  # left by an earlier run into this dir
             if multirun:
                 stamp_job(Path(hydra_cfg.sweep.dir), out)
             try:

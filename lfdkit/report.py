@@ -41,6 +41,7 @@ from lfdkit.atomic import (
     in_the_way,
     kind_of,
     own_folder,
+    remove_own,
     remove_stale,
     replace_folder,
     unwritable,
@@ -285,7 +286,7 @@ def write(pipeline: Pipeline, result: RunResult) -> None:
         raise ValueError("report.write needs a result with an output_dir")
     out = Path(result.output_dir)
     out.mkdir(parents=True, exist_ok=True)
-    (out / METRICS_FILE).unlink(missing_ok=True)  # a rerun into the same dir is unfinished
+    remove_own(out / METRICS_FILE)  # a rerun into the same dir is unfinished
     bad = unscored(result.metrics)
     if bad:
         shown = ", ".join(f"{key} = {flatten(result.metrics)[key]}" for key in bad[:4])

@@ -121,6 +121,24 @@ def test_atomic_writes_never_follow_a_link_or_replace_a_foreign_file(
     assert not other.is_symlink()
 
 
+@pytest.mark.parametrize(
+    "name", ["metrics.json", "config.yaml", "trajectories.npz", "preprocess_state.npz"]
+)
+@pytest.mark.parametrize("kind", ["symlink", "folder", "fifo"])
+def test_a_report_file_where_something_else_stands_is_refused(
+    cfg, tmp_path: Path, name: str, kind: str
+) -> None:
+    out = tmp_path / "run"
+    out.mkdir()
+    victim = tmp_path / "precious.txt"
+    victim.write_text("precious")
+    _plant(out / name, kind, victim)
+    pipeline = Pipeline.from_config(cfg(*MEAN_RUN, "timing_repeats=1"), out)
+    with pytest.raises(OutputError, match=f"{out / name} is a"):
+        _within(pipeline.run, (out / name,))
+    assert victim.read_text() == "precious" and report.status(out) != report.COMPLETE
+
+
 def test_a_learner_folder_that_is_a_link_is_not_replaced(cfg, tmp_path: Path) -> None:
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
@@ -286,6 +304,7 @@ def _edit_meta(path: Path, key: str, value: object) -> None:
         ("output_points", [10**10], "'output_points' [0] = 10000000000 points would take"),
         ("durations", [-1.0], "'durations' [0] should be a finite number > 0"),
         ("durations", [0.0], "'durations' [0] should be a finite number > 0"),
+        ("labels", ["7", "7"], "'labels' names a class twice"),
     ],
 )
 def test_a_hand_edited_gan_meta_is_blamed_with_its_key(

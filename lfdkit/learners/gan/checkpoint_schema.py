@@ -203,11 +203,19 @@ def validate(data: Any, schema: Schema, path: Path, what: str) -> None:
 
 
 def _same_lengths(
-    meta: dict[str, Any], params: dict[str, Any], n_labels: int, path: Path, what: str, prefix: str
+    meta: dict[str, Any],
+    params: dict[str, Any],
+    labels: list[Any],
+    path: Path,
+    what: str,
+    prefix: str,
 ) -> None:
-    """The per-class lists have one entry per label, the centre one coordinate per dim, and
-    each class's output length fits in memory (the resampling matrix to it is ``(points,
-    n_points)`` float64)."""
+    """Each class is named once, the per-class lists have one entry per class, the centre one
+    coordinate per dim, and each class's output length fits in memory (the resampling matrix
+    to it is ``(points, n_points)`` float64)."""
+    n_labels = len(labels)
+    if len(set(labels)) != n_labels:
+        raise damaged(path, what, "labels", f"names a class twice: {labels}")
     for key in ("durations", "output_points"):
         if len(meta[key]) != n_labels:
             raise damaged(
@@ -378,7 +386,7 @@ def validate_learner(meta: Any, path: Path) -> None:
             f"learner={other}"
         )
     validate(meta, LEARNER_META, path, what)
-    _same_lengths(meta, meta["params"], len(meta["labels"]), path, what, "")
+    _same_lengths(meta, meta["params"], meta["labels"], path, what, "")
 
 
 def validate_weights(weights: Any, meta: dict[str, Any], path: Path) -> None:
@@ -396,7 +404,7 @@ def validate_training(payload: Any, path: Path) -> None:
     networks and optimisers have the shapes its parameters describe."""
     what = "GAN training checkpoint"
     validate(payload, TRAINING, path, what)
-    _same_lengths(payload["meta"], payload["params"], len(payload["labels"]), path, what, "meta.")
+    _same_lengths(payload["meta"], payload["params"], payload["labels"], path, what, "meta.")
     shapes = _network_shapes(payload["params"], len(payload["labels"]), payload["meta"]["n_dims"])
     trainer = payload["snapshot"]["trainer"]
     _weights_fit(trainer["G"], shapes["generator"], "snapshot.trainer.G", path, what)
