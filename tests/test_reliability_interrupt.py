@@ -326,6 +326,7 @@ def test_the_printed_resume_command_survives_the_shell(monkeypatch: pytest.Monke
     from types import SimpleNamespace
 
     from hydra.core.hydra_config import HydraConfig
+    from hydra.core.override_parser.overrides_parser import OverridesParser
 
     from lfdkit import cli
 
@@ -334,13 +335,14 @@ def test_the_printed_resume_command_survives_the_shell(monkeypatch: pytest.Monke
         HydraConfig, "get", lambda: SimpleNamespace(overrides=SimpleNamespace(task=task))
     )
     monkeypatch.setattr(cli, "_IN_PLACE", True)
-    out = Path("/data/my runs/it's/0")
+    out = Path("/data/my runs, copy/it's/0")
     hint = cli._resume_hint(out)
     assert hint.startswith("resume with: ")
-    assert shlex.split(hint.removeprefix("resume with: ")) == [
-        "lfdkit",
-        "dataset.shape=[7,A]",
-        "dataset.units=my mm",
-        f"learner.resume={out}",
-        f"hydra.run.dir={out}",
-    ]
+    words = shlex.split(hint.removeprefix("resume with: "))
+    assert words[:3] == ["lfdkit", "dataset.shape=[7,A]", "dataset.units=my mm"]
+    # the run dir is quoted for Hydra's grammar too: its comma makes no sweep, its quote no error
+    parser = OverridesParser.create()
+    for word, key in zip(words[3:], ["learner.resume", "hydra.run.dir"], strict=True):
+        parsed = parser.parse_override(word)
+        assert parsed.get_key_element() == key and not parsed.is_sweep_override()
+        assert parsed.value() == str(out)
