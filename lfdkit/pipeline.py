@@ -17,13 +17,16 @@ from typing import Any
 
 import numpy as np
 
-from lfdkit.config import plugin_entries, plugin_params, to_plain
+from lfdkit.budget import check_memory, trajectory_bytes
+from lfdkit.config import PLUGIN_GROUPS, override, plugin_entries, plugin_params, to_plain
 from lfdkit.discovery import untrusted
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.evaluation import median_ms, score, score_generalisation
 from lfdkit.filters.resample import resample_demo
 from lfdkit.interrupt import RunInterrupted
 from lfdkit.learners.base import Learner
+from lfdkit.reading import read_yaml
+from lfdkit.registry import METRICS
 from lfdkit.robots.base import Execution
 from lfdkit.rundir import (
     CONFIG_FILE,
@@ -71,6 +74,30 @@ def split_demos(demos: DemoSet, n_test: int) -> tuple[DemoSet, DemoSet | None]:
     return demos.replace(train), demos.replace(test)
 
 
+def read_run_config(run_dir: Path) -> dict[str, Any]:
+    """The ``config.yaml`` of ``run_dir``; :class:`CheckpointError` naming the file, and the
+    key, when it is missing, not YAML, or not a config with a plugin per group."""
+    config_file = run_dir / CONFIG_FILE
+    try:
+        cfg = read_yaml(config_file)
+    except (OSError, ValueError) as err:
+        raise CheckpointError(f"{run_dir} is not an lfdkit run directory: {err}") from err
+    if not isinstance(cfg, dict):
+        raise CheckpointError(
+            f"{config_file} is damaged: it holds {type(cfg).__name__} {str(cfg)[:40]!r}, not a "
+            "config mapping; re-run the run that wrote it"
+        )
+    for group in PLUGIN_GROUPS:
+        node = cfg.get(group)
+        if not isinstance(node, dict) or not isinstance(node.get("name"), str):
+            found = "lacks it" if group not in cfg else f"has {group} = {str(node)[:40]!r}"
+            raise CheckpointError(
+                f"{config_file} is damaged: key '{group}' should be a mapping naming the "
+                f"plugin ({group}: {{name: ...}}), the file {found}; re-run the run that wrote it"
+            )
+    return cfg
+
+
 class Pipeline:
     """A configured run. ``cfg`` is the composed config (DictConfig or plain dict)."""
 
@@ -110,19 +137,14 @@ class Pipeline:
         A run dir's ``config.yaml`` may list ``plugins:``, and importing them runs their code:
         only plugins shipped with lfdkit are imported unless ``trust_plugins=True`` says that
         whoever wrote the run dir is trusted (a :class:`CheckpointError` names them)."""
-        import yaml
-
         from lfdkit import report
 
         run_dir = Path(run_dir)
-        try:
-            cfg = yaml.safe_load((run_dir / CONFIG_FILE).read_text())
-        except OSError as err:
-            raise CheckpointError(f"{run_dir} is not an lfdkit run directory: {err}") from err
+        cfg = read_run_config(run_dir)
         state = report.status(run_dir)
         if state != report.COMPLETE:
             hint = (
-                f"; continue its training with learner.resume={run_dir}"
+                f"; continue its training with {override('learner.resume', run_dir)}"
                 if (run_dir / TRAINING_CHECKPOINT).is_file()
                 else ""
             )
@@ -135,7 +157,13 @@ class Pipeline:
                 "Pipeline.from_run_dir(..., trust_plugins=True)"
             )
         cfg["learner"]["checkpoint"] = str(run_dir / LEARNER_DIR)
-        pipeline = cls(cfg)
+        try:
+            pipeline = cls(cfg)
+        except ConfigError as err:
+            raise CheckpointError(
+                f"{run_dir / CONFIG_FILE} holds a config lfdkit cannot build ({err}); it was "
+                "edited or written by another lfdkit version: re-run the run that wrote it"
+            ) from err
         pipeline.chain.load(run_dir / PREPROCESS_STATE)
         pipeline.learner = pipeline.learner_cls.load(run_dir / LEARNER_DIR)
         pipeline.fitted = True
@@ -167,6 +195,7 @@ class Pipeline:
         if wanted is not None and str(wanted) not in labels:
             raise ConfigError(f"label={wanted!r} is not in the data; its classes: {labels}")
         split_demos(self.raw, self.n_test)
+        self._check_memory()
         if self.generaliser.active:
             # Points derived from the demonstrations are derived from the raw ones here (the
             # preprocessed ones differ by the outliers clipped: far less than the arm's reach).
@@ -182,6 +211,35 @@ class Pipeline:
                     except DataError as err:
                         raise DataError(f"task.{key} = {point.round(6).tolist()}: {err}") from err
         return self
+
+    def _check_memory(self) -> None:
+        """Refuse, before anything trains, a run whose trajectories or scores cannot fit in
+        memory (:func:`lfdkit.budget.check_memory`): the demonstrations, held in a few copies
+        at their longest (the stages' ``output_points``: a resampling filter, the
+        representation, the learner), and each metric's peak on trajectories of that length
+        (DTW of two 100,000-point demonstrations: 150 GiB)."""
+        assert self.raw is not None
+        longest = max(demo.n_points for demo in self.raw)
+        n_points = self.representation.output_points(self.chain.output_points(longest))
+        if self.learner is not None:  # (a checkpoint's learner is known once loaded)
+            n_points = self.learner.output_points(n_points)
+        held = max(longest, n_points)
+        remedy = "resample them (preprocess.filters.resample.n_points) or lower learner.n_points"
+        check_memory(
+            trajectory_bytes(len(self.raw) * held, self.raw.n_dims, copies=6),
+            f"the run's {len(self.raw)} demonstrations of up to {held} points",
+            remedy,
+        )
+        scored = dict(self.metrics)
+        if self.generaliser.active or self.robot.active:  # both are scored by dca, procrustes
+            scored.update({name: METRICS.build(name) for name in ("dca", "procrustes")})
+        for name, metric in scored.items():
+            check_memory(
+                metric.peak_bytes(n_points, n_points),
+                f"metric '{name}' on the run's {n_points}-point trajectories",
+                "resample the demonstrations (preprocess.filters.resample.n_points), lower "
+                f"learner.n_points or leave '{name}' out of metrics",
+            )
 
     def fit(self) -> Pipeline:
         """Load, split, preprocess, represent and learn (or load the learner checkpoint)."""
@@ -356,13 +414,14 @@ class Pipeline:
         import yaml
 
         from lfdkit import report
+        from lfdkit.atomic import remove_own
 
         if output_dir is not None:
             self.output_dir = Path(output_dir)
         if self.output_dir is None:
             return self._run()
         with report.claim(self.output_dir):
-            (self.output_dir / METRICS_FILE).unlink(missing_ok=True)  # not final yet
+            remove_own(self.output_dir / METRICS_FILE)  # not final yet
             report.write_text_atomic(
                 self.output_dir / CONFIG_FILE, yaml.safe_dump(self.cfg, sort_keys=False)
             )

@@ -33,6 +33,9 @@ class Plugin:
     Config: ClassVar[type[Config]] = Config
     #: Whether ``Config`` was made from a constructor's signature (a plugin that declares none).
     signature_config: ClassVar[bool] = False
+    #: The floating-point type the plugin computes in: ``float32`` holds its float parameters
+    #: to float32's range (:func:`lfdkit.schema.precision_problem`).
+    precision: ClassVar[str] = "float64"
 
     def __init__(self, *args: Any, **params: Any) -> None:
         """``Plugin(config)`` takes an instance of the plugin's ``Config``; ``Plugin(**params)``
@@ -75,6 +78,12 @@ class Plugin:
             value = dataclasses.replace(config, **{name: value})
             name = "config"
         object.__setattr__(self, name, value)
+
+    def output_points(self, n_points: int) -> int:
+        """How many points the trajectories this plugin passes on have, for inputs of
+        ``n_points`` (the run's memory estimate, :meth:`lfdkit.Pipeline.validate`): the same
+        by default; a stage that resamples says so."""
+        return n_points
 
     def set_output_dir(self, folder: Path) -> None:
         """The run's output dir, for a plugin that writes files of its own there (the GAN's
