@@ -63,6 +63,7 @@ VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
     "with-template": ("gan", {"template": True}),
     "no-reconstruction": ("gan", {"alpha_reconstruction": 0.0}),
     "with-instance-noise": ("gan", {"instance_noise": 10.0}),
+    "gaussian-latent": ("gan", {"latent": "gaussian"}),
     "gan_paper": ("gan_paper", {}),
     "mean": ("mean", {}),
     "promp": ("promp", {}),
@@ -286,12 +287,13 @@ def main(argv: list[str]) -> int:
         with open(path) as handle:
             rows += json.load(handle)
     done = {(r["variant"], r["shape"], r["sigma"], r["seed"]) for r in rows}
+    # Variant by variant (in the order given), so a long run's first variants finish first.
     tasks = [
         (v, shape, sigma, seed, args.samples, VARIANTS)
+        for v in args.variants
         for seed in args.seeds
         for sigma in args.sigmas
         for shape in args.shapes
-        for v in args.variants
         if (v, shape, sigma, seed) not in done
     ]
     started = time.perf_counter()

@@ -128,7 +128,9 @@ class GanConfig(Config):
         "of as many more samples with its nearest real trajectory (holds samples onto the "
         "demonstrations)",
     )
-    latent_draws: int = param(8, "samples drawn per real trajectory under pairing nearest", ge=1)
+    latent_draws: int = param(
+        8, "samples drawn per real trajectory under pairing cover or nearest", ge=1
+    )
     latent: Literal["gaussian", "mixture"] = param(
         "mixture",
         "distribution of the latent vectors: gaussian (standard normal) or mixture (one of "

@@ -593,7 +593,7 @@ class GanLearner(Learner):
     ) -> np.ndarray:
         """``n`` distinct trajectories ``(n, n_points, n_dims)`` of class ``label``, one per
         latent vector drawn with ``seed`` (all the same when ``latent_dim`` is 0). The latent
-        noise is scaled by ``temperature`` (``None``: the learner's ``temperature``, 0.5 by
+        noise is scaled by ``temperature`` (``None``: the learner's ``temperature``, 1 by
         default; 1: the distribution trained on; 0: only the ``latent_dim`` codes)."""
         return self.generate_batch(label, n, n_points, seed, temperature)
 
