@@ -21,9 +21,9 @@ Euclidean distance of time-aligned samples, dataset units) and once with ``dtw``
 * ``mean->path``: distance from the method's ``generate()`` trajectory to its nearest demo, in
   radii (a trajectory that averages the paths is far from all of them).
 
-Methods: ``gan`` is the default GAN of ``conf/learner/gan.yaml`` (latent mixture, nearest
-pairing, samples at ``temperature`` 0.5; ``--gan temperature=1`` samples the training
-distribution) on the default Bezier representation (which does not mix demonstrations);
+Methods: ``gan`` is the default GAN (``lfdkit/learners/gan/config.py``: latent mixture, cover
+pairing, samples at ``temperature`` 1, the training distribution; ``--gan temperature=0.5``
+keeps them to the middle of the latent mass) on the default Bezier representation (which does not mix demonstrations);
 ``gan-random`` the same GAN with random pairing and Gaussian latent noise (the approach that put
 most samples between the paths); ``promp`` draws from its weight distribution; ``mean`` has one
 trajectory, repeated.

@@ -7,7 +7,7 @@
 # `lfdkit experiment=quick` is the 2D mean-learner run of a few seconds.
 defaults:
   - dataset: handwriting_3d
-  - preprocess: robot3d
+  - preprocess: auto
   - representation: bezier
   - learner: gan
   - generaliser: affine

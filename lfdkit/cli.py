@@ -5,7 +5,8 @@ every other Hydra flag work); a few sub-commands do other jobs:
 
 * ``lfdkit plugins [OVERRIDES...]``: every registered name per interface;
 * ``lfdkit summary MULTIRUN_DIR``: rebuild an experiment's summary table;
-* ``lfdkit record ...``: record demonstrations on the simulated UR5e.
+* ``lfdkit record ...``: record demonstrations on the simulated UR5e;
+* ``lfdkit --version``: lfdkit's version.
 """
 
 from __future__ import annotations
@@ -364,6 +365,11 @@ def _first_of_each_sweep(argv: list[str]) -> list[str] | None:
 
 
 def _main(argv: list[str]) -> int | None:
+    if argv in (["--version"], ["-V"]):  # lfdkit's own (Hydra's --version names Hydra's)
+        from lfdkit import __version__
+
+        print(f"lfdkit {__version__}")
+        return 0
     if argv and argv[0] in COMMANDS:
         module, _, function = COMMANDS[argv[0]].partition(":")
         try:

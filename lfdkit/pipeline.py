@@ -258,6 +258,13 @@ class Pipeline:
         steps = " -> ".join(name for name, _ in self.chain) or "none"
         log.info("preprocessing: %s", steps)
         self.train = self.chain.fit_transform(train_raw)
+        for step, n_dims in self.chain.skipped:
+            log.info(
+                "preprocessing: step '%s' left out (it runs on %s-D input; this is %d-D)",
+                step,
+                "/".join(map(str, self.chain.dims[step] or ())),
+                n_dims,
+            )
         self.clean_train = self.chain.transform(train_raw)
         self.test = None if test_raw is None else self.chain.transform(test_raw)
         self._share_output_dir()
@@ -496,7 +503,8 @@ class Pipeline:
             self.execution = execution
         result = RunResult(self.output_dir, metrics, trajectories, label)
         if self.output_dir is not None:
-            log.info("writing the report and figures")
+            figures = (self.cfg.get("report") or {}).get("figures", True)
+            log.info("writing the report%s", " and figures" if figures else "")
             report.write(self, result)
         return result
 

@@ -100,3 +100,13 @@ def test_plugins_listing_and_help(tmp_path: Path) -> None:
     helped = run_cli(["--help"], tmp_path)
     assert helped.returncode == 0 and "lfdkit plugins" in helped.stdout
     assert "dataset: files, handwriting, handwriting_3d, lasa" in helped.stdout
+
+
+def test_version_is_lfdkits(tmp_path: Path) -> None:
+    from importlib.metadata import version
+
+    import lfdkit
+
+    done = run_cli(["--version"], tmp_path, base=())
+    assert done.returncode == 0 and done.stdout.strip() == f"lfdkit {lfdkit.__version__}"
+    assert version("lfdkit") == lfdkit.__version__  # the installed metadata reads the same

@@ -2,9 +2,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import yaml
+from conftest import ROOT
 
 from lfdkit.datasets.handwriting import HandwritingDataset
-from lfdkit.errors import ConfigError, DataError, PluginError
+from lfdkit.errors import CheckpointError, ConfigError, DataError, PluginError
 from lfdkit.filters.chain import FilterChain
 from lfdkit.filters.mad import MadFilter, mad_bounds
 from lfdkit.filters.normalize import NormalizeFilter
@@ -114,3 +116,46 @@ def test_normalize_and_chain_are_invertible() -> None:
     )
     with pytest.raises(PluginError, match="unknown filter .nope."):
         FilterChain.from_config({"nope": {}})
+
+
+def test_a_step_with_dims_runs_only_on_those_dimensions(tmp_path) -> None:
+    """``preprocess=auto`` (the default): the SVD plane step runs on 3-D recordings and is left
+    out for 2-D drawings, and a saved chain reloads with the steps that ran."""
+    config = yaml.safe_load((ROOT / "conf" / "preprocess" / "auto.yaml").read_text())["filters"]
+    flat = HandwritingDataset(n_demos=2).load()
+    chain = FilterChain.from_config(config)
+    out = chain.fit_transform(flat)
+    assert out.n_dims == 2 and chain.skipped == [("svd_plane", 2)]
+    assert [name for name, _ in chain] == ["mad", "resample", "normalize"]
+    chain.save(tmp_path / "state.npz")
+    again = FilterChain.from_config(config)
+    again.load(tmp_path / "state.npz")
+    np.testing.assert_array_equal(
+        again.forward(flat[0].positions), chain.forward(flat[0].positions)
+    )
+    recorded = FilterChain.from_config(config)
+    assert recorded.fit_transform(HandwritingDataset(n_demos=2, as_3d=True).load()).n_dims == 2
+    assert recorded.skipped == [] and recorded.find("svd_plane") is not None
+    # A state that left out a step without dims is another chain's.
+    plain = FilterChain.from_config({k: v for k, v in config.items() if k != "mad"})
+    plain.fit_transform(flat)
+    plain.save(tmp_path / "plain.npz")
+    with pytest.raises(CheckpointError, match="written by the chain"):
+        FilterChain.from_config(config).load(tmp_path / "plain.npz")
+    for bad in ("3", [], [0], [True], {"a": 3}):
+        with pytest.raises(ConfigError, match="dims must be a list"):
+            FilterChain.from_config({"svd_plane": {"dims": bad}})
+
+
+def test_the_default_preprocessing_takes_2d_data(tmp_path) -> None:
+    """``lfdkit dataset=lasa`` with the default config (3-D chain) runs on 2-D data."""
+    from lfdkit.config import compose as compose_config
+    from lfdkit.pipeline import Pipeline
+
+    config = compose_config(
+        ["dataset=lasa", "learner=mean", "robot=none", "generaliser=none", "report.figures=false"]
+    )
+    result = Pipeline.from_config(config, tmp_path / "run").run()
+    assert result.metrics["reproduction"]["dtw"] > 0
+    rebuilt = Pipeline.from_run_dir(tmp_path / "run")
+    assert [name for name, _ in rebuilt.chain] == ["mad", "resample", "normalize"]

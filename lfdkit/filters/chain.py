@@ -9,6 +9,11 @@ step id with a ``name:`` key (to use one filter twice)::
       resample: {n_points: 200}
       normalize: {mode: minmax}
 
+A step may carry ``dims: [3]``: it runs only when its input has one of those dimensions and
+is left out of the chain otherwise (``preprocess=auto``: the SVD plane step runs on 3-D
+recordings, not on 2-D drawings). Which steps ran is fixed when the chain is fitted and saved
+with its state.
+
 Override from the command line: ``preprocess.filters.mad.b=2.5``, drop a step with
 ``~preprocess.filters.mad``, append one with ``+preprocess.filters.savgol.window=21``.
 """
@@ -30,17 +35,46 @@ from lfdkit.types import DemoSet
 
 #: Key of the chain's :meth:`FilterChain.signature` in ``preprocess_state.npz``.
 STEPS_KEY = "__steps__"
+#: A step's key (beside its filter's parameters) naming the input dimensions it runs on.
+DIMS_KEY = "dims"
+
+
+def _dims(step: str, value: Any) -> tuple[int, ...] | None:
+    if value is None:
+        return None
+    values = [value] if isinstance(value, int) else value
+    if (
+        isinstance(values, (str, bytes, Mapping))
+        or not hasattr(values, "__iter__")
+        or not (values := list(values))
+        or not all(isinstance(v, int) and not isinstance(v, bool) and 1 <= v <= 64 for v in values)
+    ):
+        raise ConfigError(
+            f"preprocess step '{step}': dims must be a list of dimensions (1-64) the step runs "
+            f"on, e.g. preprocess.filters.{step}.dims=[3], got {value!r}"
+        )
+    return tuple(values)
 
 
 class FilterChain:
     """Filters applied in order; ``inverse`` undoes them in reverse order."""
 
-    def __init__(self, steps: list[tuple[str, Filter]]) -> None:
+    def __init__(
+        self,
+        steps: list[tuple[str, Filter]],
+        dims: Mapping[str, tuple[int, ...] | None] | None = None,
+    ) -> None:
+        #: The steps that run: every configured step until :meth:`fit_transform` leaves out
+        #: those whose ``dims`` do not hold their input's dimension.
         self.steps = steps
+        self.configured = list(steps)
+        self.dims = dict(dims or {})
+        #: ``(step, input dimension)`` of every step left out by the last fit.
+        self.skipped: list[tuple[str, int]] = []
 
     @classmethod
     def from_config(cls, filters: Mapping[str, Any] | None) -> FilterChain:
-        steps = []
+        steps, dims = [], {}
         for step, params in (filters or {}).items():
             if params is not None and not isinstance(params, Mapping):
                 raise ConfigError(
@@ -49,10 +83,11 @@ class FilterChain:
                 )
             params = dict(params or {})
             name = params.pop("name", step)
+            dims[str(step)] = _dims(str(step), params.pop(DIMS_KEY, None))
             for key in RESERVED_KEYS:
                 params.pop(key, None)
             steps.append((str(step), FILTERS.build(name, params)))
-        return cls(steps)
+        return cls(steps, dims)
 
     def __iter__(self):
         return iter(self.steps)
@@ -68,8 +103,17 @@ class FilterChain:
         return next((f for _, f in self.steps if f.registry_name == name), None)
 
     def fit_transform(self, demos: DemoSet) -> DemoSet:
-        for _, step in self.steps:
+        """Fit every step on the output of the one before; a step whose ``dims`` do not hold
+        its input's dimension is left out (:attr:`skipped`)."""
+        running, self.skipped = [], []
+        for name, step in self.configured:
+            allowed = self.dims.get(name)
+            if allowed is not None and demos.n_dims not in allowed:
+                self.skipped.append((name, demos.n_dims))
+                continue
             demos = step.fit_transform(demos)
+            running.append((name, step))
+        self.steps = running
         return demos
 
     def transform(self, demos: DemoSet, training: bool = False) -> DemoSet:
@@ -118,9 +162,22 @@ class FilterChain:
             f"config's chain is {self.signature()}"
         )
         if steps is not None and steps.tolist() != self.signature():
-            raise CheckpointError(
-                f"preprocessing state {path} was written by the chain {steps.tolist()}; {mismatch}"
-            )
+            # A fit may have left out steps with dims: the saved chain is then the configured
+            # one without some of those.
+            ran = [
+                (name, step)
+                for name, step in self.configured
+                if f"{name}:{step.registry_name}" in steps.tolist()
+            ]
+            left_out = {name for name, _ in self.configured} - {name for name, _ in ran}
+            if [f"{n}:{s.registry_name}" for n, s in ran] != steps.tolist() or any(
+                self.dims.get(name) is None for name in left_out
+            ):
+                raise CheckpointError(
+                    f"preprocessing state {path} was written by the chain {steps.tolist()}; "
+                    f"{mismatch}"
+                )
+            self.steps = ran
         states: dict[str, dict[str, np.ndarray]] = {name: {} for name, _ in self.steps}
         for stored, value in saved.items():
             name, _, key = stored.partition("/")

@@ -373,6 +373,9 @@ def train(
         initial=first - 1,
         total=cfg.epochs,
         disable=None if progress else True,
+        # No time left: the total is the cap, and the stop rule usually ends training well
+        # before it (median 114 of 300 epochs on the 30 LASA shapes), so an ETA would mislead.
+        bar_format="{desc}: {n_fmt}/{total_fmt} epochs at most [{elapsed}, {rate_fmt}{postfix}]",
     )
     for epoch in bar:
         epoch_started = time.perf_counter()
