@@ -156,7 +156,9 @@ def test_via_points_are_hit_in_order_and_pieces_join(sshape: Demonstration) -> N
     bounds = [0, *hits, len(result) - 1]
     anchors = [start, *via, goal]
     maps = [
-        fit_affine(sshape.positions[bounds[j] : bounds[j + 1] + 1], anchors[j], anchors[j + 1])
+        fit_affine(
+            sshape.positions[bounds[j] : bounds[j + 1] + 1], anchors[j], anchors[j + 1], "kept"
+        )
         for j in range(3)
     ]
     for j in range(3):
@@ -339,3 +341,14 @@ def test_closed_form_map_is_the_eq22_solution(off_chord: str, rng) -> None:
         np.testing.assert_allclose(fitted.linear, matrix[:, :2], rtol=1e-9, atol=1e-12)
         expected = points @ matrix[:, :2].T + matrix[:, 2]
         np.testing.assert_allclose(fitted.apply(points), expected, rtol=1e-9, atol=1e-8)
+
+
+def test_fit_affine_defaults_to_the_generalisers_default(sshape: Demonstration) -> None:
+    """One source for the paper's main choice: the function and the plugin agree."""
+    start, goal = np.array([0.0, 0.0]), np.array([300.0, 20.0])
+    points = sshape.positions
+    by_default = fit_affine(points, start, goal).apply(points)
+    plugin = AffineGeneraliser().generalise(sshape, start, goal).positions
+    np.testing.assert_allclose(by_default, plugin, atol=1e-9)
+    kept = fit_affine(points, start, goal, "kept").apply(points)
+    assert np.abs(kept - by_default).max() > 1.0  # the two choices differ on a longer chord

@@ -148,7 +148,7 @@ def fit_affine(
     points: np.ndarray,
     start: np.ndarray,
     goal: np.ndarray,
-    off_chord: Literal["kept", "scaled"] = "kept",
+    off_chord: Literal["kept", "scaled"] | None = None,
     normal: np.ndarray | None = None,
 ) -> AffineMap:
     """The map sending ``points[0]`` to ``start`` and ``points[-1]`` to ``goal`` (eq. 19-22).
@@ -156,9 +156,12 @@ def fit_affine(
     Args:
         points: ``(n_points, n_dims)`` trajectory, 2D or planar 3D, dataset units.
         start, goal: ``(n_dims,)`` new end points, same units.
-        off_chord: ``"kept"`` (paper) or ``"scaled"`` (similarity), see the module docstring.
+        off_chord: ``"kept"`` (paper) or ``"scaled"`` (similarity), see the module docstring;
+            ``None``: the ``affine`` generaliser's default (:class:`AffineConfig`).
         normal: for 3D, the unit normal of the trajectory's plane (:func:`plane_normal`).
     """
+    if off_chord is None:
+        off_chord = AffineConfig.__dataclass_fields__["off_chord"].default
     a = points[0]
     relative = points - a  # every length below is measured from the start: no offset left
     chord, new_chord = relative[-1], goal - start
