@@ -161,7 +161,7 @@ def fit_affine(
         normal: for 3D, the unit normal of the trajectory's plane (:func:`plane_normal`).
     """
     if off_chord is None:
-        off_chord = AffineConfig.__dataclass_fields__["off_chord"].default
+        off_chord = DEFAULT_OFF_CHORD
     a = points[0]
     relative = points - a  # every length below is measured from the start: no offset left
     chord, new_chord = relative[-1], goal - start
@@ -234,6 +234,10 @@ class AffineConfig(Config):
         "how the third point's distance from the chord follows the chord's length: scaled "
         "with it (a similarity map: the shape is kept at any size), or kept as eq. 21 reads",
     )
+
+
+#: :func:`fit_affine`'s default, the generaliser's (one source: :class:`AffineConfig`).
+DEFAULT_OFF_CHORD = AffineConfig().off_chord
 
 
 @GENERALISERS.register("affine", AffineConfig)
