@@ -20,7 +20,8 @@ from pathlib import Path
 from typing import Any
 
 from lfdkit.config import register_resolvers
-from lfdkit.errors import ConfigError, LfdError, one_line, printable
+from lfdkit.console import escape_logs, fail
+from lfdkit.errors import ConfigError, LfdError, one_line
 from lfdkit.rundir import ERROR_FILE, TRAINING_CHECKPOINT
 
 log = logging.getLogger("lfdkit")
@@ -42,33 +43,6 @@ COMMANDS = {
 }
 
 
-class EscapeForTerminal(logging.Filter):
-    """A handler filter that writes every character of a record's message that would act on
-    a terminal as its escape (:func:`lfdkit.errors.printable`): log lines name files, and a
-    file name may hold an escape sequence."""
-
-    def filter(self, record: logging.LogRecord) -> bool:
-        message = record.getMessage()
-        shown = printable(message)
-        if shown != message:
-            record.msg, record.args = shown, ()
-        return True
-
-
-def escape_logs() -> None:
-    """Add :class:`EscapeForTerminal` to each handler of the root logger (Hydra's console and
-    file handlers, configured by the time a job or a multirun starts); idempotent."""
-    for handler in logging.getLogger().handlers:
-        if not any(isinstance(f, EscapeForTerminal) for f in handler.filters):
-            handler.addFilter(EscapeForTerminal())
-
-
-def fail(message: str) -> int:
-    """Print ``message`` as one ``lfdkit: error:`` line; return exit code 2."""
-    print(f"lfdkit: error: {one_line(message)}", file=sys.stderr)
-    return 2
-
-
 def list_plugins(argv: list[str]) -> int:
     """Print every registered plugin name per interface, or, for each plugin named in
     ``argv`` (``lfdkit plugins gan``), its parameters: type, default and meaning.
@@ -79,7 +53,8 @@ def list_plugins(argv: list[str]) -> int:
     """
     from lfdkit.config import compose_checked, plugin_entries, project_root
     from lfdkit.discovery import SHIPPED_PREFIX, load_plugins
-    from lfdkit.registry import ALL, config_of, did_you_mean
+    from lfdkit.names import did_you_mean
+    from lfdkit.registry import ALL, config_of
     from lfdkit.schema import describe
 
     if any(arg in ("-h", "--help") for arg in argv):
@@ -296,7 +271,7 @@ _VALUE_FLAGS = (
 def _check_words(argv: list[str]) -> None:
     """A word that is neither a sub-command, an override, a flag nor a flag's value is a typo
     (Hydra would answer with its override grammar)."""
-    from lfdkit.registry import did_you_mean
+    from lfdkit.names import did_you_mean
 
     for index, word in enumerate(argv):
         if "=" in word or word.startswith(("-", "~", "+")):
@@ -315,7 +290,7 @@ def _check_words(argv: list[str]) -> None:
 def _check_group_sweep(key: str, values: list[str]) -> None:
     """Every option a sweep over the config group ``key`` names exists (``learner=gan,meen``)."""
     from lfdkit.config import config_dir
-    from lfdkit.registry import did_you_mean
+    from lfdkit.names import did_you_mean
 
     folder = config_dir() / key
     if not folder.is_dir():

@@ -105,7 +105,7 @@ def compose_checked(overrides: Sequence[str] = (), config_name: str = "config") 
     from hydra.errors import HydraException, MissingConfigException
     from omegaconf.errors import OmegaConfBaseException
 
-    from lfdkit.registry import did_you_mean
+    from lfdkit.names import did_you_mean
 
     try:
         return compose(overrides, config_name)
@@ -135,7 +135,7 @@ def _unknown_key_message(key: str, overrides: Sequence[str], config_name: str) -
     """``dataset has no key 'shap'. Did you mean 'dataset.shape'? Its keys: [...]``."""
     from omegaconf import DictConfig
 
-    from lfdkit.registry import did_you_mean
+    from lfdkit.names import did_you_mean
 
     rest = [o for o in overrides if not o.split("=", 1)[0].lstrip("~+").startswith(key)]
     parent_key, _, leaf = key.rpartition(".")

@@ -17,14 +17,13 @@ checked the same way.
 
 from __future__ import annotations
 
-import collections.abc as cabc
-import difflib
 import inspect
 import typing
 from collections.abc import Callable, Iterator, Mapping
 from typing import Any, Generic, TypeVar
 
 from lfdkit.errors import ConfigError, PluginError
+from lfdkit.names import closest, did_you_mean
 from lfdkit.schema import MAX_INT, MAX_SEED, Config, from_signature, value_problem
 
 if typing.TYPE_CHECKING:  # for the annotations only: importing lfdkit.registry stays light
@@ -49,19 +48,6 @@ __all__ = [
     "did_you_mean",
     "value_problem",
 ]
-
-
-def closest(name: str, options: cabc.Iterable[str]) -> str | None:
-    """The option most like ``name`` (case-insensitive), or ``None`` if none is close."""
-    lowered = {option.lower(): option for option in options}
-    match = difflib.get_close_matches(name.lower(), list(lowered), n=1)
-    return lowered[match[0]] if match else None
-
-
-def did_you_mean(name: str, options: cabc.Iterable[str], prefix: str = "") -> str:
-    """`` Did you mean '<prefix><closest option>'?``, or ``""`` when no option is close."""
-    close = closest(name, options)
-    return f" Did you mean '{prefix}{close}'?" if close else ""
 
 
 def _where(obj: object) -> str:

@@ -269,7 +269,7 @@ class Config:
         """The config for ``params`` (a config node's keys): unknown and missing keys are
         :class:`ConfigError` naming them (with the closest known key) and ``owner``, the
         plugin (default: the one the config is registered with)."""
-        from lfdkit.registry import did_you_mean
+        from lfdkit.names import did_you_mean
 
         owner = owner or cls._owner()
 

@@ -90,7 +90,7 @@ def task_settings(node: Any) -> dict[str, Any]:
         )
     unknown = sorted(set(node) - set(DEFAULTS))
     if unknown:
-        from lfdkit.registry import did_you_mean
+        from lfdkit.names import did_you_mean
 
         hint = did_you_mean(unknown[0], DEFAULTS, "task.")
         raise ConfigError(f"task has no key '{unknown[0]}'.{hint} Its keys: {sorted(DEFAULTS)}")

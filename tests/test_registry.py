@@ -1,6 +1,9 @@
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
+from conftest import ROOT
 
 from lfdkit.errors import ConfigError, PluginError
 from lfdkit.registry import FILTERS, LEARNERS, Registry
@@ -75,3 +78,30 @@ def test_missing_required_parameter() -> None:
 
 def test_builtin_names() -> None:
     assert "mean" in LEARNERS
+
+
+def _imports(module_file: Path) -> set[str]:
+    """Every module a file imports, at its top or inside a function."""
+    import ast
+
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(module_file.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            found |= {node.module, *(f"{node.module}.{a.name}" for a in node.names)}
+        elif isinstance(node, ast.Import):
+            found |= {a.name for a in node.names}
+    return found
+
+
+@pytest.mark.parametrize(
+    "lower,upper",
+    [("lfdkit/schema.py", "lfdkit.registry"), ("lfdkit/experiments", "lfdkit.cli")],
+)
+def test_no_import_cycle_between_layers(lower: str, upper: str) -> None:
+    """The schema is below the registry and the multirun machinery below the CLI: neither
+    imports the layer above it, even inside a function (shared helpers live in lfdkit.names
+    and lfdkit.console)."""
+    path = ROOT / lower
+    files = sorted(path.rglob("*.py")) if path.is_dir() else [path]
+    for file in files:
+        assert not {m for m in _imports(file) if m == upper or m.startswith(upper + ".")}, file

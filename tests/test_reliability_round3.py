@@ -889,7 +889,7 @@ def test_a_misconfigured_launcher_is_one_line_from_the_cli(tmp_path: Path) -> No
 def test_escape_sequences_reach_the_terminal_escaped(capsys: pytest.CaptureFixture[str]) -> None:
     import logging
 
-    from lfdkit.cli import EscapeForTerminal, fail
+    from lfdkit.console import EscapeForTerminal, fail
 
     assert fail("bad file /data/\x1b[2J\x1b]0;owned\x07A_1.csv\u202e") == 2
     shown = capsys.readouterr().err

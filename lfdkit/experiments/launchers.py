@@ -311,7 +311,7 @@ class FailedJobsCallback(Callback):
     """
 
     def on_multirun_start(self, config: Any, **kwargs: Any) -> None:
-        from lfdkit.cli import escape_logs, fail
+        from lfdkit.console import escape_logs, fail
         from lfdkit.experiments.checks import check_multirun
 
         escape_logs()
@@ -324,7 +324,7 @@ class FailedJobsCallback(Callback):
         _RUNNING = config
 
     def on_multirun_end(self, config: Any, **kwargs: Any) -> None:
-        from lfdkit.cli import fail
+        from lfdkit.console import fail
 
         global _RUNNING
         _RUNNING = None
@@ -370,7 +370,7 @@ def sweep_failures_reported() -> Iterator[None]:
 
 def _end_broken_sweep(config: Any, err: Exception) -> None:
     """End the multirun of ``config``, whose sweeper or launcher raised ``err``."""
-    from lfdkit.cli import fail
+    from lfdkit.console import fail
     from lfdkit.experiments.summary import write_summary
 
     global _RUNNING
