@@ -136,7 +136,7 @@ class Registry(Generic[T]):
         return (
             f"unknown {self.kind} '{name}'.{hint} Available {self.kind}s: {names}. "
             f"To add one, register a class with @{self.kind.upper()}S.register('{name}') in a "
-            "module listed under 'plugins:' in the config (see README, 'Writing a plugin')."
+            "module listed under 'plugins:' in the config (see docs/plugins.md, 'Writing plugins')."
         )
 
     def build(self, name: str, params: Mapping[str, Any] | None = None) -> T:
