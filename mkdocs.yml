@@ -9,6 +9,7 @@ theme:
 markdown_extensions:
   - admonition
   - tables
+  - pymdownx.superfences
   - toc:
       permalink: true
 plugins:
