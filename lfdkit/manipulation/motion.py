@@ -1,0 +1,212 @@
+"""Closed-loop Cartesian moves of the grip site under robosuite's absolute OSC.
+
+A :class:`Driver` turns pose waypoints into control steps: a minimum-jerk path (optionally
+bowed sideways) from where it last commanded to the waypoint, then holding the waypoint until
+the *reached* pose is within tolerance. robosuite's OSC can settle a few centimetres off its
+goal (gravity and the gripper's passive joints load the arm), so while holding, the command is
+shifted by the integral of the remaining error, as a PI controller would.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+from lfdkit.manipulation import env as envs
+from lfdkit.manipulation.episode import Recorder
+
+#: World z axis.
+UP = np.array([0.0, 0.0, 1.0])
+
+
+def top_down_quat(closing_yaw: float, tilt: np.ndarray | None = None) -> np.ndarray:
+    """``xyzw`` quaternion of the grip site pointing straight down with the fingers closing
+    along the horizontal direction at ``closing_yaw`` rad (the site's x axis), optionally
+    rotated by the rotation vector ``tilt`` (world frame) after that."""
+    cos, sin = np.cos(closing_yaw), np.sin(closing_yaw)
+    matrix = np.array([[cos, sin, 0.0], [sin, -cos, 0.0], [0.0, 0.0, -1.0]])
+    rotation = Rotation.from_matrix(matrix)
+    if tilt is not None:
+        rotation = Rotation.from_rotvec(tilt) * rotation
+    return np.asarray(rotation.as_quat())
+
+
+def yaw_of(quat: np.ndarray) -> float:
+    """Angle rad of a frame's x axis about world z (an object's yaw)."""
+    x_axis = Rotation.from_quat(quat).as_matrix()[:, 0]
+    return float(np.arctan2(x_axis[1], x_axis[0]))
+
+
+def closing_yaw(quat: np.ndarray) -> float:
+    """Angle rad about world z of the grip site's closing axis (its x axis)."""
+    return yaw_of(quat)
+
+
+def nearest_equivalent(angle: float, reference: float, period: float) -> float:
+    """``angle + k * period`` nearest ``reference``."""
+    return float(angle + period * np.round((reference - angle) / period))
+
+
+def quat_angle(a: np.ndarray, b: np.ndarray) -> float:
+    """Angle rad between two rotations given as ``xyzw`` quaternions."""
+    return float(2.0 * np.arccos(np.clip(abs(float(np.dot(a, b))), 0.0, 1.0)))
+
+
+def minimum_jerk(n_steps: int) -> np.ndarray:
+    """``(n_steps,)`` path phases in ``(0, 1]``: the minimum-jerk profile 10s^3 - 15s^4 + 6s^5."""
+    s = np.arange(1, n_steps + 1) / n_steps
+    return 10 * s**3 - 15 * s**4 + 6 * s**5
+
+
+@dataclass
+class Tolerance:
+    """When a hold counts as reached: position error m, orientation error rad, and the most
+    control steps to hold for."""
+
+    position: float = 0.004
+    angle: float = 0.05
+    budget: int = 40
+
+
+class Driver:
+    """Sends grip-site waypoints through a :class:`Recorder`, checking the reached pose.
+
+    Args:
+        recorder: records and steps the environment.
+        speed: duration scale of every move (1 nominal, above 1 slower).
+        integral_gain: share of the remaining position error added to the command per step.
+        max_offset: the most the command may be shifted from the goal, m.
+    """
+
+    def __init__(
+        self,
+        recorder: Recorder,
+        speed: float = 1.0,
+        integral_gain: float = 0.15,
+        max_offset: float = 0.05,
+    ) -> None:
+        self.recorder = recorder
+        self.speed = speed
+        self.integral_gain = integral_gain
+        self.max_offset = max_offset
+        self.goal_pos, self.goal_quat = recorder.eef_pose()
+        self.offset = np.zeros(3)
+        self.gripper = 0.0
+        self.phase = ""
+        #: One entry per move: its phase, whether it was reached and the errors (mm, deg).
+        self.log: list[dict] = []
+
+    @property
+    def env(self):  # noqa: ANN201 - a robosuite environment
+        return self.recorder.env
+
+    def reached(self) -> tuple[float, float]:
+        """Position error m and orientation error rad of the reached pose from the goal."""
+        position, quat = self.recorder.eef_pose()
+        return float(np.linalg.norm(self.goal_pos - position)), quat_angle(self.goal_quat, quat)
+
+    def move(
+        self,
+        position: np.ndarray,
+        quat: np.ndarray | None = None,
+        duration_s: float = 1.0,
+        bow: float = 0.0,
+        tolerance: Tolerance | None = None,
+        keep_offset: bool = False,
+        vertical_share: float = 1.0,
+    ) -> bool:
+        """A minimum-jerk move of the goal to ``position`` ``(3,)`` m and ``quat`` (xyzw;
+        unchanged if None) over ``duration_s`` x speed, bowed sideways by ``bow`` m at its
+        middle, then a hold until reached (:meth:`hold`). The vertical part of the move takes
+        only the first ``vertical_share`` of the time (up first, then over). The integral
+        offset of the last hold is faded out along the move unless ``keep_offset``. Returns
+        whether it was reached."""
+        start_pos, start_quat = self.goal_pos.copy(), self.goal_quat.copy()
+        end_quat = start_quat if quat is None else envs.same_hemisphere(quat, start_quat)
+        slerp = Slerp([0.0, 1.0], Rotation.from_quat([start_quat, end_quat]))
+        start_offset = self.offset.copy()
+        sideways = _sideways(np.asarray(position) - start_pos)
+        n_steps = max(1, int(round(duration_s * self.speed * envs.CONTROL_FREQ)))
+        displacement = np.asarray(position) - start_pos
+        phases = minimum_jerk(n_steps)
+        vertical = minimum_jerk(max(1, int(round(vertical_share * n_steps))))
+        vertical = np.concatenate([vertical, np.ones(n_steps - len(vertical))])
+        for s, s_vertical in zip(phases, vertical, strict=True):
+            self.goal_pos = start_pos + s * displacement
+            self.goal_pos[2] = start_pos[2] + s_vertical * displacement[2]
+            self.goal_pos = self.goal_pos + bow * np.sin(np.pi * s) * sideways
+            self.goal_quat = envs.same_hemisphere(slerp(s).as_quat(), start_quat)
+            if not keep_offset:
+                self.offset = (1.0 - s) * start_offset
+            self._send()
+        self.goal_pos = np.asarray(position, dtype=float).copy()
+        self.goal_quat = end_quat
+        if tolerance is None:
+            tolerance = Tolerance()
+        reached = self.hold(tolerance)
+        position_error, angle_error = self.reached()
+        self.log.append(
+            {
+                "phase": self.phase,
+                "reached": reached,
+                "error_mm": round(1000 * position_error, 1),
+                "error_deg": round(float(np.degrees(angle_error)), 1),
+            }
+        )
+        return reached
+
+    def follow(self, positions: np.ndarray) -> None:
+        """Send the goal along ``positions`` ``(n, 3)`` m, one per control step, keeping the
+        orientation and fading out the integral offset."""
+        start_offset = self.offset.copy()
+        for k, position in enumerate(positions):
+            self.goal_pos = np.asarray(position, dtype=float).copy()
+            self.offset = (1.0 - (k + 1) / len(positions)) * start_offset
+            self._send()
+
+    def hold(self, tolerance: Tolerance, integrate: bool = True) -> bool:
+        """Hold the goal until the reached pose is within ``tolerance`` (at most its budget of
+        steps), shifting the command by the error's integral if ``integrate``."""
+        for _ in range(tolerance.budget):
+            position, quat = self.recorder.eef_pose()
+            error = self.goal_pos - position
+            if np.linalg.norm(error) < tolerance.position and (
+                quat_angle(self.goal_quat, quat) < tolerance.angle
+            ):
+                return True
+            if integrate:
+                self.offset = self.offset + self.integral_gain * error
+                norm = np.linalg.norm(self.offset)
+                if norm > self.max_offset:
+                    self.offset *= self.max_offset / norm
+            self._send()
+        position_error, angle_error = self.reached()
+        return position_error < tolerance.position and angle_error < tolerance.angle
+
+    def wait(self, duration_s: float) -> None:
+        """Keep sending the same command for ``duration_s`` (not scaled by speed)."""
+        for _ in range(int(round(duration_s * envs.CONTROL_FREQ))):
+            self._send()
+
+    def grip(self, closed: float, duration_s: float, ramp_s: float = 0.0) -> None:
+        """Command the gripper to ``closed`` (0 open .. 1 closed), ramping the command over the
+        first ``ramp_s`` (a gentle release), and hold still ``duration_s`` in all."""
+        start = self.gripper
+        n_ramp = int(round(ramp_s * envs.CONTROL_FREQ))
+        for k in range(n_ramp):
+            self.gripper = start + (float(closed) - start) * (k + 1) / n_ramp
+            self._send()
+        self.gripper = float(closed)
+        self.wait(max(0.0, duration_s - n_ramp / envs.CONTROL_FREQ))
+
+    def _send(self) -> None:
+        self.recorder.step(self.goal_pos + self.offset, self.goal_quat, self.gripper, self.phase)
+
+
+def _sideways(displacement: np.ndarray) -> np.ndarray:
+    """Unit horizontal direction perpendicular to ``displacement`` (world y if vertical)."""
+    side = np.cross(UP, displacement)
+    norm = np.linalg.norm(side)
+    return side / norm if norm > 1e-9 else np.array([0.0, 1.0, 0.0])
