@@ -13,6 +13,7 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from lfdkit.manipulation import env as envs
 from lfdkit.manipulation.episode import Episode, Recorder
@@ -20,6 +21,7 @@ from lfdkit.manipulation.motion import (
     Driver,
     Tolerance,
     closing_yaw,
+    minimum_jerk,
     nearest_equivalent,
     top_down_quat,
     yaw_of,
@@ -111,6 +113,8 @@ SETTLE_S = 0.3
 #: over 16 Stack placements: all held 3 s; 4 mm higher, or pressing into the table, about
 #: half did).
 GRASP_HEIGHT = 0.008
+#: Gap m between the pads of robosuite's 2F-85 closed on nothing (its linkage stops there).
+GRIPPER_STALL_GAP = 0.054
 #: Time to close on a cube, s.
 CLOSE_S = 0.6
 #: A cube held by robosuite's closed 2F-85 is dropped when the finger linkage gives way,
@@ -319,4 +323,93 @@ def _side(direction: np.ndarray) -> np.ndarray:
     return side / max(float(np.linalg.norm(side)), 1e-9)
 
 
-RECIPES: dict[str, Callable[[Driver, Style], dict]] = {"Lift": lift, "Stack": stack}
+#: Door: the lever's centre line is 10 cm in front of the latch joint; the lever is 4 cm tall.
+LEVER_OFFSET = 0.10
+LEVER_HALF_HEIGHT = 0.02
+#: Where along the lever (from the latch axis) the gripper takes it, m (the lever is 15 cm).
+LEVER_GRASP_RADIUS = 0.11
+#: How far the lever turn is commanded, rad: past the latch joint's stop at 1.57 rad, so the
+#: upper finger pins the lever against the stop (robosuite's latch clears the frame from
+#: about 1.2 rad) and that contact's friction drags the door open.
+LEVER_TURN = 2.0
+#: The approach turned about the vertical from the door's normal towards the robot, rad:
+#: straight along the normal the UR5e's forearm hits the gripper.
+DOOR_APPROACH_YAW = np.radians(-30.0)
+#: How far the door is pulled open, rad (success is above 0.3; its stop is at 0.4).
+DOOR_PULL = 0.38
+
+
+def door(driver: Driver, style: Style) -> dict:
+    """Door: take the lever from the front, turn it down about the latch axis while rolling
+    the wrist with it, then pull the door open along the arc about the hinge and hold it.
+
+    robosuite's 2F-85 cannot squeeze anything thinner than about 5.4 cm, and the lever is 4 cm
+    tall: the closed fingers cage it, the upper finger just above its top. Turning pushes the
+    lever down with that finger, onto the latch's stop; pressed there, the finger drags the
+    lever and the door along the hinge arc by friction.
+    """
+    env = driver.env
+    data = env.sim.data
+    latch = env.sim.model.joint_name2id(env.door.joints[1])
+    hinge = env.sim.model.joint_name2id(env.door.joints[0])
+    centre, axis = np.array(data.xanchor[latch]), np.array(data.xaxis[latch])
+    hinge_point, hinge_axis = np.array(data.xanchor[hinge]), np.array(data.xaxis[hinge])
+    latch_frame = np.array(data.body_xmat[env.object_body_ids["latch"]]).reshape(3, 3)
+    along, up = latch_frame[:, 0], latch_frame[:, 2]
+    # The grip site under the lever's centre line by what puts the upper pad at its top,
+    # pointing into the door (turned by DOOR_APPROACH_YAW), closing vertically.
+    radius = LEVER_GRASP_RADIUS + style.grasp_offset[0]
+    grasp = centre + radius * along - LEVER_OFFSET * axis
+    grasp = grasp - (GRIPPER_STALL_GAP / 2 - LEVER_HALF_HEIGHT) * up
+    facing = Rotation.from_matrix(np.column_stack([up, np.cross(axis, up), axis]))
+    rotation = Rotation.from_rotvec((DOOR_APPROACH_YAW + style.yaw_jitter) * up) * facing
+    approach = rotation.apply([0.0, 0.0, 1.0])
+    quat = rotation.as_quat()
+    driver.phase = "approach"
+    driver.gripper = 0.0
+    driver.move(
+        grasp - 0.12 * approach, quat, 1.6, bow=style.bow, tolerance=Tolerance(0.003, 0.03, 60)
+    )
+    _pause(driver, style)
+    driver.phase = "pre-grasp"
+    driver.move(
+        grasp - 0.05 * approach, quat, 0.6, tolerance=Tolerance(0.002, 0.03, 40), keep_offset=True
+    )
+    driver.phase = "grasp"
+    driver.move(grasp, quat, 0.6, tolerance=Tolerance(0.003, 0.05, 30), keep_offset=True)
+    driver.grip(1.0, 0.6)
+    driver.phase = "turn"
+    driver.follow(*_rotated_about(driver, centre, axis, LEVER_TURN, 1.5), keep_offset=True)
+    driver.wait(0.3)
+    turned = float(data.qpos[env.handle_qpos_addr])
+    driver.phase = "pull"
+    driver.follow(
+        *_rotated_about(driver, hinge_point, hinge_axis, DOOR_PULL, 2.0), keep_offset=True
+    )
+    driver.wait(0.5)
+    # Stop pressing and hold the door open. (Letting go was tried: once the lever springs
+    # back, robosuite's nearly free door, hinge damping 0.1 and no friction, swings back
+    # below 0.3 rad in most tries.)
+    driver.phase = "hold"
+    driver.relax(0.5)
+    return {
+        "lever_turned_rad": round(turned, 3),
+        "hinge_rad": round(float(data.qpos[env.hinge_qpos_addr]), 3),
+    }
+
+
+def _rotated_about(
+    driver: Driver, point: np.ndarray, axis: np.ndarray, angle: float, duration_s: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The driver's goal pose turned about the line through ``point`` along ``axis`` by up to
+    ``angle`` rad on a minimum-jerk profile over ``duration_s`` x speed: positions
+    ``(n, 3)`` m and quaternions ``(n, 4)`` xyzw."""
+    n_steps = max(1, int(round(duration_s * driver.speed * envs.CONTROL_FREQ)))
+    turns = Rotation.from_rotvec(np.outer(angle * minimum_jerk(n_steps), axis))
+    offset = driver.goal_pos - point
+    positions = point + turns.apply(offset)
+    quats = (turns * Rotation.from_quat(driver.goal_quat)).as_quat()
+    return positions, quats
+
+
+RECIPES: dict[str, Callable[[Driver, Style], dict]] = {"Lift": lift, "Stack": stack, "Door": door}

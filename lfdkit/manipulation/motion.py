@@ -157,13 +157,19 @@ class Driver:
         )
         return reached
 
-    def follow(self, positions: np.ndarray) -> None:
-        """Send the goal along ``positions`` ``(n, 3)`` m, one per control step, keeping the
-        orientation and fading out the integral offset."""
+    def follow(
+        self, positions: np.ndarray, quats: np.ndarray | None = None, keep_offset: bool = False
+    ) -> None:
+        """Send the goal along ``positions`` ``(n, 3)`` m and, if given, ``quats`` ``(n, 4)``
+        xyzw, one per control step (else the orientation is kept), fading out the integral
+        offset unless ``keep_offset``."""
         start_offset = self.offset.copy()
         for k, position in enumerate(positions):
             self.goal_pos = np.asarray(position, dtype=float).copy()
-            self.offset = (1.0 - (k + 1) / len(positions)) * start_offset
+            if quats is not None:
+                self.goal_quat = envs.same_hemisphere(quats[k], self.goal_quat)
+            if not keep_offset:
+                self.offset = (1.0 - (k + 1) / len(positions)) * start_offset
             self._send()
 
     def hold(self, tolerance: Tolerance, integrate: bool = True) -> bool:
@@ -184,6 +190,13 @@ class Driver:
             self._send()
         position_error, angle_error = self.reached()
         return position_error < tolerance.position and angle_error < tolerance.angle
+
+    def relax(self, duration_s: float) -> None:
+        """Make the reached pose the goal (no offset) and hold it ``duration_s``: what was
+        pressed against stops being pressed."""
+        self.goal_pos, self.goal_quat = self.recorder.eef_pose()
+        self.offset = np.zeros(3)
+        self.wait(duration_s)
 
     def wait(self, duration_s: float) -> None:
         """Keep sending the same command for ``duration_s`` (not scaled by speed)."""
