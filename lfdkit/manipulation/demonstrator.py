@@ -95,10 +95,7 @@ def demonstrate(
     driver.grip(1.0, 0.8)
     driver.grip(0.0, 0.6)
     outcome = RECIPES[task](driver, style)
-    episode = recorder.episode({"style": asdict(style), "log": driver.log, **outcome})
-    if frame_every:
-        episode.info["frames"] = recorder.frames
-    return episode
+    return recorder.episode({"style": asdict(style), "log": driver.log, **outcome})
 
 
 def _pause(driver: Driver, style: Style) -> None:
@@ -328,6 +325,8 @@ LEVER_OFFSET = 0.10
 LEVER_HALF_HEIGHT = 0.02
 #: Where along the lever (from the latch axis) the gripper takes it, m (the lever is 15 cm).
 LEVER_GRASP_RADIUS = 0.11
+#: Shift m of the grasp along the lever on the first, second and third try.
+LEVER_RETRY_SHIFTS = (0.0, -0.02, 0.02)
 #: How far the lever turn is commanded, rad: past the latch joint's stop at 1.57 rad, so the
 #: upper finger pins the lever against the stop (robosuite's latch clears the frame from
 #: about 1.2 rad) and that contact's friction drags the door open.
@@ -339,15 +338,42 @@ DOOR_APPROACH_YAW = np.radians(-30.0)
 DOOR_PULL = 0.38
 
 
-def door(driver: Driver, style: Style) -> dict:
+def door(driver: Driver, style: Style, attempts: int = 3) -> dict:
     """Door: take the lever from the front, turn it down about the latch axis while rolling
-    the wrist with it, then pull the door open along the arc about the hinge and hold it.
+    the wrist with it, then pull the door open along the arc about the hinge and hold it;
+    if the door is not open past robosuite's 0.3 rad after that (the finger slid off the
+    lever), back off and try again.
 
     robosuite's 2F-85 cannot squeeze anything thinner than about 5.4 cm, and the lever is 4 cm
     tall: the closed fingers cage it, the upper finger just above its top. Turning pushes the
     lever down with that finger, onto the latch's stop; pressed there, the finger drags the
     lever and the door along the hinge arc by friction.
     """
+    env = driver.env
+    for attempt in range(attempts):
+        turned = _turn_and_pull(driver, style, attempt)
+        if env._check_success():
+            break
+        driver.phase = "regrasp"
+        driver.relax(0.2)
+        driver.grip(0.0, 0.4)
+        backwards = Rotation.from_quat(driver.goal_quat).apply([0.0, 0.0, -0.1])
+        driver.move(driver.goal_pos + backwards, None, 0.8)
+    # Stop pressing and hold the door open. (Letting go was tried: once the lever springs
+    # back, robosuite's nearly free door, hinge damping 0.1 and no friction, swings back
+    # below 0.3 rad in most tries.)
+    driver.phase = "hold"
+    driver.relax(0.5)
+    return {
+        "attempts": attempt + 1,
+        "lever_turned_rad": round(turned, 3),
+        "hinge_rad": round(float(env.sim.data.qpos[env.hinge_qpos_addr]), 3),
+    }
+
+
+def _turn_and_pull(driver: Driver, style: Style, attempt: int) -> float:
+    """Try ``attempt`` (from 0) at the door (see :func:`door`) from wherever it stands, each
+    try taking the lever elsewhere along it; returns how far the lever was turned, rad."""
     env = driver.env
     data = env.sim.data
     latch = env.sim.model.joint_name2id(env.door.joints[1])
@@ -358,7 +384,7 @@ def door(driver: Driver, style: Style) -> dict:
     along, up = latch_frame[:, 0], latch_frame[:, 2]
     # The grip site under the lever's centre line by what puts the upper pad at its top,
     # pointing into the door (turned by DOOR_APPROACH_YAW), closing vertically.
-    radius = LEVER_GRASP_RADIUS + style.grasp_offset[0]
+    radius = LEVER_GRASP_RADIUS + style.grasp_offset[0] + LEVER_RETRY_SHIFTS[attempt % 3]
     grasp = centre + radius * along - LEVER_OFFSET * axis
     grasp = grasp - (GRIPPER_STALL_GAP / 2 - LEVER_HALF_HEIGHT) * up
     facing = Rotation.from_matrix(np.column_stack([up, np.cross(axis, up), axis]))
@@ -367,9 +393,8 @@ def door(driver: Driver, style: Style) -> dict:
     quat = rotation.as_quat()
     driver.phase = "approach"
     driver.gripper = 0.0
-    driver.move(
-        grasp - 0.12 * approach, quat, 1.6, bow=style.bow, tolerance=Tolerance(0.003, 0.03, 60)
-    )
+    bow = style.bow if attempt == 0 else 0.0
+    driver.move(grasp - 0.12 * approach, quat, 1.6, bow=bow, tolerance=Tolerance(0.003, 0.03, 60))
     _pause(driver, style)
     driver.phase = "pre-grasp"
     driver.move(
@@ -387,15 +412,7 @@ def door(driver: Driver, style: Style) -> dict:
         *_rotated_about(driver, hinge_point, hinge_axis, DOOR_PULL, 2.0), keep_offset=True
     )
     driver.wait(0.5)
-    # Stop pressing and hold the door open. (Letting go was tried: once the lever springs
-    # back, robosuite's nearly free door, hinge damping 0.1 and no friction, swings back
-    # below 0.3 rad in most tries.)
-    driver.phase = "hold"
-    driver.relax(0.5)
-    return {
-        "lever_turned_rad": round(turned, 3),
-        "hinge_rad": round(float(data.qpos[env.hinge_qpos_addr]), 3),
-    }
+    return turned
 
 
 def _rotated_about(

@@ -226,6 +226,15 @@ def same_hemisphere(quat: np.ndarray, reference: np.ndarray | None) -> np.ndarra
     return quat
 
 
+def continuous_quats(quats: np.ndarray) -> np.ndarray:
+    """``(T, 4)`` quaternions with each one's sign chosen nearest the one before (the same
+    rotations, no sign flips along the sequence)."""
+    out = np.array(quats, dtype=float)
+    for k in range(1, len(out)):
+        out[k] = same_hemisphere(out[k], out[k - 1])
+    return out
+
+
 def _pose(position: np.ndarray, quat_wxyz: np.ndarray) -> np.ndarray:
     quat = np.asarray(quat_wxyz, dtype=float)[[1, 2, 3, 0]]
     return np.concatenate([np.asarray(position, dtype=float), quat / np.linalg.norm(quat)])

@@ -41,6 +41,9 @@ class Episode:
             ``(T, ...)`` (empty when not recorded).
         phases: ``(T,)`` the demonstrator's phase name at each step ("" when none).
         info: anything else worth keeping (the variation drawn, wall time, ...), JSON-able.
+        model_xml: the MuJoCo model (MJCF) the episode ran in, as robomimic keeps it, or None.
+        frames: ``(k, h, w, 3)`` uint8 upright offscreen frames taken along the episode (for a
+            video), or None.
     """
 
     task: str
@@ -59,6 +62,8 @@ class Episode:
     observations: dict[str, np.ndarray] = field(default_factory=dict)
     phases: np.ndarray | None = None
     info: dict[str, Any] = field(default_factory=dict)
+    model_xml: str | None = None
+    frames: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         envs.check_task(self.task)
@@ -221,6 +226,8 @@ class Recorder:
             observations={k: np.array(v) for k, v in self.obs_rows.items()},
             phases=rows["phases"].astype(str),
             info=info,
+            model_xml=self.env.sim.model.get_xml(),
+            frames=np.stack(self.frames) if self.frames else None,
         )
 
     def _append(self, name: str, value: Any) -> None:

@@ -2,8 +2,10 @@
 
 A :class:`Driver` turns pose waypoints into control steps: a minimum-jerk path (optionally
 bowed sideways) from where it last commanded to the waypoint, then holding the waypoint until
-the *reached* pose is within tolerance. robosuite's OSC can settle a few centimetres off its
-goal (gravity and the gripper's passive joints load the arm), so while holding, the command is
+the *reached* pose is within tolerance. robosuite's OSC makes the grip site a unit mass on a
+spring (``x'' = kp (u - x) - kd x'``), which lags and rings behind a moving set-point, so a
+path is sent as the set-points that make the grip site follow it (:func:`osc_setpoints`).
+Next to objects the OSC can settle centimetres off its goal, so while holding, the command is
 shifted by the integral of the remaining error, as a PI controller would.
 """
 
@@ -60,6 +62,42 @@ def minimum_jerk(n_steps: int) -> np.ndarray:
     return 10 * s**3 - 15 * s**4 + 6 * s**5
 
 
+#: robosuite's OSC stiffness (the UR5e's default ``kp``) and damping ``2 sqrt(kp)``.
+OSC_KP = 150.0
+OSC_KD = 2.0 * np.sqrt(OSC_KP)
+#: The most the feed-forward may move a set-point from its pose, m and rad.
+MAX_FEEDFORWARD = 0.15
+
+
+def osc_setpoints(
+    positions: np.ndarray, quats: np.ndarray, rate: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Set-points ``(n, 3)`` m and ``(n, 4)`` xyzw for robosuite's OSC that make the grip site
+    follow ``positions`` and ``quats`` sampled at ``rate`` Hz: ``x_d + (x_d'' + kd x_d') / kp``
+    with finite-difference velocities and accelerations, limited to :data:`MAX_FEEDFORWARD`.
+    The set-point of step k is for the pose one step later (the OSC acts over the step)."""
+    ahead = np.concatenate([positions[1:], positions[-1:]])
+    velocity = np.gradient(ahead, 1.0 / rate, axis=0)
+    acceleration = np.gradient(velocity, 1.0 / rate, axis=0)
+    lead = _limited((acceleration + OSC_KD * velocity) / OSC_KP)
+    rotations = Rotation.from_quat(np.concatenate([quats[1:], quats[-1:]]))
+    steps = (rotations[1:] * rotations[:-1].inv()).as_rotvec() * rate
+    angular = np.concatenate([steps, steps[-1:]])
+    angular_acceleration = np.gradient(angular, 1.0 / rate, axis=0)
+    turn = _limited((angular_acceleration + OSC_KD * angular) / OSC_KP)
+    setpoint_quats = (Rotation.from_rotvec(turn) * rotations).as_quat()
+    return ahead + lead, envs.continuous_quats(setpoint_quats)
+
+
+def _limited(vectors: np.ndarray) -> np.ndarray:
+    norms = np.linalg.norm(vectors, axis=1, keepdims=True)
+    return vectors * np.minimum(1.0, MAX_FEEDFORWARD / np.maximum(norms, 1e-12))
+
+
+#: Grip-site speed m/s under which a hold counts the remaining error as a steady offset.
+STILL_SPEED = 0.02
+
+
 @dataclass
 class Tolerance:
     """When a hold counts as reached: position error m, orientation error rad, and the most
@@ -84,7 +122,7 @@ class Driver:
         self,
         recorder: Recorder,
         speed: float = 1.0,
-        integral_gain: float = 0.15,
+        integral_gain: float = 0.08,
         max_offset: float = 0.05,
     ) -> None:
         self.recorder = recorder
@@ -126,21 +164,17 @@ class Driver:
         start_pos, start_quat = self.goal_pos.copy(), self.goal_quat.copy()
         end_quat = start_quat if quat is None else envs.same_hemisphere(quat, start_quat)
         slerp = Slerp([0.0, 1.0], Rotation.from_quat([start_quat, end_quat]))
-        start_offset = self.offset.copy()
         sideways = _sideways(np.asarray(position) - start_pos)
         n_steps = max(1, int(round(duration_s * self.speed * envs.CONTROL_FREQ)))
         displacement = np.asarray(position) - start_pos
         phases = minimum_jerk(n_steps)
         vertical = minimum_jerk(max(1, int(round(vertical_share * n_steps))))
         vertical = np.concatenate([vertical, np.ones(n_steps - len(vertical))])
-        for s, s_vertical in zip(phases, vertical, strict=True):
-            self.goal_pos = start_pos + s * displacement
-            self.goal_pos[2] = start_pos[2] + s_vertical * displacement[2]
-            self.goal_pos = self.goal_pos + bow * np.sin(np.pi * s) * sideways
-            self.goal_quat = envs.same_hemisphere(slerp(s).as_quat(), start_quat)
-            if not keep_offset:
-                self.offset = (1.0 - s) * start_offset
-            self._send()
+        path = start_pos + phases[:, None] * displacement
+        path[:, 2] = start_pos[2] + vertical * displacement[2]
+        path += bow * np.sin(np.pi * phases)[:, None] * sideways
+        quats = envs.continuous_quats(slerp(phases).as_quat())
+        self.follow(path, quats, keep_offset=keep_offset)
         self.goal_pos = np.asarray(position, dtype=float).copy()
         self.goal_quat = end_quat
         if tolerance is None:
@@ -160,21 +194,32 @@ class Driver:
     def follow(
         self, positions: np.ndarray, quats: np.ndarray | None = None, keep_offset: bool = False
     ) -> None:
-        """Send the goal along ``positions`` ``(n, 3)`` m and, if given, ``quats`` ``(n, 4)``
-        xyzw, one per control step (else the orientation is kept), fading out the integral
-        offset unless ``keep_offset``."""
+        """Take the grip site along ``positions`` ``(n, 3)`` m and, if given, ``quats``
+        ``(n, 4)`` xyzw, one per control step (else the orientation is kept), sending the
+        set-points that make it follow them (:func:`osc_setpoints`) and fading out the
+        integral offset unless ``keep_offset``."""
+        positions = np.asarray(positions, dtype=float)
+        if quats is None:
+            quats = np.tile(self.goal_quat, (len(positions), 1))
+        quats = envs.continuous_quats(np.vstack([self.goal_quat, quats]))
+        setpoints, setpoint_quats = osc_setpoints(
+            np.vstack([self.goal_pos, positions]), quats, envs.CONTROL_FREQ
+        )
         start_offset = self.offset.copy()
         for k, position in enumerate(positions):
-            self.goal_pos = np.asarray(position, dtype=float).copy()
-            if quats is not None:
-                self.goal_quat = envs.same_hemisphere(quats[k], self.goal_quat)
+            self.goal_pos, self.goal_quat = position.copy(), quats[k + 1]
             if not keep_offset:
                 self.offset = (1.0 - (k + 1) / len(positions)) * start_offset
-            self._send()
+            self.recorder.step(
+                setpoints[k] + self.offset, setpoint_quats[k], self.gripper, self.phase
+            )
 
     def hold(self, tolerance: Tolerance, integrate: bool = True) -> bool:
         """Hold the goal until the reached pose is within ``tolerance`` (at most its budget of
-        steps), shifting the command by the error's integral if ``integrate``."""
+        steps), shifting the command by the error's integral if ``integrate``. The error is
+        integrated only while the grip site is nearly still (under :data:`STILL_SPEED`): a
+        lag that is still closing would wind the integral up and make the hold ring."""
+        previous = None
         for _ in range(tolerance.budget):
             position, quat = self.recorder.eef_pose()
             error = self.goal_pos - position
@@ -182,7 +227,13 @@ class Driver:
                 quat_angle(self.goal_quat, quat) < tolerance.angle
             ):
                 return True
-            if integrate:
+            speed = (
+                np.inf
+                if previous is None
+                else float(np.linalg.norm(position - previous)) * envs.CONTROL_FREQ
+            )
+            previous = position
+            if integrate and speed < STILL_SPEED:
                 self.offset = self.offset + self.integral_gain * error
                 norm = np.linalg.norm(self.offset)
                 if norm > self.max_offset:
