@@ -26,21 +26,23 @@ is left, the error is raised anyway.
 from __future__ import annotations
 
 import csv
+import errno
 import io
 import logging
 import os
-import stat
 from collections import Counter
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 
-from lfdkit.archive import NUMPY_READ_ERRORS
+from lfdkit.archive import NUMPY_READ_ERRORS, ArrayTooLarge, files_of, load_npy, load_npz
 from lfdkit.datasets.base import Dataset
 from lfdkit.errors import ConfigError, DataError
+from lfdkit.reading import NotRegularFile, read_bytes
 from lfdkit.registry import DATASETS
 from lfdkit.schema import Config, param
 from lfdkit.types import Demonstration, DemoSet, magnitude_problem
@@ -68,13 +70,22 @@ def _is_number(cell: str) -> bool:
     return True
 
 
+def _unopenable(path: Path, err: OSError) -> DataError:
+    """Why ``path`` could not be opened (:func:`lfdkit.reading.open_regular`), in one line."""
+    if isinstance(err, NotRegularFile) and err.errno == errno.EFBIG:
+        return _fail(path, f"is {err.strerror}; downsample it")
+    if isinstance(err, NotRegularFile):
+        return _fail(path, f"is {err.strerror}; put the recording itself there")
+    return _fail(
+        path, f"cannot be opened ({err.strerror or err}); check that it exists and is readable"
+    )
+
+
 def _read_text(path: Path) -> str:
     try:
-        data = path.read_bytes()
+        data = read_bytes(path, MAX_FILE_BYTES)
     except OSError as err:
-        raise _fail(
-            path, f"cannot be opened ({err.strerror or err}); check that it exists and is readable"
-        ) from err
+        raise _unopenable(path, err) from err
     if b"\x00" in data:
         raise _fail(path, "holds NUL bytes: it is a binary file, not CSV text; re-export it as CSV")
     try:
@@ -280,32 +291,38 @@ def _numpy_error(path: Path, err: Exception) -> DataError:
     )
 
 
-def _read_npy(path: Path, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
+@contextmanager
+def _numpy_errors(path: Path) -> Iterator[None]:
+    """Inside the block, what reading the NumPy file ``path`` raises becomes one DataError."""
     try:
-        positions = np.load(path, allow_pickle=False)
+        yield
+    except NotRegularFile as err:
+        raise _unopenable(path, err) from err
+    except ArrayTooLarge as err:
+        raise _fail(path, f"{err}; downsample it") from err
+    except OSError as err:
+        raise _unopenable(path, err) from err
     except NUMPY_READ_ERRORS as err:
         raise _numpy_error(path, err) from err
+
+
+def _read_npy(path: Path, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
+    with _numpy_errors(path):
+        positions = load_npy(path, MAX_FILE_BYTES)
     times = np.arange(len(positions) if positions.ndim else 0) / rate_hz
     _check_samples(path, positions, times, where=lambda i: f"row {i}")
     return positions, times
 
 
 def _read_npz(path: Path, rate_hz: float) -> tuple[np.ndarray, np.ndarray, str | None]:
-    try:
-        with np.load(path, allow_pickle=False) as archive:
-            if "positions" not in archive.files:
-                raise _fail(
-                    path,
-                    f"has no array named 'positions' (it holds {archive.files}); save it with "
-                    "numpy.savez(file, positions=..., times=...)",
-                )
-            arrays = {
-                key: archive[key] for key in ("positions", "times", "label") if key in archive.files
-            }
-    except DataError:
-        raise
-    except NUMPY_READ_ERRORS as err:
-        raise _numpy_error(path, err) from err
+    with _numpy_errors(path):
+        arrays = load_npz(path, ("positions", "times", "label"), MAX_FILE_BYTES)
+        if "positions" not in arrays:
+            raise _fail(
+                path,
+                f"has no array named 'positions' (it holds {files_of(path)}); save it with "
+                "numpy.savez(file, positions=..., times=...)",
+            )
     positions = arrays["positions"]
     default_times = np.arange(len(positions) if positions.ndim else 0) / rate_hz
     times = arrays.get("times", default_times)
@@ -339,12 +356,15 @@ def _walk(
     files: list[Path],
     hidden: list[Path],
     problems: list[tuple[Path, str]],
-    seen: set[Path],
+    searched: dict[Path, Path],
+    lineage: frozenset[Path],
 ) -> None:
     """Collect every file under ``folder`` into ``files`` (demonstration files whose names
     start with ``.`` into ``hidden``; hidden folders are not searched), following links to
-    folders; a sub-folder that cannot be listed, or that
-    links back to one already searched, goes to ``problems`` with the reason."""
+    folders. Each folder is searched once: ``searched`` maps the real path of every folder
+    searched (or to be searched as itself, not through a link) to where; a sub-folder that
+    cannot be listed, that links back to one of ``lineage`` (the real folders above it) or to
+    a folder searched elsewhere goes to ``problems`` with the reason."""
     try:
         entries = sorted(os.scandir(folder), key=lambda entry: entry.name)
     except OSError as err:
@@ -359,38 +379,52 @@ def _walk(
         if entry.name.startswith("."):
             if path.suffix.lower() in SUFFIXES:
                 hidden.append(path)
-        elif not is_folder:
+            continue
+        if not is_folder:
             files.append(path)
-        elif (real := path.resolve()) in seen:
+            continue
+        real = path.resolve()
+        if real in lineage:
             problems.append((path, f"links back to {real}, a folder already searched"))
+        elif entry.is_symlink() and real in searched:
+            problems.append(
+                (path, f"links to {real}, a folder already searched (as {searched[real]})")
+            )
         else:
-            _walk(path, files, hidden, problems, seen | {real})
+            searched.setdefault(real, path)
+            _walk(path, files, hidden, problems, searched, lineage | {real})
 
 
-def _check_regular(path: Path) -> None:
-    """Raise unless ``path`` is (or links to) a regular file of at most 1 GiB: reading a
-    FIFO waits forever, a device never ends."""
-    try:
-        info = path.stat()
-    except OSError as err:
-        raise _fail(
-            path, f"cannot be opened ({err.strerror or err}); check that it exists and is readable"
-        ) from err
-    if not stat.S_ISREG(info.st_mode):
-        kind = (
-            "a FIFO (named pipe)"
-            if stat.S_ISFIFO(info.st_mode)
-            else "a socket"
-            if stat.S_ISSOCK(info.st_mode)
-            else "a device"
-        )
-        raise _fail(path, f"is {kind}, not a regular file; put the recording itself there")
-    if info.st_size > MAX_FILE_BYTES:
-        raise _fail(
-            path,
-            f"is {info.st_size / 2**30:.1f} GiB, more than the {MAX_FILE_BYTES / 2**30:g} GiB "
-            "a demonstration file may be; downsample it",
-        )
+def _real_folders(root: Path) -> dict[Path, Path]:
+    """``{real path: path}`` of ``root`` and every folder under it that is no link (they are
+    searched as themselves: a link to one is a duplicate)."""
+    found = {root.resolve(): root}
+    for top, folders, _ in os.walk(root):
+        folders[:] = [name for name in folders if not name.startswith(".")]
+        for name in folders:
+            path = Path(top) / name
+            if not path.is_symlink():
+                found.setdefault(path.resolve(), path)
+    return found
+
+
+def _same_files(files: list[Path]) -> list[tuple[Path, str]]:
+    """``(path, reason)`` of each of ``files`` that is the same file (device and inode) as one
+    before it, files reached through no link first: read twice, its demonstration would count
+    twice."""
+    first: dict[tuple[int, int], Path] = {}
+    duplicates = []
+    for path in sorted(files, key=lambda p: (p.is_symlink(), p)):
+        try:
+            info = path.stat()
+        except OSError:
+            continue  # reading it says why
+        key = (info.st_dev, info.st_ino)
+        if key in first:
+            duplicates.append((path, f"is the same file as {first[key]}, already read"))
+        else:
+            first[key] = path
+    return duplicates
 
 
 @dataclass(frozen=True)
@@ -425,7 +459,8 @@ class FilesDataset(Dataset):
 
     def _files(self) -> tuple[list[Path], list[tuple[Path, str]]]:
         """The demonstration files under :attr:`path`, sorted, and the sub-folders that could
-        not be searched (``(folder, reason)``); raises if there are no files."""
+        not be searched and the files found twice (``(path, reason)``); raises if there are no
+        files."""
         root = self.folder
         if not root.exists():
             raise DataError(f"dataset 'files': folder {root} does not exist; check dataset.path")
@@ -437,9 +472,12 @@ class FilesDataset(Dataset):
         everything: list[Path] = []
         hidden: list[Path] = []
         folders: list[tuple[Path, str]] = []
-        _walk(root, everything, hidden, folders, {root.resolve()})
+        _walk(root, everything, hidden, folders, _real_folders(root), frozenset({root.resolve()}))
         everything.sort()
         files = [p for p in everything if p.suffix.lower() in SUFFIXES]
+        duplicates = _same_files(files)
+        folders += duplicates
+        files = [p for p in files if p not in {path for path, _ in duplicates}]
         if not files and not folders:
             others = [str(p.relative_to(root)) for p in everything][:5]
             found = f"; it holds {len(everything)} other file(s), e.g. {others}" if others else ""
@@ -460,7 +498,8 @@ class FilesDataset(Dataset):
         demos: list[Demonstration] = []
         skipped: list[dict[str, str]] = []
         for folder, reason in folders:
-            error = f"dataset 'files': sub-folder {folder} {reason}"
+            what = "sub-folder" if folder.is_dir() else "file"
+            error = f"dataset 'files': {what} {folder} {reason}"
             if self.config.on_error == "raise":
                 raise DataError(f"{error}; fix it, or set dataset.on_error=skip to leave it out")
             skipped.append(self._skip(folder, error))
@@ -524,7 +563,6 @@ class FilesDataset(Dataset):
         return [d for d in demos if d.n_dims == kept]
 
     def _read(self, path: Path, root: Path) -> Demonstration:
-        _check_regular(path)
         label = _label_from_name(path, root) or self.config.label
         suffix = path.suffix.lower()
         if suffix == ".csv":
