@@ -23,7 +23,7 @@ from scipy.spatial.transform import Rotation, Slerp
 from lfdkit.manipulation import env as envs
 from lfdkit.manipulation.episode import Episode, Recorder
 from lfdkit.manipulation.kinematics import Kinematics, Unreachable
-from lfdkit.manipulation.motion import osc_setpoints
+from lfdkit.manipulation.motion import STILL_SPEED, osc_setpoints
 
 
 class UnreachablePoseError(ValueError):
@@ -86,7 +86,7 @@ def execute(
     quats: np.ndarray,
     gripper: np.ndarray,
     as_setpoints: bool = False,
-    feedback_gain: float = 0.1,
+    feedback_gain: float = 0.05,
     max_offset: float = 0.03,
     check_reach: bool = True,
     settle_s: float = 0.0,
@@ -104,7 +104,8 @@ def execute(
         as_setpoints: send each pose as the command of its own step, unshifted (a replay of
             :func:`commands`), instead of tracking the poses.
         feedback_gain: share of the position error added to the command's integral offset per
-            step when tracking.
+            step when tracking, while both the trajectory and the grip site are nearly still
+            (a steady offset, as next to objects; integrating a moving lag makes it ring).
         max_offset: the most the integral offset may shift the command, m.
         check_reach: check every pose by inverse kinematics first; an unreachable one raises
             :class:`UnreachablePoseError` naming its index.
@@ -132,6 +133,9 @@ def execute(
         gain = feedback_gain
     recorder = Recorder(env, task, seed, observation)
     offset = np.zeros(3)
+    desired_speed = np.zeros(n_steps)
+    if n_steps > 1:
+        desired_speed = np.linalg.norm(np.gradient(positions, axis=0), axis=1) * envs.CONTROL_FREQ
     executed_pos, executed_quat, joints = [], [], []
     for k in range(n_steps + n_settle):
         reached, reached_quat = recorder.eef_pose()
@@ -139,7 +143,11 @@ def execute(
             executed_pos.append(reached)
             executed_quat.append(reached_quat)
             joints.append(envs.joint_positions(env))
-            offset = offset + gain * (positions[k] - reached)
+            speed = (
+                np.inf if k == 0 else np.linalg.norm(reached - executed_pos[-2]) * envs.CONTROL_FREQ
+            )
+            if speed < STILL_SPEED and desired_speed[k] < STILL_SPEED:
+                offset = offset + gain * (positions[k] - reached)
             norm = np.linalg.norm(offset)
             if norm > max_offset:
                 offset *= max_offset / norm
