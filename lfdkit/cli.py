@@ -5,7 +5,8 @@ every other Hydra flag work); a few sub-commands do other jobs:
 
 * ``lfdkit plugins [OVERRIDES...]``: every registered name per interface;
 * ``lfdkit summary MULTIRUN_DIR``: rebuild an experiment's summary table;
-* ``lfdkit record ...``: record demonstrations on the simulated UR5e.
+* ``lfdkit record ...``: record demonstrations on the simulated UR5e (handwriting, or with
+  ``--task lift|stack|door`` robosuite manipulation to an HDF5 file).
 """
 
 from __future__ import annotations

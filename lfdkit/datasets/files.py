@@ -9,12 +9,17 @@ Formats (one demonstration per file; files sorted by name):
 * ``.npy``: an ``(n_points, n_dims)`` array of positions, spaced ``1 / rate_hz`` apart.
 * ``.npz``: arrays ``positions`` ``(n_points, n_dims)``, optional ``times`` ``(n_points,)``
   and an optional string ``label``.
+* ``.hdf5`` / ``.h5``: a robomimic-layout dataset (``lfdkit record --task ...`` writes one),
+  read by :func:`lfdkit.manipulation.robomimic_io.read_demonstrations`: one demonstration per
+  ``data/demo_<i>``, whose positions are ``obs/robot0_eef_pos`` ``(T, 3)`` in metres (give
+  ``units=m``) at the file's control rate; this one file holds many demonstrations. Needs
+  h5py (``lfdkit[sim]``).
 
 Files and folders whose names start with ``.`` are ignored (editor backups, macOS ``._``
 files, ``.ipynb_checkpoints``). Every demonstration needs at least 2 samples, finite values and
 the same number of coordinates as the others.
 
-The label is the ``.npz`` ``label`` if present, else the name of the sub-folder the file is in,
+The label is the ``.npz`` ``label`` (or the ``.hdf5`` file's task) if present, else the name of the sub-folder the file is in,
 else the file name up to its last ``_`` (``A_03.csv`` -> ``A``), else the ``label`` option.
 
 A file that cannot be used raises :class:`~lfdkit.errors.DataError` naming the file (and the
@@ -49,7 +54,8 @@ from lfdkit.types import Demonstration, DemoSet, magnitude_problem
 
 log = logging.getLogger(__name__)
 
-SUFFIXES = (".csv", ".npy", ".npz")
+SUFFIXES = (".csv", ".npy", ".npz", ".hdf5", ".h5")
+HDF5_SUFFIXES = (".hdf5", ".h5")
 TIME_COLUMNS = ("t", "time", "times")
 POSITION_COLUMNS = ("x", "y", "z")
 HEADER_HINT = "a header row such as 'x,y' or 't,x,y,z'"
@@ -487,7 +493,7 @@ class FilesDataset(Dataset):
                 else ""
             )
             raise DataError(
-                f"dataset 'files': no .csv, .npy or .npz files in {root} (searched "
+                f"dataset 'files': no .csv, .npy or .npz files in {root} (nor .hdf5; searched "
                 f"recursively){found}{ignored}; see the README, 'Your own demonstrations'"
             )
         return files, sorted(folders)
@@ -505,7 +511,7 @@ class FilesDataset(Dataset):
             skipped.append(self._skip(folder, error))
         for path in files:
             try:
-                demos.append(self._read(path, root))
+                demos.extend(self._read(path, root))
             except DataError as err:
                 if self.config.on_error == "raise":
                     raise
@@ -562,9 +568,13 @@ class FilesDataset(Dataset):
             )
         return [d for d in demos if d.n_dims == kept]
 
-    def _read(self, path: Path, root: Path) -> Demonstration:
+    def _read(self, path: Path, root: Path) -> list[Demonstration]:
         label = _label_from_name(path, root) or self.config.label
         suffix = path.suffix.lower()
+        if suffix in HDF5_SUFFIXES:
+            from lfdkit.manipulation.robomimic_io import read_demonstrations
+
+            return read_demonstrations(path, self.config.units)
         if suffix == ".csv":
             positions, times = _read_csv(path, self.config.rate_hz)
         elif suffix == ".npy":
@@ -572,4 +582,4 @@ class FilesDataset(Dataset):
         else:
             positions, times, stored = _read_npz(path, self.config.rate_hz)
             label = stored if stored is not None else label
-        return Demonstration(positions, times, label, self.config.units, source=str(path))
+        return [Demonstration(positions, times, label, self.config.units, source=str(path))]

@@ -6,7 +6,7 @@
 * :mod:`~lfdkit.manipulation.demonstrator`: the scripted demonstrators;
 * :mod:`~lfdkit.manipulation.robomimic_io`: robomimic-layout HDF5 files;
 * :mod:`~lfdkit.manipulation.executor`: replaying a pose + gripper trajectory;
-* :mod:`~lfdkit.manipulation.record`: ``python -m lfdkit.manipulation.record``.
+* :mod:`~lfdkit.manipulation.record`: ``lfdkit record --task lift|stack|door``.
 
 Nothing here imports robosuite or mujoco until an environment is built.
 """

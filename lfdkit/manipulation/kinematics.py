@@ -74,7 +74,8 @@ class Kinematics:
             error = np.concatenate(
                 [position - reached, (target * Rotation.from_matrix(rotation).inv()).as_rotvec()]
             )
-            position_error, angle_error = np.linalg.norm(error[:3]), np.linalg.norm(error[3:])
+            position_error = float(np.linalg.norm(error[:3]))
+            angle_error = float(np.linalg.norm(error[3:]))
             if position_error < 1e-4 and angle_error < 1e-3:
                 break
             mujoco.mj_comPos(self.model, self.data)

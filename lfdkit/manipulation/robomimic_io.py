@@ -30,21 +30,44 @@ The layout (robomimic's "Dataset Structure"; names under ``obs/`` are robosuite'
 
 ``data.attrs`` also holds ``lfdkit_task``, ``lfdkit_control_freq``, ``lfdkit_n_attempted``,
 ``lfdkit_n_succeeded`` and ``lfdkit_success_rate`` (of the demonstrations given to the writer,
-failed ones included) and ``lfdkit_include_failed``.
+failed ones included), ``lfdkit_include_failed`` and, from ``lfdkit record``,
+``lfdkit_recording`` (its settings, JSON).
+
+:func:`read_hdf5` gives the :class:`~lfdkit.manipulation.episode.Episode` back (every array
+above); :func:`read_demonstrations` gives each demonstration's grip-site path as an lfdkit
+:class:`~lfdkit.types.Demonstration` (what the ``files`` dataset reads from a ``.hdf5`` file),
+for any robomimic low-dimensional dataset. Both raise one :class:`~lfdkit.errors.DataError`
+naming the file for a file they cannot use.
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
+import re
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from lfdkit.errors import DataError, one_line
 from lfdkit.manipulation import env as envs
 from lfdkit.manipulation.episode import Episode
+from lfdkit.reading import NotRegularFile, open_regular
+from lfdkit.types import Demonstration
 
+#: A demonstration's group name under ``data``.
+DEMO_NAME = re.compile(r"demo_[0-9]+")
+#: What :func:`read_hdf5` needs in each demonstration group.
+REQUIRED_KEYS = (
+    "actions",
+    "rewards",
+    "obs/robot0_eef_pos",
+    "obs/robot0_eef_quat",
+    "obs/robot0_gripper_qpos",
+    "obs/robot0_joint_pos",
+)
 #: robomimic's ``EnvType.ROBOSUITE_TYPE``.
 ROBOSUITE_ENV_TYPE = 1
 #: Rotation from the grip site's frame to robosuite's ``robot0_right_hand`` body (xyzw): a
@@ -81,12 +104,14 @@ def write_hdf5(
     task: str,
     include_failed: bool = False,
     env_arguments: dict[str, Any] | None = None,
+    attributes: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Write ``episodes`` of ``task`` to ``path`` (replacing it) in robomimic's layout.
 
     Failed episodes are left out unless ``include_failed``; the success rate over all of
     ``episodes`` is kept in ``data.attrs`` either way. ``env_arguments`` replaces
-    :func:`env_args` (which builds robosuite's controller config). Returns a summary: the
+    :func:`env_args` (which builds robosuite's controller config); ``attributes`` (JSON-able) are
+    kept as JSON in ``data.attrs["lfdkit_<key>"]`` (the recording's settings). Returns a summary: the
     numbers of episodes attempted, succeeded and written, and the success rate.
     """
     import h5py
@@ -115,6 +140,8 @@ def write_hdf5(
         data.attrs["lfdkit_include_failed"] = include_failed
         for key, value in summary.items():
             data.attrs[f"lfdkit_{key}"] = value
+        for key, value in (attributes or {}).items():
+            data.attrs[f"lfdkit_{key}"] = json.dumps(value, default=_json_default)
         for index, episode in enumerate(kept):
             _write_demo(data.create_group(f"demo_{index}"), episode)
     return summary
@@ -164,23 +191,204 @@ def observations(episode: Episode) -> dict[str, np.ndarray]:
 
 
 def read_hdf5(path: str | Path) -> list[Episode]:
-    """The episodes in a file written by :func:`write_hdf5` (times from its control rate)."""
-    import h5py
+    """The episodes in a file written by :func:`write_hdf5` (times from its control rate).
 
-    episodes = []
-    with h5py.File(path, "r") as file:
-        data = file["data"]
-        task = str(data.attrs["lfdkit_task"])
-        control_freq = float(data.attrs.get("lfdkit_control_freq", envs.CONTROL_FREQ))
-        names = sorted(data.keys(), key=lambda name: int(name.split("_")[-1]))
+    A file that is not such a dataset (not HDF5, no ``data/demo_<i>`` groups, a missing or
+    misshapen array, a task other than Lift, Stack or Door) raises one
+    :class:`~lfdkit.errors.DataError` naming the file and the demonstration.
+    """
+    path = Path(path)
+    with _opened(path) as file:
+        data, names = _demos(file, path)
+        task = _task(data, path)
+        if task not in envs.TASKS:
+            raise DataError(
+                f"{path} holds {task} demonstrations; an Episode is one of {list(envs.TASKS)} "
+                "(read_demonstrations reads the end-effector positions of any robomimic file)"
+            )
+        control_freq = _control_freq(data, path)
+        episodes = []
         for name in names:
-            episodes.append(_read_demo(data[name], task, control_freq))
+            group = data[name]
+            try:
+                episodes.append(_read_demo(group, task, control_freq))
+            except (KeyError, IndexError, ValueError, TypeError) as err:
+                raise DataError(f"{path}: data/{name} {_reason(err)}") from err
     return episodes
 
 
+def read_demonstrations(
+    path: str | Path, units: str = "m", label: str | None = None
+) -> list[Demonstration]:
+    """The grip-site paths of a robomimic-layout HDF5 file as lfdkit demonstrations.
+
+    One :class:`~lfdkit.types.Demonstration` per ``data/demo_<i>`` (in index order):
+    ``positions`` are ``obs/robot0_eef_pos`` ``(T, 3)`` (m, world frame), ``times`` are the
+    control steps (``1 / control_freq`` apart, from ``data.attrs`` or ``env_args``, else
+    20 Hz), ``label`` is ``label`` or else the file's task (``Lift``), ``source`` is
+    ``<path>:data/demo_<i>``. Orientation and gripper are not carried by a Demonstration: read
+    them with :func:`read_hdf5`. Works for any robomimic low-dimensional dataset, not only
+    lfdkit's. Problems raise one :class:`~lfdkit.errors.DataError` naming the file.
+    """
+    path = Path(path)
+    with _opened(path) as file:
+        data, names = _demos(file, path)
+        task = _task(data, path)
+        control_freq = _control_freq(data, path)
+        demos = []
+        for name in names:
+            group = data[name]
+            positions = _dataset(group, "obs/robot0_eef_pos", path, name)
+            if positions.ndim != 2 or positions.shape[1] != 3 or len(positions) < 2:
+                raise DataError(
+                    f"{path}: data/{name}/obs/robot0_eef_pos has shape {positions.shape}; "
+                    "expected (T, 3) with T >= 2"
+                )
+            _check_num_samples(group, len(positions), path, name)
+            times = np.arange(len(positions)) / control_freq
+            source = f"{path}:data/{name}"
+            demos.append(Demonstration(positions, times, label or task, units, source))
+    return demos
+
+
+@contextmanager
+def _opened(path: Path) -> Iterator[Any]:
+    """``path`` opened by h5py, never waiting on a FIFO; a file that is missing, not regular
+    or not HDF5 (or that fails while it is read) raises one DataError naming it."""
+    try:
+        import h5py
+    except ImportError as err:  # pragma: no cover - h5py comes with lfdkit[sim]
+        raise DataError(f"reading {path} needs h5py: pip install 'lfdkit[sim]'") from err
+    try:
+        handle = open_regular(path)
+    except NotRegularFile as err:
+        raise DataError(f"{path} is {err.strerror}; give the .hdf5 file itself") from err
+    except OSError as err:
+        raise DataError(
+            f"{path} cannot be opened ({err.strerror or err}); check that it exists and is readable"
+        ) from err
+    with handle:
+        try:
+            file = h5py.File(handle, "r")
+        except (OSError, ValueError) as err:
+            raise DataError(
+                f"{path} is not an HDF5 file ({one_line(err)}): it is truncated, corrupt or of "
+                "another format; re-record it (lfdkit record --task ...)"
+            ) from err
+        with file:
+            try:
+                yield file
+            except (OSError, RuntimeError) as err:  # h5py reading a damaged dataset
+                raise DataError(f"{path} cannot be read ({one_line(err)}); re-record it") from err
+
+
+def _demos(file: Any, path: Path) -> tuple[Any, list[str]]:
+    """The ``data`` group and its ``demo_<i>`` names in index order."""
+    import h5py
+
+    data = file.get("data")
+    if not isinstance(data, h5py.Group):
+        raise DataError(
+            f"{path} has no 'data' group: it is not a robomimic dataset "
+            "(data/demo_<i>/obs/robot0_eef_pos, ...)"
+        )
+    names = list(data.keys())
+    odd = [name for name in names if not DEMO_NAME.fullmatch(name)]
+    if odd:
+        raise DataError(
+            f"{path} holds {odd[:3]} under data/; a robomimic dataset holds only demo_0, "
+            "demo_1, ..."
+        )
+    if not names:
+        raise DataError(f"{path} holds no demonstrations (no data/demo_<i> group)")
+    not_groups = [name for name in names if not isinstance(data[name], h5py.Group)]
+    if not_groups:
+        raise DataError(f"{path}: data/{not_groups[0]} is not a group of arrays")
+    return data, sorted(names, key=lambda name: int(name.split("_")[-1]))
+
+
+def _task(data: Any, path: Path) -> str:
+    """The task: lfdkit's ``lfdkit_task``, else robomimic's ``env_args["env_name"]``."""
+    if "lfdkit_task" in data.attrs:
+        return _text(data.attrs["lfdkit_task"])
+    env_name = _env_args(data, path).get("env_name")
+    if not isinstance(env_name, str) or not env_name:
+        raise DataError(
+            f"{path} names no task: data.attrs has neither lfdkit_task nor env_args with env_name"
+        )
+    return env_name
+
+
+def _env_args(data: Any, path: Path) -> dict[str, Any]:
+    if "env_args" not in data.attrs:
+        return {}
+    try:
+        value = json.loads(_text(data.attrs["env_args"]))
+    except (ValueError, UnicodeDecodeError) as err:
+        raise DataError(f"{path}: data.attrs['env_args'] is not JSON ({err})") from err
+    if not isinstance(value, dict):
+        raise DataError(f"{path}: data.attrs['env_args'] is not a JSON object")
+    return value
+
+
+def _control_freq(data: Any, path: Path) -> float:
+    """Control steps per second: ``lfdkit_control_freq``, else ``env_args``'
+    ``env_kwargs.control_freq``, else 20 (robosuite's default)."""
+    if "lfdkit_control_freq" in data.attrs:
+        value: Any = data.attrs["lfdkit_control_freq"]
+    else:
+        kwargs = _env_args(data, path).get("env_kwargs")
+        value = kwargs.get("control_freq", envs.CONTROL_FREQ) if isinstance(kwargs, dict) else 20
+    try:
+        rate = float(value)
+    except (TypeError, ValueError):
+        rate = float("nan")
+    if not (np.isfinite(rate) and rate > 0):
+        raise DataError(f"{path} has a control rate of {value!r}; expected a positive number")
+    return rate
+
+
+def _dataset(group: Any, key: str, path: Path, name: str) -> np.ndarray:
+    """The numeric array ``group[key]``, or a DataError naming where it is missing."""
+    import h5py
+
+    item = group.get(key)
+    if not isinstance(item, h5py.Dataset):
+        what = "has no" if item is None else "has a group, not an array, at"
+        raise DataError(f"{path}: data/{name} {what} {key}")
+    value = np.array(item)
+    if value.dtype.kind not in "fiu":
+        raise DataError(f"{path}: data/{name}/{key} holds {value.dtype}, not numbers")
+    return value
+
+
+def _check_num_samples(group: Any, n_rows: int, path: Path, name: str) -> None:
+    if "num_samples" in group.attrs and int(group.attrs["num_samples"]) != n_rows:
+        raise DataError(
+            f"{path}: data/{name} claims num_samples={int(group.attrs['num_samples'])} but its "
+            f"arrays have {n_rows} rows"
+        )
+
+
+def _text(value: Any) -> str:
+    return value.decode("utf-8") if isinstance(value, bytes) else str(value)
+
+
+def _reason(err: Exception) -> str:
+    """A KeyError's missing name or another error's message, as the end of a sentence."""
+    if isinstance(err, KeyError):
+        return f"lacks {err.args[0] if err.args else err}"
+    return f"is not an lfdkit episode: {one_line(err)}"
+
+
 def _read_demo(group: Any, task: str, control_freq: float) -> Episode:
+    import h5py
+
+    missing = [key for key in REQUIRED_KEYS if not isinstance(group.get(key), h5py.Dataset)]
+    if missing:
+        raise KeyError(", ".join(missing))
     obs = {key: np.array(value) for key, value in group["obs"].items()}
-    n_steps = int(group.attrs["num_samples"])
+    n_steps = int(group.attrs.get("num_samples", len(obs["robot0_eef_pos"])))
     extra = group.get("lfdkit")
     poses = {}
     gripper = (np.array(group["actions"][:, 6]) + 1.0) / 2.0
@@ -193,7 +401,7 @@ def _read_demo(group: Any, task: str, control_freq: float) -> Episode:
     model = group.attrs.get("model_file")
     return Episode(
         task=task,
-        seed=int(group.attrs["seed"]),
+        seed=int(group.attrs.get("seed", -1)),
         times=np.arange(n_steps) / control_freq,
         eef_pos=obs["robot0_eef_pos"],
         eef_quat=obs.get("robot0_eef_quat_site", obs["robot0_eef_quat"]),
@@ -202,7 +410,7 @@ def _read_demo(group: Any, task: str, control_freq: float) -> Episode:
         joint_pos=obs["robot0_joint_pos"],
         actions=np.array(group["actions"]),
         object_poses=poses,
-        success=bool(group.attrs["success"]),
+        success=bool(group.attrs.get("success", False)),
         rewards=np.array(group["rewards"]),
         states=np.array(group["states"]) if "states" in group else None,
         observations=obs,

@@ -12,6 +12,9 @@ sensor reading), ``times`` ``(n,)`` s, ``label``, and for checking ``true_positi
 executed path without sensor errors) and ``commanded`` (both ``(n, 3)`` mm). The ``files``
 dataset reads the folder (``dataset=files dataset.path=<out> dataset.units=mm``) and
 ``preprocess=robot3d`` cleans it. ``recording.json`` beside them holds the settings.
+
+With ``--task lift|stack|door`` the command records robosuite manipulation demonstrations to
+one HDF5 file instead (:mod:`lfdkit.manipulation.record`).
 """
 
 from __future__ import annotations
@@ -35,13 +38,17 @@ from lfdkit.types import Demonstration
 #: Recording plane: tilted like a writing board, so the SVD plane fit has work to do.
 DEFAULT_ORIGIN = (0.0, 0.0, 0.9)
 DEFAULT_ORIENTATION_DEG = (20.0, -15.0, 90.0)
-DEMO_SUFFIXES = (".npz", ".csv", ".npy")
+DEMO_SUFFIXES = (".npz", ".csv", ".npy", ".hdf5", ".h5")  # what the files dataset reads
 
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="lfdkit record",
         description="Record handwriting demonstrations written by a (simulated) robot.",
+        epilog=(
+            "With --task lift|stack|door it records scripted robosuite manipulation "
+            "demonstrations to an HDF5 file instead: lfdkit record --task lift --help"
+        ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     parser.add_argument("out", type=Path, help="folder for <label>_<index>.npz files")
@@ -184,7 +191,13 @@ def _check_out(out: Path, names: list[str], overwrite: bool) -> None:
 
 
 def main(argv: list[str]) -> int:
-    """Record demonstrations as ``<out>/<label>_<index>.npz``; returns the exit code."""
+    """Record demonstrations as ``<out>/<label>_<index>.npz`` (with ``--task``: robosuite
+    manipulation demonstrations, :func:`lfdkit.manipulation.record.main`); returns the exit
+    code."""
+    from lfdkit.manipulation import record as manipulation
+
+    if manipulation.wants_manipulation(argv):
+        return manipulation.main(argv)
     from lfdkit.datasets.handwriting import corrupt, template, vary
     from lfdkit.discovery import load_plugins
     from lfdkit.registry import ROBOTS
