@@ -330,3 +330,31 @@ def test_a_recorded_lift_demo_executed_back_lifts_the_cube(lift_file: tuple[Path
     assert result.success  # robosuite's own env._check_success()
     assert result.info["tracking_rms_mm"] < 30.0, result.info
     assert result.executed_pos.shape == episode.eef_pos.shape
+
+
+#: The object observations robosuite gives each task (under obs/) and lfdkit's object poses.
+TASK_KEYS = {
+    "stack": (["cubeA_pos", "cubeA_quat", "cubeB_pos", "cubeB_quat"], ["cubeA", "cubeB"]),
+    "door": (["door_pos", "handle_pos", "hinge_qpos", "handle_qpos"], ["door", "handle"]),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", sorted(TASK_KEYS))
+def test_a_recorded_stack_or_door_demo_succeeds_with_its_objects(task: str, tmp_path: Path) -> None:
+    path = tmp_path / f"{task}.hdf5"
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        assert record_main(["--task", task, "--n-demos", "1", "--seed", "1", str(path)]) == 0
+    assert "demo 0 (seed 1): success" in printed.getvalue()
+    (episode,) = read_hdf5(path)
+    observed, posed = TASK_KEYS[task]
+    assert set(observed) <= set(episode.observations) and sorted(episode.object_poses) == posed
+    if task == "door":  # robosuite's success: the hinge past 0.3 rad
+        assert episode.observations["hinge_qpos"][-1] > 0.3
+        from lfdkit.manipulation.executor import execute
+
+        result = execute(
+            "Door", episode.seed, episode.times, episode.eef_pos, episode.eef_quat, episode.gripper
+        )
+        assert result.success, result.info

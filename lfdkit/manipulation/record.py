@@ -108,18 +108,10 @@ class ManipulationRecordConfig(Config):
     @classmethod
     def from_args(cls, args: argparse.Namespace) -> ManipulationRecordConfig:
         """The options of ``args``; a bad value is a :class:`ConfigError` naming its flag."""
-        names = [f.name for f in dataclasses.fields(cls)]
-        values = {name: getattr(args, name) for name in names}
-        values["task"] = str(values["task"]).lower()
-        try:
-            return cls(**values)
-        except ConfigError as err:
-            message = str(err)
-            for name in names:
-                flag = f"--{name.replace('_', '-')}"
-                message = message.replace(f"parameter '{name}'", flag)
-                message = message.replace(f": {name} must", f": {flag} must")
-            raise ConfigError(message) from err
+        from lfdkit.robots.record import options_from_flags
+
+        values = {f.name: getattr(args, f.name) for f in dataclasses.fields(cls)}
+        return options_from_flags(cls, {**values, "task": str(values["task"]).lower()})
 
 
 def wants_manipulation(argv: list[str]) -> bool:

@@ -26,7 +26,7 @@ import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
@@ -38,6 +38,7 @@ from lfdkit.types import Demonstration
 #: Recording plane: tilted like a writing board, so the SVD plane fit has work to do.
 DEFAULT_ORIGIN = (0.0, 0.0, 0.9)
 DEFAULT_ORIENTATION_DEG = (20.0, -15.0, 90.0)
+C = TypeVar("C", bound=Config)
 DEMO_SUFFIXES = (".npz", ".csv", ".npy", ".hdf5", ".h5")  # what the files dataset reads
 
 
@@ -124,16 +125,23 @@ class RecordConfig(Config):
     @classmethod
     def from_args(cls, args: argparse.Namespace) -> RecordConfig:
         """The options of ``args``; a bad value is a :class:`ConfigError` naming its flag."""
-        names = [f.name for f in dataclasses.fields(cls)]
-        try:
-            return cls(**{name: getattr(args, name) for name in names})
-        except ConfigError as err:
-            message = str(err)
-            for name in names:
-                flag = f"--{name.replace('_', '-')}"
-                message = message.replace(f"parameter '{name}'", flag)
-                message = message.replace(f": {name} must", f": {flag} must")
-            raise ConfigError(message) from err
+        return options_from_flags(
+            cls, {f.name: getattr(args, f.name) for f in dataclasses.fields(cls)}
+        )
+
+
+def options_from_flags(cls: type[C], values: dict[str, Any]) -> C:
+    """``cls(**values)``, a config of command-line options (``n_demos`` from ``--n-demos``),
+    checked as every config value is; a bad value is a :class:`ConfigError` naming its flag."""
+    try:
+        return cls(**values)
+    except ConfigError as err:
+        message = str(err)
+        for name in values:
+            flag = f"--{name.replace('_', '-')}"
+            message = message.replace(f"parameter '{name}'", flag)
+            message = message.replace(f": {name} must", f": {flag} must")
+        raise ConfigError(message) from err
 
 
 def _robot_params(args: argparse.Namespace, options: RecordConfig) -> dict[str, Any]:
