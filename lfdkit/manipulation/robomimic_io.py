@@ -338,7 +338,8 @@ def _control_freq(data: Any, path: Path) -> float:
         value: Any = data.attrs["lfdkit_control_freq"]
     else:
         kwargs = _env_args(data, path).get("env_kwargs")
-        value = kwargs.get("control_freq", envs.CONTROL_FREQ) if isinstance(kwargs, dict) else 20
+        kwargs = kwargs if isinstance(kwargs, dict) else {}
+        value = kwargs.get("control_freq", envs.CONTROL_FREQ)
     try:
         rate = float(value)
     except (TypeError, ValueError):
