@@ -36,7 +36,7 @@ failed ones included), ``lfdkit_include_failed`` and, from ``lfdkit record``,
 :func:`read_hdf5` gives the :class:`~lfdkit.manipulation.episode.Episode` back (every array
 above); :func:`read_demonstrations` gives each demonstration's grip-site path as an lfdkit
 :class:`~lfdkit.types.Demonstration` (what the ``files`` dataset reads from a ``.hdf5`` file),
-for any robomimic low-dimensional dataset. Both raise one :class:`~lfdkit.errors.DataError`
+which asks only for robomimic's own keys. Both raise one :class:`~lfdkit.errors.DataError`
 naming the file for a file they cannot use.
 """
 
@@ -227,8 +227,9 @@ def read_demonstrations(
     control steps (``1 / control_freq`` apart, from ``data.attrs`` or ``env_args``, else
     20 Hz), ``label`` is ``label`` or else the file's task (``Lift``), ``source`` is
     ``<path>:data/demo_<i>``. Orientation and gripper are not carried by a Demonstration: read
-    them with :func:`read_hdf5`. Works for any robomimic low-dimensional dataset, not only
-    lfdkit's. Problems raise one :class:`~lfdkit.errors.DataError` naming the file.
+    them with :func:`read_hdf5`. Only robomimic's own keys are needed, so other robomimic
+    low-dimensional datasets should read too. Problems raise one
+    :class:`~lfdkit.errors.DataError` naming the file.
     """
     path = Path(path)
     with _opened(path) as file:
