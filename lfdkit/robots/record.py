@@ -12,6 +12,9 @@ sensor reading), ``times`` ``(n,)`` s, ``label``, and for checking ``true_positi
 executed path without sensor errors) and ``commanded`` (both ``(n, 3)`` mm). The ``files``
 dataset reads the folder (``dataset=files dataset.path=<out> dataset.units=mm``) and
 ``preprocess=robot3d`` cleans it. ``recording.json`` beside them holds the settings.
+
+With ``--task lift|stack|door`` the command records robosuite manipulation demonstrations to
+one HDF5 file instead (:mod:`lfdkit.manipulation.record`).
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
@@ -35,13 +38,18 @@ from lfdkit.types import Demonstration
 #: Recording plane: tilted like a writing board, so the SVD plane fit has work to do.
 DEFAULT_ORIGIN = (0.0, 0.0, 0.9)
 DEFAULT_ORIENTATION_DEG = (20.0, -15.0, 90.0)
-DEMO_SUFFIXES = (".npz", ".csv", ".npy")
+C = TypeVar("C", bound=Config)
+DEMO_SUFFIXES = (".npz", ".csv", ".npy", ".hdf5", ".h5")  # what the files dataset reads
 
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="lfdkit record",
         description="Record handwriting demonstrations written by a (simulated) robot.",
+        epilog=(
+            "With --task lift|stack|door it records scripted robosuite manipulation "
+            "demonstrations to an HDF5 file instead: lfdkit record --task lift --help"
+        ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     parser.add_argument("out", type=Path, help="folder for <label>_<index>.npz files")
@@ -117,16 +125,23 @@ class RecordConfig(Config):
     @classmethod
     def from_args(cls, args: argparse.Namespace) -> RecordConfig:
         """The options of ``args``; a bad value is a :class:`ConfigError` naming its flag."""
-        names = [f.name for f in dataclasses.fields(cls)]
-        try:
-            return cls(**{name: getattr(args, name) for name in names})
-        except ConfigError as err:
-            message = str(err)
-            for name in names:
-                flag = f"--{name.replace('_', '-')}"
-                message = message.replace(f"parameter '{name}'", flag)
-                message = message.replace(f": {name} must", f": {flag} must")
-            raise ConfigError(message) from err
+        return options_from_flags(
+            cls, {f.name: getattr(args, f.name) for f in dataclasses.fields(cls)}
+        )
+
+
+def options_from_flags(cls: type[C], values: dict[str, Any]) -> C:
+    """``cls(**values)``, a config of command-line options (``n_demos`` from ``--n-demos``),
+    checked as every config value is; a bad value is a :class:`ConfigError` naming its flag."""
+    try:
+        return cls(**values)
+    except ConfigError as err:
+        message = str(err)
+        for name in values:
+            flag = f"--{name.replace('_', '-')}"
+            message = message.replace(f"parameter '{name}'", flag)
+            message = message.replace(f": {name} must", f": {flag} must")
+        raise ConfigError(message) from err
 
 
 def _robot_params(args: argparse.Namespace, options: RecordConfig) -> dict[str, Any]:
@@ -184,7 +199,13 @@ def _check_out(out: Path, names: list[str], overwrite: bool) -> None:
 
 
 def main(argv: list[str]) -> int:
-    """Record demonstrations as ``<out>/<label>_<index>.npz``; returns the exit code."""
+    """Record demonstrations as ``<out>/<label>_<index>.npz`` (with ``--task``: robosuite
+    manipulation demonstrations, :func:`lfdkit.manipulation.record.main`); returns the exit
+    code."""
+    from lfdkit.manipulation import record as manipulation
+
+    if manipulation.wants_manipulation(argv):
+        return manipulation.main(argv)
     from lfdkit.datasets.handwriting import corrupt, template, vary
     from lfdkit.discovery import load_plugins
     from lfdkit.registry import ROBOTS
