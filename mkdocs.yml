@@ -33,6 +33,7 @@ nav:
   - Learners: learners.md
   - Generalisation: generalisation.md
   - Robots and re-planning: robots.md
+  - Manipulation (robosuite): manipulation.md
   - Sweeps and launchers: sweeps.md
   - Benchmarks: benchmarks.md
   - Writing plugins: plugins.md

@@ -6,6 +6,8 @@ on the 30 LASA shapes with noisy training demos and clean held-out ones.
         [--sigmas 0 1 2] [--seeds 0 1 2] [--variants gan no-adversarial ...] [--jobs 2]
         [--samples 50] [--json rows.json] [--load rows.json]
 
+``--load rows.json --variants`` (no names) prints the summary of earlier rows and fits nothing.
+
 The protocol is ``bench_lasa``'s: each shape's 7 demonstrations resampled by time to 200
 points, Gaussian noise of sigma on the first 5 (the training demos), the last 2 held out clean.
 Every variant is fitted once per shape, sigma and seed (the seed of the GAN and of the Bézier
@@ -202,11 +204,10 @@ def summary(rows: list[dict[str, Any]], sigmas: list[float], seeds: list[int]) -
                     ]
                     if diffs:
                         per_seed.append(np.mean(diffs))
-                cells.append(
-                    f"{np.mean(per_seed):>+10.3g} +-{np.std(per_seed):<6.2g}"
-                    if per_seed
-                    else " " * 19
-                )
+                if len(per_seed) > 1:
+                    cells.append(f"{np.mean(per_seed):>+10.3g} +-{np.std(per_seed):<6.2g}")
+                else:  # one seed: no spread to show
+                    cells.append(f"{np.mean(per_seed):>+10.3g} (1 seed)" if per_seed else " " * 19)
             print(f"{v:<20}" + "".join(cells))
     gan = [r for r in rows if r["variant"] == "gan" and "epochs" in r]
     if gan:
@@ -282,11 +283,14 @@ def main(argv: list[str]) -> int:
         args.variants = list(VARIANTS)
     print(f"machine: {platform.machine()} {platform.processor()}, {os.cpu_count()} CPUs")
     print(f"python {platform.python_version()}; {versions()}; {args.jobs} jobs")
-    rows: list[dict[str, Any]] = []
-    for path in args.load:
+    loaded: dict[tuple, dict[str, Any]] = {}
+    for path in args.load:  # a row given twice counts once (the last file's)
         with open(path) as handle:
-            rows += json.load(handle)
-    done = {(r["variant"], r["shape"], r["sigma"], r["seed"]) for r in rows}
+            loaded.update(
+                {(r["variant"], r["shape"], r["sigma"], r["seed"]): r for r in json.load(handle)}
+            )
+    rows: list[dict[str, Any]] = list(loaded.values())
+    done = set(loaded)
     # Variant by variant (in the order given), so a long run's first variants finish first.
     tasks = [
         (v, shape, sigma, seed, args.samples, VARIANTS)

@@ -321,13 +321,11 @@ def test_importing_the_plugin_does_not_import_torch() -> None:
 # ------------------------------------------------------------------------------------------------
 # quality on real data (slow): the default learner against the mean, on held-out clean demos
 
+#: Regression guards on three shapes (the 30-shape comparison is bench_ablation's).
 SHAPES = [
     ("handwriting", "7", 1.0),
     ("lasa", "GShape", 3.0),
-    ("lasa", "Sshape", 3.0),
-    ("lasa", "CShape", 3.0),
     ("lasa", "WShape", 3.0),
-    ("lasa", "NShape", 3.0),
 ]
 
 

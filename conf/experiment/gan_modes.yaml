@@ -1,6 +1,6 @@
 # @package _global_
 # A class drawn along several paths (modes), learnt by the default GAN: its mixture latent and
-# cover pairing give samples on every path and none between them (README, "The GAN learner").
+# cover pairing give samples on every path and none between them (docs/gan.md).
 # generate() returns one of the paths (learner.estimate: mode; the default, mean, would average
 # them into a path nobody drew); Learner.sample(label, n) draws distinct trajectories on all.
 # This preset picks the data and the estimate and skips generalisation and the robot.

@@ -1,7 +1,7 @@
 # The paper's GAN (section 3.3): conditional MLP generator and discriminator over whole
 # trajectories; generator loss a1 * adversarial + a2 * DILATE + a3 * jerk (eq. 13-16), with an
 # R1 penalty on the discriminator and DILATE comparing each demonstration with its nearest
-# sample (README, "The GAN learner"). Positions are normalised inside the learner (centre 0,
+# sample (docs/gan.md). Positions are normalised inside the learner (centre 0,
 # RMS radius 1), so gamma and the weights mean the same on every dataset; generate() undoes it.
 name: gan
 # Samples of the trajectories the networks see and produce. Generation resamples (cubic

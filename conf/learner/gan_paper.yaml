@@ -1,5 +1,5 @@
 # The paper's GAN as section 3.3 and 4.1 state it, with only the fixes it needs to train at all
-# (each named below). `learner=gan` is lfdkit's default; the README's GAN section and
+# (each named below). `learner=gan` is lfdkit's default; docs/gan.md and
 # benchmarks/bench_ablation.py compare the two.
 defaults:
   - gan
