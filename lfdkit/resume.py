@@ -3,7 +3,7 @@
 A run is resumable when it has a training checkpoint (``checkpoint/last.pt``), did not finish,
 was not already resumed by a finished run, and its config matches the resuming run's in every
 group that decides what is trained (:data:`RESUME_MUST_MATCH`), learner settings that only say
-how long or how verbosely to train (:data:`RESUME_MAY_CHANGE`) excepted.
+how long or how verbosely to train (:func:`may_change`) excepted.
 """
 
 from __future__ import annotations
@@ -15,27 +15,30 @@ from lfdkit.errors import ConfigError
 from lfdkit.reading import read_json, read_yaml
 from lfdkit.rundir import CONFIG_FILE, METRICS_FILE, TRAINING_CHECKPOINT
 
-#: Learner keys that may differ between an interrupted run and the run that resumes it.
-RESUME_MAY_CHANGE = (
-    "resume",
-    "checkpoint",
-    "epochs",
-    "progress",
-    "threads",
-    "checkpoint_every",
-    "temperature",
-    "estimate",
-    "estimate_draws",
-)
+#: The pipeline's own learner keys that may differ between an interrupted run and the run that
+#: resumes it; beside them, the learner's fields marked ``param(..., resumable=True)``
+#: (:func:`may_change`).
+RESUME_MAY_CHANGE = ("resume", "checkpoint")
 #: The config groups that must match for ``learner.resume=true`` to pick a run.
 RESUME_MUST_MATCH = ("dataset", "preprocess", "representation", "split", "seed", "learner")
+
+
+def may_change(learner: object) -> tuple[str, ...]:
+    """The learner keys that may change on resume: :data:`RESUME_MAY_CHANGE` and the fields of
+    the learner ``learner``'s config (by registered name) marked resumable."""
+    from lfdkit.registry import LEARNERS, config_of
+    from lfdkit.schema import resumable_fields
+
+    if not isinstance(learner, str) or learner not in LEARNERS:
+        return RESUME_MAY_CHANGE
+    return RESUME_MAY_CHANGE + resumable_fields(config_of(LEARNERS.get(learner)))
 
 
 def resume_signature(cfg: dict[str, Any]) -> dict[str, Any]:
     """What of a run config must match for its training to be resumed by another."""
     signature = {key: cfg.get(key) for key in RESUME_MUST_MATCH}
     learner = dict(signature["learner"] or {})
-    for key in RESUME_MAY_CHANGE:
+    for key in may_change(learner.get("name")):
         learner.pop(key, None)
     signature["learner"] = learner
     return signature

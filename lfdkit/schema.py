@@ -83,16 +83,29 @@ def param(
     lt: float | None = None,
     each: bool = False,
     expected: str = "",
+    resumable: bool = False,
 ) -> Any:
     """A config field: its default, a one-line doc, and the range its value (or, with
     ``each``, every element of its list) must lie in (``None`` is always allowed where the
     type admits it); ``expected`` words the range for messages when the bounds alone would
-    not (``"'gcv' or a number >= 0"``). Lists and tuples as defaults are stored as tuples."""
+    not (``"'gcv' or a number >= 0"``). ``resumable``: the field may differ between an
+    interrupted training and the run that resumes it (:func:`resumable_fields`). Lists and
+    tuples as defaults are stored as tuples."""
     if isinstance(default, list):
         default = tuple(default)
-    metadata: dict[str, Any] = {"doc": doc, "each": each, "expected": expected}
+    metadata: dict[str, Any] = {
+        "doc": doc,
+        "each": each,
+        "expected": expected,
+        "resumable": resumable,
+    }
     metadata.update({k: v for k, v in zip(_BOUNDS, (ge, gt, le, lt), strict=True) if v is not None})
     return dataclasses.field(default=default, metadata=metadata)
+
+
+def resumable_fields(config: type) -> tuple[str, ...]:
+    """The fields of a config dataclass marked ``param(..., resumable=True)``, in order."""
+    return tuple(f.name for f in dataclasses.fields(config) if f.metadata.get("resumable", False))
 
 
 def range_text(meta: Mapping[str, Any]) -> str:

@@ -141,6 +141,28 @@ def test_ctrl_c_in_process_then_resume_from_checkpoint_path(
     np.testing.assert_allclose(
         again.run().trajectories["generated"], uninterrupted["generated"], atol=1e-6
     )
+    # A field marked resumable may change (it exited 2 on temperature when the allow-lists
+    # were written twice and disagreed); another may not.
+    finished = f"learner.resume={tmp_path / 'resumed'}"
+    Pipeline.from_config(compose([*OVERRIDES, "learner.temperature=0.5", finished])).run()
+    with pytest.raises(CheckpointError, match="other learner settings"):
+        Pipeline.from_config(compose([*OVERRIDES, "learner.lr=0.01", finished])).run()
+
+
+def test_both_resume_allow_lists_derive_from_the_schema() -> None:
+    from lfdkit.learners.gan.config import GanConfig
+    from lfdkit.learners.gan.learner import RESUMABLE_CHANGES
+    from lfdkit.resume import may_change, resume_signature
+    from lfdkit.schema import resumable_fields
+
+    marked = resumable_fields(GanConfig)
+    assert {"epochs", "temperature", "estimate"} <= set(marked) and "lr" not in marked
+    assert marked == RESUMABLE_CHANGES and set(marked) <= set(may_change("gan"))
+    base = compose(OVERRIDES)
+    assert resume_signature(compose([*OVERRIDES, "learner.temperature=0.25"])) == (
+        resume_signature(base)
+    )
+    assert resume_signature(compose([*OVERRIDES, "learner.lr=0.01"])) != resume_signature(base)
 
 
 @pytest.mark.slow

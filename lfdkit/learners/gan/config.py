@@ -26,7 +26,9 @@ class GanConfig(Config):
     )
     width: int = param(512, "hidden units per layer of both networks", ge=1)
     depth: int = param(1, "hidden layers of both networks", ge=1)
-    epochs: int = param(300, "maximum training epochs (one epoch: steps_per_epoch batches)", ge=1)
+    epochs: int = param(
+        300, "maximum training epochs (one epoch: steps_per_epoch batches)", ge=1, resumable=True
+    )
     batch_size: int = param(64, "demonstrations per batch (drawn with replacement)", ge=1)
     steps_per_epoch: int | None = param(
         5, "batches per epoch (null: training-set size / batch_size)", ge=1
@@ -103,6 +105,7 @@ class GanConfig(Config):
         "CPU threads of torch and numba while training (restored afterwards; their pools spin "
         "against each other and against other processes on few cores)",
         ge=1,
+        resumable=True,
     )
     ema_decay: float = param(
         0.99,
@@ -116,8 +119,9 @@ class GanConfig(Config):
         "write the training checkpoint every this many epochs (0: only when training ends or "
         "is interrupted); needs an output dir, which the pipeline sets",
         ge=0,
+        resumable=True,
     )
-    progress: bool = param(True, "show a progress bar while training")
+    progress: bool = param(True, "show a progress bar while training", resumable=True)
     pairing: Literal["cover", "random", "nearest"] = param(
         "cover",
         "which generated and real trajectories DILATE and the MSE term compare: cover, each "
@@ -147,6 +151,7 @@ class GanConfig(Config):
         "sample() scales the latent noise by this (training does not: the truncation trick); "
         "below 1 the draws keep to the middle of the latent mass, 1: the training distribution",
         ge=0,
+        resumable=True,
     )
     estimate: Literal["mean", "mode", "zero"] = param(
         "mean",
@@ -154,9 +159,13 @@ class GanConfig(Config):
         "pointwise mean of estimate_draws samples (E_z[G(c, z)], the expected trajectory); "
         "mode, the densest of those samples' region (mean shift: one path of a class drawn "
         "along several); zero, the generator at latent vector 0",
+        resumable=True,
     )
     estimate_draws: int = param(
-        1024, "samples (at temperature 1, fixed seed) the mean and mode estimates use", ge=1
+        1024,
+        "samples (at temperature 1, fixed seed) the mean and mode estimates use",
+        ge=1,
+        resumable=True,
     )
 
     def check(self) -> None:

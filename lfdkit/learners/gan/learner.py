@@ -39,6 +39,7 @@ from lfdkit.learners.gan.config import GanConfig
 from lfdkit.reading import open_regular, read_json
 from lfdkit.registry import LEARNERS
 from lfdkit.rundir import FIGURES_DIR, TRAINING_CHECKPOINT
+from lfdkit.schema import resumable_fields
 from lfdkit.types import Demonstration, DemoSet, positions_usable
 
 if TYPE_CHECKING:
@@ -53,16 +54,9 @@ META_FILE = "learner.json"
 #: Training checkpoints of format 1 were written before the adversarial game was rebuilt (R1,
 #: no latent-mean terms): they cannot be continued by today's loop.
 CHECKPOINT_FORMAT = "lfdkit-gan-training/2"
-#: Parameters that may differ between a checkpoint and the run that resumes it.
-RESUMABLE_CHANGES = (
-    "epochs",
-    "progress",
-    "threads",
-    "checkpoint_every",
-    "temperature",
-    "estimate",
-    "estimate_draws",
-)
+#: Parameters that may differ between a checkpoint and the run that resumes it: the fields
+#: marked ``param(..., resumable=True)`` in :class:`GanConfig` (lfdkit.resume reads the same).
+RESUMABLE_CHANGES = resumable_fields(GanConfig)
 #: What :meth:`GanLearner.generate` may return (the ``estimate`` parameter).
 ESTIMATES = ("mean", "mode", "zero")
 #: Parameters that fix the networks' shapes: a loaded learner must match them.
