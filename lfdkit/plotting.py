@@ -35,8 +35,18 @@ def _axes(plt, n_dims: int):
     return fig, ax
 
 
+def _drawn(n_dims: int) -> int:
+    """How many coordinates a path figure draws: 3 for 3-D data (a 3-D axes), else the first 2
+    (N-D data, e.g. joint angles, is drawn in its first two coordinates; ``dimensions.png``
+    shows every one)."""
+    return 3 if n_dims == 3 else min(n_dims, 2)
+
+
 def _line(ax, points: np.ndarray, **style) -> None:
-    ax.plot(*points[:, :3].T, **style)
+    if points.shape[1] == 1:  # 1-D: the value over the sample index
+        ax.plot(points[:, 0], **style)
+        return
+    ax.plot(*points[:, : _drawn(points.shape[1])].T, **style)
 
 
 def _units(result: RunResult) -> str:
@@ -59,12 +69,15 @@ def _task_markers(ax, result: RunResult) -> None:
     if not task:
         return
     start, goal = np.asarray(task["start"]), np.asarray(task["goal"])
-    ax.scatter(*start[:3, None], color="tab:green", marker="o", s=60, zorder=6, label="new start")
-    ax.scatter(*goal[:3, None], color="tab:red", marker="X", s=70, zorder=6, label="new goal")
+    k = _drawn(len(start))
+    if k < 2:
+        return
+    ax.scatter(*start[:k, None], color="tab:green", marker="o", s=60, zorder=6, label="new start")
+    ax.scatter(*goal[:k, None], color="tab:red", marker="X", s=70, zorder=6, label="new goal")
     for i, via in enumerate(task.get("via_points") or []):
         via = np.asarray(via)
         ax.scatter(
-            *via[:3, None],
+            *via[:k, None],
             color="k",
             marker="D",
             s=40,
@@ -94,18 +107,30 @@ def plot_learned(result: RunResult, path: Path) -> None:
             ax, sample, color="tab:orange", lw=0.8, alpha=0.7, label="samples" if i == 0 else None
         )
     generated = t["generated"]
+    n_dims = generated.shape[1]
     _line(ax, generated, color="tab:red", lw=2.2, label="learned")
-    ax.scatter(*generated[0, :3, None], color="k", marker="o", s=30, zorder=5, label="start")
-    ax.scatter(*generated[-1, :3, None], color="k", marker="s", s=30, zorder=5, label="goal")
+    if n_dims > 1:
+        ends = generated[[0, -1], : _drawn(n_dims)]
+        ax.scatter(*ends[:1].T, color="k", marker="o", s=30, zorder=5, label="start")
+        ax.scatter(*ends[1:].T, color="k", marker="s", s=30, zorder=5, label="goal")
     if "generalised" in t:
         _line(ax, t["generalised"], color="tab:blue", lw=2.2, ls="--", label="generalised")
         _task_markers(ax, result)
     units = _units(result)
-    ax.set_xlabel(f"x{units}")
-    ax.set_ylabel(f"y{units}")
-    if generated.shape[1] == 3:
-        ax.set_zlabel(f"z{units}")
-    ax.set_title(_title(result), fontsize=10)
+    title = _title(result)
+    if n_dims in (2, 3):
+        ax.set_xlabel(f"x{units}")
+        ax.set_ylabel(f"y{units}")
+        if n_dims == 3:
+            ax.set_zlabel(f"z{units}")
+    elif n_dims == 1:
+        ax.set_xlabel("sample")
+        ax.set_ylabel(f"dim 0{units}")
+    else:
+        ax.set_xlabel(f"dim 0{units}")
+        ax.set_ylabel(f"dim 1{units}")
+        title += f" (dims 0-1 of {n_dims}; dimensions.png shows each)"
+    ax.set_title(title, fontsize=10)
     ax.legend(loc="best", fontsize=7)
     fig.tight_layout()
     with atomic_path(path) as tmp:

@@ -142,3 +142,22 @@ def test_single_metric_and_mad_after_another_step(cfg, tmp_path: Path) -> None:
     )
     done = Pipeline.from_config(moved, tmp_path).run()
     assert "preprocess_3d.png" in done.metrics["figures"]
+
+
+def test_joint_space_demos_get_a_full_report(cfg, tmp_path) -> None:
+    """7-D demonstrations (joint angles): the report draws its first two coordinates and every
+    one over time (the path figure once crashed on them: no metrics.json)."""
+    folder = tmp_path / "joints"
+    folder.mkdir()
+    t = np.linspace(0.0, 1.0, 100)
+    for i in range(4):
+        np.save(
+            folder / f"j_{i}.npy", np.stack([np.sin((k + 1) * t + 0.05 * i) for k in range(7)], 1)
+        )
+    out = tmp_path / "run"
+    result = Pipeline.from_config(
+        cfg("dataset=files", f"dataset.path={folder}", "report.figures=true"), out
+    ).run()
+    assert result.trajectories["generated"].shape[1] == 7
+    assert {"learned.png", "dimensions.png", "overview.png"} <= set(result.metrics["figures"])
+    assert (out / "metrics.json").exists()
