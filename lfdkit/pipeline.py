@@ -197,6 +197,14 @@ class Pipeline:
         split_demos(self.raw, self.n_test)
         self._check_memory()
         if self.generaliser.active:
+            dims = self.generaliser.dims
+            if dims is not None and self.raw.n_dims not in dims:
+                name = self.cfg["generaliser"]["name"]
+                raise DataError(
+                    f"generaliser '{name}' works on {' or '.join(f'{d}D' for d in dims)} "
+                    f"trajectories, but the demonstrations are {self.raw.n_dims}D; use "
+                    "generaliser=none (or dmp, promp) for them"
+                )
             # Points derived from the demonstrations are derived from the raw ones here (the
             # preprocessed ones differ by the outliers clipped: far less than the arm's reach).
             label = None if wanted is None else str(wanted)

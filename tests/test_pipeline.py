@@ -161,3 +161,20 @@ def test_joint_space_demos_get_a_full_report(cfg, tmp_path) -> None:
     assert result.trajectories["generated"].shape[1] == 7
     assert {"learned.png", "dimensions.png", "overview.png"} <= set(result.metrics["figures"])
     assert (out / "metrics.json").exists()
+
+
+def test_a_generaliser_that_cannot_take_the_datas_dims_is_refused_before_training(
+    cfg, tmp_path
+) -> None:
+    folder = tmp_path / "joints"
+    folder.mkdir()
+    t = np.linspace(0.0, 1.0, 50)
+    for i in range(3):
+        np.save(
+            folder / f"j_{i}.npy", np.stack([np.cos((k + 1) * t + 0.1 * i) for k in range(7)], 1)
+        )
+    pipeline = Pipeline.from_config(
+        cfg("dataset=files", f"dataset.path={folder}", "learner=gan", "generaliser=affine")
+    )
+    with pytest.raises(DataError, match="generaliser 'affine' works on 2D or 3D .* 7D"):
+        pipeline.validate()  # what fit() calls first: no training has happened

@@ -246,6 +246,7 @@ class AffineGeneraliser(Generaliser):
     (parameters: :class:`AffineConfig`)."""
 
     config: AffineConfig
+    dims = (2, 3)
 
     def __init__(self, *args: Any, **params: Any) -> None:
         super().__init__(*args, **params)

@@ -21,6 +21,9 @@ class Generaliser(Plugin, ABC):
 
     #: False for the ``none`` generaliser: the pipeline then skips the stage.
     active: bool = True
+    #: The trajectory dimensions (dataset space) the method works on; ``None``: any. The
+    #: pipeline checks the data against it before anything trains.
+    dims: tuple[int, ...] | None = None
 
     @abstractmethod
     def generalise(
