@@ -278,9 +278,12 @@ class Pipeline:
         self._share_output_dir()
         started = time.perf_counter()
         if self.checkpoint:
-            log.info("learner %s: loading %s", self.cfg["learner"]["name"], self.checkpoint)
-            self.learner = self.learner_cls.load(Path(self.checkpoint))
-            self._check_loaded(Path(self.checkpoint))
+            path = Path(self.checkpoint)
+            if (path / CONFIG_FILE).is_file() and (path / LEARNER_DIR).is_dir():
+                path = path / LEARNER_DIR  # a run dir names its learner, as learner.resume does
+            log.info("learner %s: loading %s", self.cfg["learner"]["name"], path)
+            self.learner = self.learner_cls.load(path)
+            self._check_loaded(path)
         else:
             self.representation.fit(self.train)
             training = self.representation.training_set(np.random.default_rng(self.seed))

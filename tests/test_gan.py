@@ -307,6 +307,14 @@ def test_pipeline_logs_plots_saves_and_reloads(cfg, tmp_path: Path) -> None:
         reloaded.trajectories["generated"], result.trajectories["generated"]
     )
     assert not (again_dir / "gan_training.csv").exists()  # loaded, not trained
+    # The run dir itself names its learner (as learner.resume=RUN_DIR does).
+    from_run = Pipeline.from_config(
+        cfg("experiment=gan_fast", "metrics=[dtw]", f"learner.checkpoint={run_dir}"),
+        tmp_path / "from_run",
+    ).run()
+    np.testing.assert_array_equal(
+        from_run.trajectories["generated"], result.trajectories["generated"]
+    )
 
 
 def test_importing_the_plugin_does_not_import_torch() -> None:
