@@ -460,7 +460,16 @@ class Pipeline:
                 raise
 
     def _dataset_report(self) -> dict[str, Any]:
-        return dict(self.dataset.report())
+        """What was loaded (every dataset: its name, classes, dimensions and units), then what
+        the dataset itself reports (files read and skipped)."""
+        loaded: dict[str, Any] = {"name": str(self.cfg["dataset"]["name"])}
+        if self.raw is not None:
+            loaded.update(
+                labels=[str(label) for label in self.raw.labels],
+                n_dims=self.raw.n_dims,
+                units=self.raw.units,
+            )
+        return {**loaded, **self.dataset.report()}
 
     def _run(self) -> RunResult:
         from lfdkit import report

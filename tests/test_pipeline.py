@@ -178,3 +178,13 @@ def test_a_generaliser_that_cannot_take_the_datas_dims_is_refused_before_trainin
     )
     with pytest.raises(DataError, match="generaliser 'affine' works on 2D or 3D .* 7D"):
         pipeline.validate()  # what fit() calls first: no training has happened
+
+
+def test_metrics_name_the_dataset_for_built_in_data(cfg, tmp_path) -> None:
+    metrics = Pipeline.from_config(cfg("dataset.shape=A"), tmp_path / "run").run().metrics
+    assert metrics["dataset"] == {
+        "name": "handwriting",
+        "labels": ["A"],
+        "n_dims": 2,
+        "units": "mm",
+    }
