@@ -277,3 +277,23 @@ def test_sample_scores_on_hand_made_sets() -> None:
         bandwidth([line(1.0), line(1.0)])
     with pytest.raises(DataError, match="equals a training one"):
         generalisation(training, [line(1.0)], training)
+
+
+def test_a_sampling_learners_samples_are_kept_and_drawn(cfg, tmp_path: Path, monkeypatch) -> None:
+    """The run keeps a few of ``sample()``'s draws for a learner that samples, and learned.png
+    draws them beside ``generate()``'s trajectory; the mean learner has none."""
+    from lfdkit import plotting
+    from lfdkit.pipeline import Pipeline
+
+    result = Pipeline.from_config(cfg("experiment=gan_fast"), tmp_path / "gan").run()
+    samples, generated = result.trajectories["samples"], result.trajectories["generated"]
+    assert samples.shape == (8, *generated.shape)
+    assert np.ptp(samples, axis=0).max() > 0  # distinct draws, not one trajectory repeated
+    plt = plotting.pyplot()
+    kept: list[Any] = []
+    monkeypatch.setattr(plt, "close", kept.append)
+    plotting.plot_learned(result, tmp_path / "learned.png")
+    labels = kept[0].axes[0].get_legend_handles_labels()[1]
+    assert "samples" in labels and "learned" in labels
+    mean = Pipeline.from_config(cfg(), tmp_path / "mean").run()
+    assert "samples" not in mean.trajectories
