@@ -217,6 +217,8 @@ HEADLINE = {
     "generalisation": ("dca", "procrustes", "goal_error"),
     "robot": ("tracking_rms_mm", "demo_dca", "demo_procrustes"),
 }
+#: The re-planning numbers of the last log line (``metrics.json``: ``robot.online``).
+REPLAN_HEADLINE = ("final_goal_error_mm", "shape_procrustes", "replan_ms_p99")
 
 
 def headline(metrics: dict[str, Any]) -> str:
@@ -231,6 +233,14 @@ def headline(metrics: dict[str, Any]) -> str:
         )
         name = f" ({node['name']})" if "name" in node else ""
         parts.append(f"{section}{name} {numbers}")
+    online = (metrics.get("robot") or {}).get("online")
+    if isinstance(online, dict):  # the robot re-planned at every tick (robot.replan=...)
+        numbers = " ".join(
+            f"{k}={online[k]:.4g}"
+            for k in REPLAN_HEADLINE
+            if isinstance(online.get(k), (int, float))
+        )
+        parts.append(f"re-planning ({online.get('method')}) {numbers}")
     parts.append(f"generation {metrics['generation_ms']:.3f} ms")
     return "; ".join(parts)
 

@@ -110,3 +110,20 @@ def test_version_is_lfdkits(tmp_path: Path) -> None:
     done = run_cli(["--version"], tmp_path, base=())
     assert done.returncode == 0 and done.stdout.strip() == f"lfdkit {lfdkit.__version__}"
     assert version("lfdkit") == lfdkit.__version__  # the installed metadata reads the same
+
+
+def test_the_last_line_names_the_re_planning_numbers() -> None:
+    from lfdkit.cli import headline
+
+    metrics = {
+        "reproduction": {"mse": 1.0, "dtw": 2.0, "dca": 0.9},
+        "robot": {
+            "name": "kinematic",
+            "tracking_rms_mm": 0.1,
+            "online": {"method": "affine", "final_goal_error_mm": 0.25, "replan_ms_p99": 0.5},
+        },
+        "generation_ms": 0.01,
+    }
+    line = headline(metrics)
+    assert "re-planning (affine) final_goal_error_mm=0.25 replan_ms_p99=0.5" in line
+    assert "re-planning" not in headline({**metrics, "robot": {"tracking_rms_mm": 0.1}})
