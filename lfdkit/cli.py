@@ -223,24 +223,20 @@ REPLAN_HEADLINE = ("final_goal_error_mm", "shape_procrustes", "replan_ms_p99")
 
 def headline(metrics: dict[str, Any]) -> str:
     """``reproduction mse=.. dtw=..; generalisation (affine) dca=..; robot (ur5e) ..``."""
+
+    def numbers(node: dict[str, Any], keys: tuple[str, ...]) -> str:
+        return " ".join(f"{k}={node[k]:.4g}" for k in keys if isinstance(node.get(k), (int, float)))
+
     parts = []
     for section, keys in HEADLINE.items():
         node = metrics.get(section)
         if not isinstance(node, dict):
             continue
-        numbers = " ".join(
-            f"{k}={node[k]:.4g}" for k in keys if isinstance(node.get(k), (int, float))
-        )
         name = f" ({node['name']})" if "name" in node else ""
-        parts.append(f"{section}{name} {numbers}")
+        parts.append(f"{section}{name} {numbers(node, keys)}")
     online = (metrics.get("robot") or {}).get("online")
     if isinstance(online, dict):  # the robot re-planned at every tick (robot.replan=...)
-        numbers = " ".join(
-            f"{k}={online[k]:.4g}"
-            for k in REPLAN_HEADLINE
-            if isinstance(online.get(k), (int, float))
-        )
-        parts.append(f"re-planning ({online.get('method')}) {numbers}")
+        parts.append(f"re-planning ({online.get('method')}) {numbers(online, REPLAN_HEADLINE)}")
     parts.append(f"generation {metrics['generation_ms']:.3f} ms")
     return "; ".join(parts)
 

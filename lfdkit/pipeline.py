@@ -523,7 +523,7 @@ class Pipeline:
             self.execution = execution
         result = RunResult(self.output_dir, metrics, trajectories, label)
         if self.output_dir is not None:
-            figures = (self.cfg.get("report") or {}).get("figures", True)
+            figures = report.draws_figures(self.cfg)
             log.info("writing the report%s", " and figures" if figures else "")
             report.write(self, result)
         return result

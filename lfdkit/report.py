@@ -275,6 +275,11 @@ def objective_value(cfg: dict[str, Any], metrics: dict[str, Any]) -> float | Non
     return float(flat[name])
 
 
+def draws_figures(cfg: Any) -> bool:
+    """Whether a run with config ``cfg`` draws its figures (``report.figures``, default on)."""
+    return bool((cfg.get("report") or {}).get("figures", True))
+
+
 def write(pipeline: Pipeline, result: RunResult) -> None:
     """Write every report file of ``result`` into ``result.output_dir``, ``metrics.json``
     last. A result whose scores are not all finite numbers (:func:`unscored`), or whose
@@ -304,7 +309,7 @@ def write(pipeline: Pipeline, result: RunResult) -> None:
     pipeline.chain.save(out / PREPROCESS_STATE)
     write_text_atomic(out / CONFIG_FILE, yaml.safe_dump(pipeline.cfg, sort_keys=False))
     save_npz_atomic(out / TRAJECTORIES_FILE, result.trajectories)
-    if (pipeline.cfg.get("report") or {}).get("figures", True):
+    if draws_figures(pipeline.cfg):
         from lfdkit import plotting
 
         result.metrics["figures"] = plotting.draw_all(pipeline, result, out / FIGURES_DIR)

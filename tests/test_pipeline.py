@@ -144,16 +144,21 @@ def test_single_metric_and_mad_after_another_step(cfg, tmp_path: Path) -> None:
     assert "preprocess_3d.png" in done.metrics["figures"]
 
 
-def test_joint_space_demos_get_a_full_report(cfg, tmp_path) -> None:
-    """7-D demonstrations (joint angles): the report draws its first two coordinates and every
-    one over time (the path figure once crashed on them: no metrics.json)."""
-    folder = tmp_path / "joints"
+def _joint_space_folder(folder, n_demos: int, n_points: int):
+    """``n_demos`` 7-D demonstrations (joint angles over time), one ``.npy`` each."""
     folder.mkdir()
-    t = np.linspace(0.0, 1.0, 100)
-    for i in range(4):
+    t = np.linspace(0.0, 1.0, n_points)
+    for i in range(n_demos):
         np.save(
             folder / f"j_{i}.npy", np.stack([np.sin((k + 1) * t + 0.05 * i) for k in range(7)], 1)
         )
+    return folder
+
+
+def test_joint_space_demos_get_a_full_report(cfg, tmp_path) -> None:
+    """7-D demonstrations (joint angles): the report draws its first two coordinates and every
+    one over time (the path figure once crashed on them: no metrics.json)."""
+    folder = _joint_space_folder(tmp_path / "joints", 4, 100)
     out = tmp_path / "run"
     result = Pipeline.from_config(
         cfg("dataset=files", f"dataset.path={folder}", "report.figures=true"), out
@@ -166,13 +171,7 @@ def test_joint_space_demos_get_a_full_report(cfg, tmp_path) -> None:
 def test_a_generaliser_that_cannot_take_the_datas_dims_is_refused_before_training(
     cfg, tmp_path
 ) -> None:
-    folder = tmp_path / "joints"
-    folder.mkdir()
-    t = np.linspace(0.0, 1.0, 50)
-    for i in range(3):
-        np.save(
-            folder / f"j_{i}.npy", np.stack([np.cos((k + 1) * t + 0.1 * i) for k in range(7)], 1)
-        )
+    folder = _joint_space_folder(tmp_path / "joints", 3, 50)
     pipeline = Pipeline.from_config(
         cfg("dataset=files", f"dataset.path={folder}", "learner=gan", "generaliser=affine")
     )
