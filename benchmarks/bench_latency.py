@@ -91,6 +91,7 @@ def methods(
     from lfdkit import compose
     from lfdkit.pipeline import Pipeline
     from lfdkit.registry import GENERALISERS
+    from lfdkit.task import Task
 
     generators: dict[str, Callable[[], object]] = {}
     trajectory = None
@@ -108,14 +109,15 @@ def methods(
     assert trajectory is not None
     start = trajectory.positions[0] + [3.0, -2.0]
     goal = trajectory.positions[-1] * 1.5 + [2.0, 1.0]
+    task = Task(start, goal)
     generalisers: dict[str, Callable[[], object]] = {}
     for name in ("affine", "promp", "dmp"):
         generaliser = GENERALISERS.build(name, {})
         generalisers[f"{name} generalise"] = lambda g=generaliser: g.generalise(
-            trajectory, start, goal, demos=demos
+            trajectory, task, demos=demos
         )
     affine = GENERALISERS.build("affine", {})
-    generalisers[PER_1000] = lambda: affine.generalise(longer, start, goal)
+    generalisers[PER_1000] = lambda: affine.generalise(longer, task)
     return generators, generalisers
 
 

@@ -51,6 +51,7 @@ from lfdkit.datasets.lasa import LasaDataset  # noqa: E402
 from lfdkit.discovery import load_plugins  # noqa: E402
 from lfdkit.metrics.trajectory import procrustes  # noqa: E402
 from lfdkit.registry import GENERALISERS, LEARNERS  # noqa: E402
+from lfdkit.task import Task  # noqa: E402
 
 
 def median_ms(call: Callable[[], object], budget_s: float) -> tuple[float, int]:
@@ -130,7 +131,7 @@ def main() -> int:
         generaliser = GENERALISERS.build(name, params)
 
         def call(generaliser=generaliser) -> object:
-            return generaliser.generalise(trajectory, start, goal, demos=demos)
+            return generaliser.generalise(trajectory, Task(start, goal), demos=demos)
 
         ms, calls = median_ms(call, ARGS.budget)
         shape_error = procrustes(call().positions, trajectory.positions)

@@ -161,7 +161,7 @@ def run_job(cfg: Any) -> float | None:
     from lfdkit.experiments.launchers import stamp_job
     from lfdkit.interrupt import RunInterrupted
     from lfdkit.pipeline import Pipeline
-    from lfdkit.report import DirectoryInUse, claim, objective_value
+    from lfdkit.report import DirectoryInUse, claim
 
     escape_logs()
     hydra_cfg = HydraConfig.get()
@@ -175,8 +175,8 @@ def run_job(cfg: Any) -> float | None:
             if multirun:
                 stamp_job(Path(hydra_cfg.sweep.dir), out)
             try:
-                result = Pipeline.from_config(cfg, out).run()
-                value = objective_value(cfg, result.metrics)
+                result = Pipeline.from_config(cfg, out).run(claim=False)  # held above
+                value = result.objective
             except RunInterrupted:
                 raise
             except LfdError as err:

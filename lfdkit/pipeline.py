@@ -19,23 +19,29 @@ import numpy as np
 
 from lfdkit.budget import check_memory, trajectory_bytes
 from lfdkit.config import PLUGIN_GROUPS, override, plugin_entries, plugin_params, to_plain
+from lfdkit.datasets.base import Dataset
 from lfdkit.discovery import untrusted
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.evaluation import median_ms, score, score_generalisation
+from lfdkit.filters.chain import FilterChain
 from lfdkit.filters.resample import resample_demo
+from lfdkit.generalisers.base import Generaliser
 from lfdkit.interrupt import RunInterrupted
 from lfdkit.learners.base import Learner
+from lfdkit.metrics.base import Metric
+from lfdkit.plugin import Plugin
 from lfdkit.reading import read_yaml
 from lfdkit.registry import METRICS
-from lfdkit.robots.base import Execution
+from lfdkit.representations.base import Representation
+from lfdkit.robots.base import Execution, Robot
 from lfdkit.rundir import (
     CONFIG_FILE,
     LEARNER_DIR,
-    METRICS_FILE,
     PREPROCESS_STATE,
     TRAINING_CHECKPOINT,
+    outputs_root,
 )
-from lfdkit.stages import build_stages
+from lfdkit.stages import Stages, build_stages
 from lfdkit.task import Task, resolve_task
 from lfdkit.types import Demonstration, DemoSet
 
@@ -49,12 +55,35 @@ SAMPLES_SHOWN = 8
 
 @dataclass
 class RunResult:
-    """What :meth:`Pipeline.run` produced: nested metrics and named trajectories."""
+    """What :meth:`Pipeline.run` produced, all that :func:`lfdkit.report.write` needs.
+
+    Attributes:
+        output_dir: where the report goes (``None``: no report).
+        metrics: nested metrics (``metrics.json``).
+        trajectories: named arrays (``trajectories.npz``), dataset units.
+        label: the class that was generated.
+        config: the run's plain config (``config.yaml``).
+        learner, chain: the fitted learner and filter chain (``learner/``,
+            ``preprocess_state.npz``).
+        raw: the training split as loaded (the figures' raw-data panel).
+        preprocessing: what the filters give the figures (:meth:`FilterChain.figure_data`).
+        robot_paths: the robot's ``commanded`` and ``executed`` paths in dataset units.
+        plugins: the run's plugins; the report calls their :meth:`Plugin.draw_figures`.
+        objective: the value of the config's ``objective`` (``None`` without one).
+    """
 
     output_dir: Path | None
     metrics: dict[str, Any]
     trajectories: dict[str, np.ndarray] = field(default_factory=dict)
     label: str | None = None
+    config: dict[str, Any] = field(default_factory=dict)
+    learner: Learner | None = None
+    chain: FilterChain | None = None
+    raw: DemoSet | None = None
+    preprocessing: dict[str, Any] = field(default_factory=dict)
+    robot_paths: dict[str, np.ndarray] = field(default_factory=dict)
+    plugins: list[Plugin] = field(default_factory=list)
+    objective: float | None = None
 
 
 def split_demos(demos: DemoSet, n_test: int) -> tuple[DemoSet, DemoSet | None]:
@@ -104,27 +133,57 @@ class Pipeline:
     def __init__(self, cfg: Any, output_dir: Path | None = None) -> None:
         self.cfg: dict[str, Any] = to_plain(cfg)
         self.output_dir = output_dir
-        stages = build_stages(self.cfg)
-        self.dataset, self.chain = stages.dataset, stages.chain
-        self.representation = stages.representation
-        self.learner_cls, self.learner = stages.learner_cls, stages.learner
-        self.generaliser, self.robot, self.metrics = (
-            stages.generaliser,
-            stages.robot,
-            stages.metrics,
-        )
-        self.seed, self.n_test = stages.seed, stages.n_test
-        self.timing_repeats = stages.timing_repeats
-        self.checkpoint, self.resume = stages.checkpoint, stages.resume
-        self.task_node = stages.task
+        #: The run's plugins and settings (:func:`lfdkit.stages.build_stages`).
+        self.stages: Stages = build_stages(self.cfg)
         self.raw: DemoSet | None = None
         self.train_raw: DemoSet | None = None  # the training split, as loaded
+        self.test_raw: DemoSet | None = None
         self.train: DemoSet | None = None  # preprocessed, as the learner sees them
         self.clean_train: DemoSet | None = None  # preprocessed without train-only steps
         self.test: DemoSet | None = None
+        #: The config's generalisation task, resolved once by :meth:`validate`.
+        self.resolved_task: Task | None = None
         self.fitted = False
         self.fit_seconds = 0.0  # fitting or loading the learner, by fit()
         self.execution: Execution | None = None  # what the robot did, by run()
+
+    # The stages, read through the pipeline (``pipeline.learner``); they live in ``stages``.
+    @property
+    def dataset(self) -> Dataset:
+        return self.stages.dataset
+
+    @property
+    def chain(self) -> FilterChain:
+        return self.stages.chain
+
+    @property
+    def representation(self) -> Representation:
+        return self.stages.representation
+
+    @property
+    def learner_cls(self) -> type[Learner]:
+        return self.stages.learner_cls
+
+    @property
+    def learner(self) -> Learner | None:
+        """The learner: built from the config, or loaded by :meth:`fit` / :meth:`from_run_dir`."""
+        return self.stages.learner
+
+    @learner.setter
+    def learner(self, learner: Learner | None) -> None:
+        self.stages.learner = learner
+
+    @property
+    def generaliser(self) -> Generaliser:
+        return self.stages.generaliser
+
+    @property
+    def robot(self) -> Robot:
+        return self.stages.robot
+
+    @property
+    def metrics(self) -> dict[str, Metric]:
+        return self.stages.metrics
 
     @classmethod
     def from_config(cls, cfg: Any, output_dir: Path | str | None = None) -> Pipeline:
@@ -171,30 +230,32 @@ class Pipeline:
 
     # -- stages -----------------------------------------------------------------------------
 
+    @property
+    def plugins(self) -> list[Plugin]:
+        """The run's plugins, in stage order (the learner once built or loaded)."""
+        stages = (self.dataset, self.representation, self.learner, self.generaliser, self.robot)
+        return [plugin for plugin in stages if plugin is not None]
+
     def _share_output_dir(self) -> None:
         if self.output_dir is None:
             return
-        for plugin in (
-            self.dataset,
-            self.representation,
-            self.learner,
-            self.generaliser,
-            self.robot,
-        ):
-            if plugin is not None:
-                plugin.set_output_dir(self.output_dir)
+        for plugin in self.plugins:
+            plugin.set_output_dir(self.output_dir)
 
     def validate(self) -> Pipeline:
-        """Load the data and check everything its shape decides before any training: the
-        label, the split, the generaliser's task points (dims, NaN) and the robot's reach of
-        them. Called by :meth:`fit`; an error here costs no training time."""
+        """Load, split and preprocess the data, and check everything its shape decides before
+        any training: the label, the split, the memory the run needs, the generaliser's
+        dimensions and task (resolved here, once: :attr:`resolved_task`) and the robot's reach
+        of its points. Called by :meth:`fit`; an error here costs no training time."""
+        if self.train is not None:
+            return self
         if self.raw is None:
             self.raw = self.dataset.load()
         wanted = self.cfg.get("label")
         labels = [str(label) for label in self.raw.labels]
         if wanted is not None and str(wanted) not in labels:
             raise ConfigError(f"label={wanted!r} is not in the data; its classes: {labels}")
-        split_demos(self.raw, self.n_test)
+        train_raw, test_raw = split_demos(self.raw, self.stages.n_test)
         self._check_memory()
         if self.generaliser.active:
             dims = self.generaliser.dims
@@ -205,20 +266,50 @@ class Pipeline:
                     f"trajectories, but the demonstrations are {self.raw.n_dims}D; use "
                     "generaliser=none (or dmp, promp) for them"
                 )
-            # Points derived from the demonstrations are derived from the raw ones here (the
-            # preprocessed ones differ by the outliers clipped: far less than the arm's reach).
-            label = None if wanted is None else str(wanted)
-            chosen = self.raw.with_label(label if label is not None else self.raw.labels[0])
-            task = resolve_task(self.task_node, self.raw.n_dims, chosen)
+        self._preprocess(train_raw, test_raw)
+        if self.generaliser.active:
+            label = str(wanted) if wanted is not None else labels[0]
+            self.resolved_task = self.task(self.raw.n_dims, label=label)
             if self.robot.active:
-                named = {"start": task.start, "goal": task.goal}
-                named.update({f"via_points[{i}]": via for i, via in enumerate(task.via_points)})
-                for key, point in named.items():
-                    try:
-                        self.robot.check_reach(point[None], self.raw.units)
-                    except DataError as err:
-                        raise DataError(f"task.{key} = {point.round(6).tolist()}: {err}") from err
+                self._check_task_reach(self.resolved_task)
         return self
+
+    def _preprocess(self, train_raw: DemoSet, test_raw: DemoSet | None) -> None:
+        """Fit the filter chain on the training split; transform both splits."""
+        assert self.raw is not None
+        labels = ", ".join(repr(label) for label in self.raw.labels)
+        log.info(
+            "dataset %s: %d %dD demonstrations of %s",
+            self.cfg["dataset"]["name"],
+            len(self.raw),
+            self.raw.n_dims,
+            labels,
+        )
+        self.train_raw, self.test_raw = train_raw, test_raw
+        steps = " -> ".join(name for name, _ in self.chain) or "none"
+        log.info("preprocessing: %s", steps)
+        train = self.chain.fit_transform(train_raw)
+        for step, n_dims in self.chain.skipped:
+            log.info(
+                "preprocessing: step '%s' left out (it runs on %s-D input; this is %d-D)",
+                step,
+                "/".join(map(str, self.chain.dims[step] or ())),
+                n_dims,
+            )
+        self.clean_train = self.chain.transform(train_raw)
+        self.test = None if test_raw is None else self.chain.transform(test_raw)
+        self.train = train
+
+    def _check_task_reach(self, task: Task) -> None:
+        """The robot reaches the task's start, goal and via-points (dataset units)."""
+        assert self.raw is not None
+        named = {"start": task.start, "goal": task.goal}
+        named.update({f"via_points[{i}]": via for i, via in enumerate(task.via_points)})
+        for key, point in named.items():
+            try:
+                self.robot.check_reach(point[None], self.raw.units)
+            except DataError as err:
+                raise DataError(f"task.{key} = {point.round(6).tolist()}: {err}") from err
 
     def _check_memory(self) -> None:
         """Refuse, before anything trains, a run whose trajectories or scores cannot fit in
@@ -250,50 +341,29 @@ class Pipeline:
             )
 
     def fit(self) -> Pipeline:
-        """Load, split, preprocess, represent and learn (or load the learner checkpoint)."""
+        """Load, split, preprocess (:meth:`validate`), represent and learn (or load the
+        learner checkpoint)."""
         self.validate()
-        assert self.raw is not None
-        labels = ", ".join(repr(label) for label in self.raw.labels)
-        log.info(
-            "dataset %s: %d %dD demonstrations of %s",
-            self.cfg["dataset"]["name"],
-            len(self.raw),
-            self.raw.n_dims,
-            labels,
-        )
-        train_raw, test_raw = split_demos(self.raw, self.n_test)
-        self.train_raw = train_raw
-        steps = " -> ".join(name for name, _ in self.chain) or "none"
-        log.info("preprocessing: %s", steps)
-        self.train = self.chain.fit_transform(train_raw)
-        for step, n_dims in self.chain.skipped:
-            log.info(
-                "preprocessing: step '%s' left out (it runs on %s-D input; this is %d-D)",
-                step,
-                "/".join(map(str, self.chain.dims[step] or ())),
-                n_dims,
-            )
-        self.clean_train = self.chain.transform(train_raw)
-        self.test = None if test_raw is None else self.chain.transform(test_raw)
         self._share_output_dir()
         started = time.perf_counter()
-        if self.checkpoint:
-            path = Path(self.checkpoint)
+        if self.stages.checkpoint:
+            path = Path(self.stages.checkpoint)
             if (path / CONFIG_FILE).is_file() and (path / LEARNER_DIR).is_dir():
                 path = path / LEARNER_DIR  # a run dir names its learner, as learner.resume does
             log.info("learner %s: loading %s", self.cfg["learner"]["name"], path)
             self.learner = self.learner_cls.load(path)
             self._check_loaded(path)
         else:
+            assert self.train is not None  # set by validate()
             self.representation.fit(self.train)
-            training = self.representation.training_set(np.random.default_rng(self.seed))
+            training = self.representation.training_set(np.random.default_rng(self.stages.seed))
             log.info(
                 "representation %s: %d training trajectories from %d demonstrations",
                 self.cfg["representation"]["name"],
                 len(training),
                 len(self.train),
             )
-            if self.resume:
+            if self.stages.resume:
                 self._resume_learner()
             log.info("learner %s: fitting", self.cfg["learner"]["name"])
             self.model.fit(training)
@@ -320,13 +390,13 @@ class Pipeline:
                 f"learner '{self.cfg['learner']['name']}' fits in one step and cannot resume; "
                 "drop learner.resume"
             )
-        if self.resume is True:
+        if self.stages.resume is True:
             source = self.find_resumable()
         else:
-            source = Path(str(self.resume))
+            source = Path(str(self.stages.resume))
             if not source.exists():
                 raise ConfigError(
-                    f"learner.resume={self.resume!r}: no such file or folder; give true (the "
+                    f"learner.resume={self.stages.resume!r}: no such file or folder; give true (the "
                     "newest interrupted run of this config under outputs/) or the path of a run "
                     "dir or checkpoint"
                 )
@@ -334,11 +404,11 @@ class Pipeline:
         self.model.resume_from(source)
 
     def find_resumable(self, root: Path | None = None) -> Path:
-        """The newest interrupted run of this config under ``root`` (default ``./outputs``),
-        see :func:`lfdkit.resume.find_resumable`."""
+        """The newest interrupted run of this config under ``root`` (default: the runs' root,
+        :func:`lfdkit.rundir.outputs_root`), see :func:`lfdkit.resume.find_resumable`."""
         from lfdkit.resume import find_resumable
 
-        root = Path.cwd() / "outputs" if root is None else Path(root)
+        root = outputs_root() if root is None else Path(root)
         return find_resumable(self.cfg, root, exclude=self.output_dir)
 
     @property
@@ -382,9 +452,7 @@ class Pipeline:
         """
         trajectory = trajectory if trajectory is not None else self.generate()
         task = self.task(trajectory.n_dims, start, goal, via_points)
-        return self.generaliser.generalise(
-            trajectory, task.start, task.goal, task.via_points, demos=self._demos_in_units()
-        )
+        return self.generaliser.generalise(trajectory, task, demos=self._demos_in_units())
 
     def task(
         self,
@@ -392,15 +460,27 @@ class Pipeline:
         start: Sequence[float] | None = None,
         goal: Sequence[float] | None = None,
         via_points: Sequence[Sequence[float]] = (),
+        label: str | None = None,
     ) -> Task:
-        """The generalisation task: the given points, else the config's ``task:`` node."""
-        if start is not None or goal is not None:
-            node = {**self.task_node, "start": start, "goal": goal, "via_points": list(via_points)}
+        """The generalisation task: the given points, else the config's ``task:`` node (points
+        derived from the demonstrations of ``label``, default the run's class). The config's
+        task is resolved once, by :meth:`validate`, and returned as it is afterwards."""
+        given = start is not None or goal is not None
+        known = self.resolved_task
+        if not given and label is None and known is not None and known.start.shape == (n_dims,):
+            return known
+        if given:
+            node = {
+                **self.stages.task,
+                "start": start,
+                "goal": goal,
+                "via_points": list(via_points),
+            }
         else:
-            node = self.task_node
+            node = self.stages.task
         demos = self._demos_in_units()
         if demos is not None:
-            label = self.label
+            label = label if label is not None else self.label
             demos = demos.with_label(label) if label is not None else demos
         return resolve_task(node, n_dims, demos)
 
@@ -422,42 +502,46 @@ class Pipeline:
             ]
         )
 
-    def run(self, output_dir: Path | str | None = None) -> RunResult:
+    def run(self, output_dir: Path | str | None = None, claim: bool = True) -> RunResult:
         """Fit, generate, generalise, execute and score; write the report if a dir is given.
 
-        With a dir, the run holds it (:func:`lfdkit.report.claim`) and writes ``config.yaml``
-        first; a run stopped by Ctrl-C/SIGTERM leaves a partial report marked
-        ``status: incomplete`` and raises :class:`~lfdkit.interrupt.RunInterrupted`.
+        With a dir, the run holds it (:func:`lfdkit.report.claim`; ``claim=False``: the caller
+        holds it already, as the CLI does) and writes ``config.yaml`` first; a run stopped by
+        Ctrl-C/SIGTERM leaves a partial report marked ``status: incomplete`` and raises
+        :class:`~lfdkit.interrupt.RunInterrupted`.
         """
-        import yaml
-
         from lfdkit import report
-        from lfdkit.atomic import remove_own
 
         if output_dir is not None:
             self.output_dir = Path(output_dir)
         if self.output_dir is None:
             return self._run()
+        if not claim:
+            return self._run_into(self.output_dir)
         with report.claim(self.output_dir):
-            remove_own(self.output_dir / METRICS_FILE)  # not final yet
-            report.write_text_atomic(
-                self.output_dir / CONFIG_FILE, yaml.safe_dump(self.cfg, sort_keys=False)
+            return self._run_into(self.output_dir)
+
+    def _run_into(self, out: Path) -> RunResult:
+        """:meth:`run` into ``out``, which this process holds."""
+        from lfdkit import report
+
+        report.begin(out, self.cfg)
+        try:
+            result = self._run()
+        except RunInterrupted as interrupted:
+            report.write_incomplete(
+                out,
+                interrupted,
+                {
+                    "dataset": self._dataset_report(),
+                    "learner": {"name": self.cfg["learner"]["name"], **interrupted.progress},
+                },
             )
-            try:
-                return self._run()
-            except RunInterrupted as interrupted:
-                report.write_incomplete(
-                    self.output_dir,
-                    interrupted,
-                    {
-                        "dataset": self._dataset_report(),
-                        "learner": {
-                            "name": self.cfg["learner"]["name"],
-                            **interrupted.progress,
-                        },
-                    },
-                )
-                raise
+            raise
+        figures = report.draws_figures(self.cfg)
+        log.info("writing the report%s", " and figures" if figures else "")
+        report.write(result, out, begun=True)
+        return result
 
     def _dataset_report(self) -> dict[str, Any]:
         """What was loaded (every dataset: its name, classes, dimensions and units), then what
@@ -472,13 +556,13 @@ class Pipeline:
         return {**loaded, **self.dataset.report()}
 
     def _run(self) -> RunResult:
-        from lfdkit import report
+        from lfdkit.report import objective_value
 
         if not self.fitted:
             self.fit()
         label = self.label
         generated = self.generate(label)
-        generation_ms, _ = median_ms(lambda: self.model.generate(label), self.timing_repeats)
+        generation_ms, _ = median_ms(lambda: self.model.generate(label), self.stages.timing_repeats)
         n_points = generated.n_points
         train, clean_train = self.train, self.clean_train
         assert train is not None and clean_train is not None  # set by fit()
@@ -496,7 +580,7 @@ class Pipeline:
             "generation_ms": generation_ms,
             "fit_seconds": self.fit_seconds,
             "preprocess": self.chain.report(),
-            "representation": self.representation.report() if not self.checkpoint else {},
+            "representation": self.representation.report() if not self.stages.checkpoint else {},
             "learner": {"name": self.model.registry_name, **self.model.report()},
         }
         trajectories = {
@@ -510,6 +594,7 @@ class Pipeline:
             drawn = self.model.sample(label, SAMPLES_SHOWN, n_points, seed=0)
             trajectories["samples"] = np.stack([self.chain.inverse(s) for s in drawn])
         final = generated
+        robot_paths: dict[str, np.ndarray] = {}
         if self.generaliser.active:
             final = self._run_generaliser(generated, metrics, trajectories)
         if self.robot.active:
@@ -520,13 +605,25 @@ class Pipeline:
             trajectories["executed_times"] = execution.times
             metrics["robot"] = {"name": self.robot.registry_name, **execution.info}
             metrics["robot"].update(self.robot.score_against(final, execution, references))
-            self.execution = execution
-        result = RunResult(self.output_dir, metrics, trajectories, label)
-        if self.output_dir is not None:
-            figures = report.draws_figures(self.cfg)
-            log.info("writing the report%s", " and figures" if figures else "")
-            report.write(self, result)
-        return result
+            self.execution = self.robot.last_execution = execution
+            for key in ("commanded", "executed"):
+                in_units = self.robot.in_dataset_units(trajectories[key])
+                if in_units is not None:
+                    robot_paths[key] = in_units
+        return RunResult(
+            self.output_dir,
+            metrics,
+            trajectories,
+            label,
+            config=self.cfg,
+            learner=self.model,
+            chain=self.chain,
+            raw=self.train_raw,
+            preprocessing=self.chain.figure_data(),
+            robot_paths=robot_paths,
+            plugins=self.plugins,
+            objective=objective_value(self.cfg, metrics),
+        )
 
     def _run_generaliser(
         self, generated: Demonstration, metrics: dict[str, Any], trajectories: dict[str, np.ndarray]
@@ -544,10 +641,8 @@ class Pipeline:
         )
         demos = self._demos_in_units()
         time_ms, generalised = median_ms(
-            lambda: self.generaliser.generalise(
-                generated, task.start, task.goal, task.via_points, demos=demos
-            ),
-            self.timing_repeats,
+            lambda: self.generaliser.generalise(generated, task, demos=demos),
+            self.stages.timing_repeats,
         )
         if not np.all(np.isfinite(generalised.positions)):
             raise DataError(f"generaliser '{node['name']}' returned NaN or inf")

@@ -10,7 +10,7 @@ import numpy as np
 from lfdkit.atomic import atomic_path, own_folder
 
 if TYPE_CHECKING:
-    from lfdkit.pipeline import Pipeline, RunResult
+    from lfdkit.pipeline import RunResult
 
 
 def pyplot() -> Any:
@@ -165,44 +165,40 @@ def plot_dimensions(result: RunResult, path: Path) -> None:
     plt.close(fig)
 
 
-def _draw_preprocessing_3d(ax, pipeline: Pipeline) -> bool:
-    """Raw 3D points, the outliers ``mad`` clipped and the ``svd_plane`` fit, on a 3D ``ax``."""
-    raw = pipeline.train_raw
+def _draw_preprocessing_3d(ax, result: RunResult) -> bool:
+    """Raw 3D points, the outliers the first filter clipped and the fitted plane
+    (``result.preprocessing``: ``clipped``, ``plane``), on a 3D ``ax``."""
+    raw = result.raw
     if raw is None or raw.n_dims != 3:
         return False
     points = np.concatenate([d.positions for d in raw])
     ax.scatter(*points.T, s=1, color="0.5", alpha=0.5, label="raw points")
-    from lfdkit.filters.mad import MadFilter
-    from lfdkit.filters.svd_plane import SvdPlaneFilter
-
-    mad = pipeline.chain.find("mad")
-    mask = (
-        np.concatenate(mad.clipped_masks)
-        if isinstance(mad, MadFilter) and mad.clipped_masks
-        else None
-    )
-    if mask is not None and len(mask) == len(points):  # mad saw the raw points (first step)
+    clipped = result.preprocessing.get("clipped")
+    moved = np.concatenate(clipped) if clipped else None
+    if moved is not None and len(moved) == len(points):  # the filter saw the raw points
+        mask = moved > 0
         ax.scatter(*points[mask].T, s=6, color="tab:red", label=f"clipped ({int(mask.sum())})")
-    plane = pipeline.chain.find("svd_plane")
+    plane = result.preprocessing.get("plane")
     title = f"{len(raw)} raw 3D recordings"
-    if isinstance(plane, SvdPlaneFilter):
-        coords = (points - plane.centre) @ plane.basis
+    if plane is not None:
+        centre, basis = plane["centre"], plane["basis"]
+        coords = (points - centre) @ basis
         lo, hi = coords.min(0), coords.max(0)
         u, v = np.meshgrid(np.linspace(lo[0], hi[0], 2), np.linspace(lo[1], hi[1], 2))
-        surface = plane.centre + u[..., None] * plane.basis[:, 0] + v[..., None] * plane.basis[:, 1]
+        surface = centre + u[..., None] * basis[:, 0] + v[..., None] * basis[:, 1]
         ax.plot_surface(*np.moveaxis(surface, -1, 0), alpha=0.25, color="tab:blue")
-        title = f"fitted plane, residual RMS {plane.residual_rms:.3g} {raw.units}"
+        title = f"fitted plane, residual RMS {plane['residual_rms']:.3g} {raw.units}"
     ax.set_title(title, fontsize=10)
     ax.legend(loc="upper left", fontsize=7)
     return True
 
 
-def plot_preprocessing_3d(pipeline: Pipeline, path: Path) -> bool:
+def plot_preprocessing_3d(result: RunResult, path: Path) -> bool:
     """Raw 3D points, the clipped outliers and the fitted plane. False when not 3D."""
     plt = pyplot()
     fig = plt.figure(figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")
-    if not _draw_preprocessing_3d(ax, pipeline):
+    if not _draw_preprocessing_3d(ax, result):
         plt.close(fig)
         return False
     fig.tight_layout()
@@ -217,7 +213,7 @@ def _flat(points: np.ndarray, centre: np.ndarray, basis: np.ndarray | None) -> n
     return points[:, :2] if basis is None else (points - centre) @ basis.T
 
 
-def plot_overview(pipeline: Pipeline, result: RunResult, path: Path) -> None:
+def plot_overview(result: RunResult, path: Path) -> None:
     """The whole run at a glance, four panels.
 
     1. the raw recordings (3D: with the outliers ``mad`` clipped and the ``svd_plane`` fit);
@@ -241,10 +237,10 @@ def plot_overview(pipeline: Pipeline, result: RunResult, path: Path) -> None:
     centre = all_points.mean(axis=0)
     axis_names = ("plane u", "plane v") if basis is not None else ("x", "y")
 
-    raw = pipeline.train_raw
+    raw = result.raw
     assert raw is not None  # the run loaded its data in fit()
     raw_ax = fig.add_subplot(2, 2, 1, projection="3d" if raw.n_dims == 3 else None)
-    if not _draw_preprocessing_3d(raw_ax, pipeline):
+    if not _draw_preprocessing_3d(raw_ax, result):
         for i, demo in enumerate(raw):
             label = "raw demonstrations" if i == 0 else None
             raw_ax.plot(*demo.positions[:, :2].T, color="0.5", lw=0.8, label=label)
@@ -300,10 +296,7 @@ def plot_overview(pipeline: Pipeline, result: RunResult, path: Path) -> None:
 
     robot = result.metrics.get("robot")
     n_dims = t["generated"].shape[1]
-    commanded = executed = None
-    if "executed" in t and robot:
-        commanded = pipeline.robot.in_dataset_units(t["commanded"])
-        executed = pipeline.robot.in_dataset_units(t["executed"])
+    commanded, executed = result.robot_paths.get("commanded"), result.robot_paths.get("executed")
     if commanded is not None and executed is not None and robot:
         commanded, executed = commanded[:, :n_dims], executed[:, :n_dims]
         robot_ax = planar(
@@ -323,19 +316,21 @@ def plot_overview(pipeline: Pipeline, result: RunResult, path: Path) -> None:
     plt.close(fig)
 
 
-def draw_all(pipeline: Pipeline, result: RunResult, folder: Path) -> list[str]:
-    """Draw every figure that applies; return their file names."""
+def draw_all(result: RunResult, folder: Path) -> list[str]:
+    """Draw every figure that applies, then those the run's plugins draw of their own
+    (:meth:`lfdkit.plugin.Plugin.draw_figures`: the robot's, the GAN's losses); return their
+    file names."""
     own_folder(folder)
     made = []
-    plot_overview(pipeline, result, folder / "overview.png")
+    plot_overview(result, folder / "overview.png")
     made.append("overview.png")
     plot_learned(result, folder / "learned.png")
     made.append("learned.png")
     plot_dimensions(result, folder / "dimensions.png")
     made.append("dimensions.png")
-    if plot_preprocessing_3d(pipeline, folder / "preprocess_3d.png"):
+    if plot_preprocessing_3d(result, folder / "preprocess_3d.png"):
         made.append("preprocess_3d.png")
-    if pipeline.execution is not None:
-        made += [p.name for p in pipeline.robot.plot(pipeline.execution, folder / "robot.png")]
+    for plugin in result.plugins:
+        made += [p.name for p in plugin.draw_figures(folder) if p.name not in made]
     made += sorted(p.name for p in folder.glob("*.png") if p.name not in made)
     return made

@@ -85,6 +85,12 @@ class Plugin:
         by default; a stage that resamples says so."""
         return n_points
 
+    def draw_figures(self, folder: Path) -> list[Path]:
+        """Figures of the plugin's own, drawn into ``folder`` (the run's ``figures/``) by the
+        report when it draws figures (``report.figures``) after the run: the robot's
+        execution, the GAN's training losses. Returns the files written; none by default."""
+        return []
+
     def set_output_dir(self, folder: Path) -> None:
         """The run's output dir, for a plugin that writes files of its own there (the GAN's
         training log and checkpoint). Called before fitting; the default writes nothing."""

@@ -61,7 +61,7 @@ from lfdkit.rundir import (
 
 if TYPE_CHECKING:
     from lfdkit.interrupt import RunInterrupted
-    from lfdkit.pipeline import Pipeline, RunResult
+    from lfdkit.pipeline import RunResult
 
 log = logging.getLogger(__name__)
 
@@ -280,18 +280,34 @@ def draws_figures(cfg: Any) -> bool:
     return bool((cfg.get("report") or {}).get("figures", True))
 
 
-def write(pipeline: Pipeline, result: RunResult) -> None:
-    """Write every report file of ``result`` into ``result.output_dir``, ``metrics.json``
-    last. A result whose scores are not all finite numbers (:func:`unscored`), or whose
-    config's ``objective`` names no number of it, raises before ``metrics.json`` is written:
-    such a report would claim what it does not hold."""
+def begin(out: Path, cfg: dict[str, Any]) -> None:
+    """Start a report in ``out``: ``config.yaml`` written (what an interrupted or failed run
+    leaves, and what resuming matches) and an old ``metrics.json`` removed (not final yet)."""
     import yaml
 
-    if result.output_dir is None:
-        raise ValueError("report.write needs a result with an output_dir")
-    out = Path(result.output_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    remove_own(out / METRICS_FILE)  # a rerun into the same dir is unfinished
+    own_folder(out)
+    remove_own(out / METRICS_FILE)
+    write_text_atomic(out / CONFIG_FILE, yaml.safe_dump(cfg, sort_keys=False))
+
+
+def write(result: RunResult, out: Path | str | None = None, begun: bool = False) -> None:
+    """Write every report file of ``result`` into ``out`` (default ``result.output_dir``),
+    ``metrics.json`` last; ``begun``: :func:`begin` was called for ``out`` already (the
+    pipeline does, before it trains). A result whose scores are not all finite numbers
+    (:func:`unscored`), or whose config's ``objective`` names no number of it, raises before
+    ``metrics.json`` is written: such a report would claim what it does not hold.
+
+    Figures (``report.figures``, default on) are drawn from ``result`` alone
+    (:func:`lfdkit.plotting.draw_all`), with those the run's plugins draw of their own
+    (:meth:`lfdkit.plugin.Plugin.draw_figures`)."""
+    folder = out if out is not None else result.output_dir
+    if folder is None:
+        raise ValueError("report.write needs an output dir: give out= or result.output_dir")
+    if result.learner is None or result.chain is None:
+        raise ValueError("report.write needs a result with its learner and filter chain")
+    out = Path(folder)
+    if not begun:
+        begin(out, result.config)
     bad = unscored(result.metrics)
     if bad:
         shown = ", ".join(f"{key} = {flatten(result.metrics)[key]}" for key in bad[:4])
@@ -299,20 +315,20 @@ def write(pipeline: Pipeline, result: RunResult) -> None:
             f"the run's scores are not finite numbers ({shown}); the data's values are too "
             "large or too small to compute with: convert them to another unit"
         )
-    objective_value(pipeline.cfg, result.metrics)
+    if result.objective is None:
+        result.objective = objective_value(result.config, result.metrics)
     result.metrics = {"status": COMPLETE, **result.metrics}
     staging = out / ".learner.tmp"
     discard(staging)
     check_target(out / LEARNER_DIR, folder=True)  # before the learner is saved
-    pipeline.model.save(own_folder(staging))
+    result.learner.save(own_folder(staging))
     replace_folder(staging, out / LEARNER_DIR)
-    pipeline.chain.save(out / PREPROCESS_STATE)
-    write_text_atomic(out / CONFIG_FILE, yaml.safe_dump(pipeline.cfg, sort_keys=False))
+    result.chain.save(out / PREPROCESS_STATE)
     save_npz_atomic(out / TRAJECTORIES_FILE, result.trajectories)
-    if draws_figures(pipeline.cfg):
+    if draws_figures(result.config):
         from lfdkit import plotting
 
-        result.metrics["figures"] = plotting.draw_all(pipeline, result, out / FIGURES_DIR)
+        result.metrics["figures"] = plotting.draw_all(result, out / FIGURES_DIR)
     write_json_atomic(out / METRICS_FILE, result.metrics)
 
 

@@ -29,3 +29,9 @@ FIGURES_DIR = "figures"
 ERROR_FILE = "error.txt"
 #: Where Hydra keeps a job's composed config and overrides inside its run dir.
 HYDRA_DIR = ".hydra"
+
+
+def outputs_root() -> Path:
+    """The folder every run and multirun dir goes under: ``outputs/`` in the working
+    directory (``hydra.run.dir`` and ``hydra.sweep.dir`` in ``conf/config.yaml``)."""
+    return Path.cwd() / "outputs"

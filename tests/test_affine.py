@@ -11,6 +11,7 @@ from lfdkit.generalisers._points import via_point_indices
 from lfdkit.generalisers.affine import AffineGeneraliser, fit_affine, solve_eq22
 from lfdkit.metrics.trajectory import dca, procrustes
 from lfdkit.registry import GENERALISERS
+from lfdkit.task import Task
 from lfdkit.types import Demonstration
 
 
@@ -49,7 +50,7 @@ def test_eq22_solves_a_known_affine_map(sshape: Demonstration) -> None:
 def test_rigid_motion_is_recovered_in_both_modes(sshape: Demonstration, off_chord: str) -> None:
     linear, offset = rotation(40.0), np.array([120.0, -35.0])
     expected = sshape.positions @ linear.T + offset
-    result = AffineGeneraliser(off_chord).generalise(sshape, expected[0], expected[-1])
+    result = AffineGeneraliser(off_chord).generalise(sshape, Task(expected[0], expected[-1]))
     np.testing.assert_allclose(result.positions, expected, atol=1e-9)
     np.testing.assert_array_equal(result.times, sshape.times)
 
@@ -57,7 +58,9 @@ def test_rigid_motion_is_recovered_in_both_modes(sshape: Demonstration, off_chor
 def test_similarity_mode_recovers_a_similarity_and_keeps_the_shape(sshape: Demonstration) -> None:
     linear, offset = 2.5 * rotation(-110.0), np.array([-300.0, 80.0])
     expected = sshape.positions @ linear.T + offset
-    result = AffineGeneraliser(off_chord="scaled").generalise(sshape, expected[0], expected[-1])
+    result = AffineGeneraliser(off_chord="scaled").generalise(
+        sshape, Task(expected[0], expected[-1])
+    )
     np.testing.assert_allclose(result.positions, expected, atol=1e-9)
     assert procrustes(result.positions, sshape.positions) < 1e-12
     assert dca(result.positions[::10], sshape.positions[::10]) == pytest.approx(1.0, abs=1e-12)
@@ -69,7 +72,7 @@ def test_kept_mode_keeps_eq21_distances(shapes: dict[str, Demonstration]) -> Non
     for trajectory in shapes.values():
         points = trajectory.positions
         start, goal = np.array([10.0, 40.0]), np.array([-90.0, -25.0])
-        result = generaliser.generalise(trajectory, start, goal).positions
+        result = generaliser.generalise(trajectory, Task(start, goal)).positions
         third = generaliser.report()["third_point_index"]
         assert third >= 0
 
@@ -88,8 +91,10 @@ def test_kept_mode_stretches_only_along_the_chord(sshape: Demonstration) -> None
     """Doubling the chord length is not a similarity: the shape is sheared/stretched."""
     points = sshape.positions
     goal = points[0] + 2.0 * (points[-1] - points[0])
-    result = AffineGeneraliser(off_chord="kept").generalise(sshape, points[0], goal).positions
-    scaled = AffineGeneraliser(off_chord="scaled").generalise(sshape, points[0], goal).positions
+    result = AffineGeneraliser(off_chord="kept").generalise(sshape, Task(points[0], goal)).positions
+    scaled = (
+        AffineGeneraliser(off_chord="scaled").generalise(sshape, Task(points[0], goal)).positions
+    )
     assert procrustes(result, points) > 0.1
     assert procrustes(scaled, points) < 1e-12
     np.testing.assert_allclose(scaled, points[0] + 2.0 * (points - points[0]), atol=1e-9)
@@ -116,7 +121,7 @@ def test_vertical_and_horizontal_chords(
     assert abs(vertical.positions[-1, 0] - vertical.positions[0, 0]) < 1e-9
     generaliser = AffineGeneraliser(off_chord)
     for trajectory in (vertical, shapes["GShape"]):
-        result = generaliser.generalise(trajectory, np.array(start), np.array(goal)).positions
+        result = generaliser.generalise(trajectory, Task(np.array(start), np.array(goal))).positions
         np.testing.assert_allclose(result[[0, -1]], [start, goal], atol=1e-9)
         assert generaliser.report()["min_det"] > 0
         assert np.sign(signed_area(result)) == np.sign(signed_area(trajectory.positions))
@@ -129,13 +134,15 @@ def test_no_reflection_for_any_start_and_goal(sshape: Demonstration) -> None:
     for _ in range(50):
         start, goal = rng.uniform(-200, 200, size=(2, 2))
         generaliser = AffineGeneraliser(str(rng.choice(["kept", "scaled"])))
-        result = generaliser.generalise(sshape, start, goal).positions
+        result = generaliser.generalise(sshape, Task(start, goal)).positions
         assert generaliser.report()["min_det"] > 0
         assert np.sign(signed_area(result)) == np.sign(original_area)
     # Swapping start and goal is a half turn, not a mirror image.
     points = sshape.positions
     swapped = (
-        AffineGeneraliser(off_chord="kept").generalise(sshape, points[-1], points[0]).positions
+        AffineGeneraliser(off_chord="kept")
+        .generalise(sshape, Task(points[-1], points[0]))
+        .positions
     )
     centre = (points[0] + points[-1]) / 2
     np.testing.assert_allclose(swapped, 2 * centre - points, atol=1e-9)
@@ -145,7 +152,7 @@ def test_via_points_are_hit_in_order_and_pieces_join(sshape: Demonstration) -> N
     start, goal = np.array([0.0, 0.0]), np.array([100.0, 20.0])
     via = [np.array([30.0, 45.0]), np.array([70.0, -10.0])]
     generaliser = AffineGeneraliser(off_chord="kept")
-    result = generaliser.generalise(sshape, start, goal, via).positions
+    result = generaliser.generalise(sshape, Task(start, goal, via)).positions
     assert generaliser.report()["n_pieces"] == 3
     hits = [int(np.argmin(np.linalg.norm(result - v, axis=1))) for v in via]
     assert hits[0] < hits[1]
@@ -212,7 +219,7 @@ def test_planar_3d_trajectory_generalises_to_3d_start_and_goal(sshape: Demonstra
     start, goal = np.array([0.1, 0.5, 0.2]), np.array([0.6, 0.1, 0.3])
     for off_chord in ("kept", "scaled"):
         generaliser = AffineGeneraliser(off_chord)
-        result = generaliser.generalise(trajectory, start, goal).positions
+        result = generaliser.generalise(trajectory, Task(start, goal)).positions
         np.testing.assert_allclose(result[[0, -1]], [start, goal], atol=1e-12)
         singular = np.linalg.svd(result - result.mean(0), compute_uv=False)
         assert singular[-1] < 1e-10 * singular[0]  # still planar
@@ -222,7 +229,9 @@ def test_planar_3d_trajectory_generalises_to_3d_start_and_goal(sshape: Demonstra
     motion = frame @ np.c_[np.r_[rotation(25.0), [[0, 0]]], [0, 0, 1]] @ frame.T
     moved = lifted @ motion.T + np.array([0.3, 0.0, -0.1])
     result = (
-        AffineGeneraliser(off_chord="kept").generalise(trajectory, moved[0], moved[-1]).positions
+        AffineGeneraliser(off_chord="kept")
+        .generalise(trajectory, Task(moved[0], moved[-1]))
+        .positions
     )
     np.testing.assert_allclose(result, moved, atol=1e-12)
 
@@ -232,7 +241,9 @@ def test_3d_chord_along_the_old_normal(sshape: Demonstration) -> None:
     trajectory = Demonstration(lifted, sshape.times, units="m")
     start = np.array([0.2, 0.2, 0.2])
     goal = start + 0.5 * frame[:, 2]  # along the plane's normal
-    result = AffineGeneraliser(off_chord="scaled").generalise(trajectory, start, goal).positions
+    result = (
+        AffineGeneraliser(off_chord="scaled").generalise(trajectory, Task(start, goal)).positions
+    )
     np.testing.assert_allclose(result[[0, -1]], [start, goal], atol=1e-12)
     assert procrustes(result, lifted) < 1e-10
 
@@ -246,22 +257,22 @@ def closed_curve(sshape: Demonstration) -> Demonstration:
 def test_closed_curve_is_translated_when_start_equals_goal(sshape: Demonstration) -> None:
     loop = closed_curve(sshape)
     target = np.array([12.0, -4.0])
-    result = AffineGeneraliser().generalise(loop, target, target).positions
+    result = AffineGeneraliser().generalise(loop, Task(target, target)).positions
     np.testing.assert_allclose(result, loop.positions + target - loop.positions[0], atol=1e-12)
 
 
 def test_closed_curve_cannot_be_opened_without_via_points(sshape: Demonstration) -> None:
     loop = closed_curve(sshape)
     with pytest.raises(DataError, match="closed curve"):
-        AffineGeneraliser().generalise(loop, np.array([0.0, 0.0]), np.array([10.0, 0.0]))
+        AffineGeneraliser().generalise(loop, Task(np.array([0.0, 0.0]), np.array([10.0, 0.0])))
     # With a via-point each piece is open again and the loop is reshaped through it.
     via = np.array([-20.0, 30.0])
-    result = AffineGeneraliser().generalise(loop, np.zeros(2), np.zeros(2), [via]).positions
+    result = AffineGeneraliser().generalise(loop, Task(np.zeros(2), np.zeros(2), [via])).positions
     assert np.min(np.linalg.norm(result - via, axis=1)) < 1e-9
     np.testing.assert_allclose(result[[0, -1]], np.zeros((2, 2)), atol=1e-9)
     # A via-point also opens it towards a goal away from the start, as the error advises.
     start, goal = np.array([5.0, -5.0]), np.array([40.0, 10.0])
-    opened = AffineGeneraliser().generalise(loop, start, goal, [via]).positions
+    opened = AffineGeneraliser().generalise(loop, Task(start, goal, [via])).positions
     assert np.min(np.linalg.norm(opened - via, axis=1)) < 1e-9
     np.testing.assert_allclose(opened[[0, -1]], [start, goal], atol=1e-9)
     assert np.all(np.isfinite(opened))
@@ -271,22 +282,22 @@ def test_straight_line_uses_the_virtual_third_point() -> None:
     line = Demonstration.from_positions(np.linspace([0.0, 0.0], [10.0, 5.0], 200))
     start, goal = np.array([3.0, 3.0]), np.array([3.0, -7.0])
     generaliser = AffineGeneraliser(off_chord="kept")
-    result = generaliser.generalise(line, start, goal).positions
+    result = generaliser.generalise(line, Task(start, goal)).positions
     assert generaliser.report()["virtual_third_points"] == 1
     np.testing.assert_allclose(result, np.linspace(start, goal, 200), atol=1e-12)
 
 
 def test_open_trajectory_with_start_equal_goal_is_refused(sshape: Demonstration) -> None:
     with pytest.raises(ConfigError, match="equals goal"):
-        AffineGeneraliser().generalise(sshape, np.array([1.0, 1.0]), np.array([1.0, 1.0]))
+        AffineGeneraliser().generalise(sshape, Task(np.array([1.0, 1.0]), np.array([1.0, 1.0])))
 
 
 def test_repeated_via_point_is_refused(sshape: Demonstration) -> None:
     via = [np.array([5.0, 5.0]), np.array([5.0, 5.0])]
     with pytest.raises(ConfigError, match=r"via_points\[1\].*repeats via_points\[0\]"):
-        AffineGeneraliser().generalise(sshape, np.zeros(2), np.array([50.0, 0.0]), via)
+        AffineGeneraliser().generalise(sshape, Task(np.zeros(2), np.array([50.0, 0.0]), via))
     with pytest.raises(ConfigError, match="repeats start"):
-        AffineGeneraliser().generalise(sshape, np.zeros(2), np.ones(2), [np.zeros(2)])
+        AffineGeneraliser().generalise(sshape, Task(np.zeros(2), np.ones(2), [np.zeros(2)]))
 
 
 @pytest.mark.parametrize(
@@ -300,15 +311,15 @@ def test_repeated_via_point_is_refused(sshape: Demonstration) -> None:
 )
 def test_bad_start_or_goal_is_named(sshape: Demonstration, start, goal, message: str) -> None:
     with pytest.raises(ConfigError, match=message):
-        AffineGeneraliser().generalise(sshape, start, goal)
+        AffineGeneraliser().generalise(sshape, Task(start, goal))
     with pytest.raises(ConfigError, match=r"via_points\[0\] .* NaN"):
-        AffineGeneraliser().generalise(sshape, np.zeros(2), np.ones(2), [[np.nan, 1.0]])
+        AffineGeneraliser().generalise(sshape, Task(np.zeros(2), np.ones(2), [[np.nan, 1.0]]))
 
 
 def test_four_dimensional_trajectory_is_refused() -> None:
     trajectory = Demonstration.from_positions(np.random.default_rng(0).normal(size=(20, 4)))
     with pytest.raises(DataError, match="2D or planar 3D"):
-        AffineGeneraliser().generalise(trajectory, np.zeros(4), np.ones(4))
+        AffineGeneraliser().generalise(trajectory, Task(np.zeros(4), np.ones(4)))
 
 
 def test_built_from_the_registry_with_a_checked_option() -> None:
@@ -348,7 +359,7 @@ def test_fit_affine_defaults_to_the_generalisers_default(sshape: Demonstration) 
     start, goal = np.array([0.0, 0.0]), np.array([300.0, 20.0])
     points = sshape.positions
     by_default = fit_affine(points, start, goal).apply(points)
-    plugin = AffineGeneraliser().generalise(sshape, start, goal).positions
+    plugin = AffineGeneraliser().generalise(sshape, Task(start, goal)).positions
     np.testing.assert_allclose(by_default, plugin, atol=1e-9)
     kept = fit_affine(points, start, goal, "kept").apply(points)
     assert np.abs(kept - by_default).max() > 1.0  # the two choices differ on a longer chord

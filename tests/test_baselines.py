@@ -19,6 +19,7 @@ from lfdkit.learners.promp import PrompLearner
 from lfdkit.metrics.trajectory import mse, procrustes
 from lfdkit.primitives import promp_mean, promp_weights
 from lfdkit.registry import GENERALISERS, LEARNERS
+from lfdkit.task import Task
 from lfdkit.types import DemoSet
 
 pytest.importorskip(
@@ -144,33 +145,35 @@ def test_config_files_build(group: str, name: str) -> None:
 
 def test_dmp_generaliser_moves_start_and_goal(sshape: DemoSet) -> None:
     trajectory = sshape[0]
-    same = DmpGeneraliser().generalise(trajectory, trajectory.start, trajectory.goal)
+    same = DmpGeneraliser().generalise(trajectory, Task(trajectory.start, trajectory.goal))
     assert procrustes(same.positions, trajectory.positions) < 0.02
     start, goal = np.array([-60.0, 80.0]), np.array([40.0, -30.0])
-    moved = DmpGeneraliser().generalise(trajectory, start, goal).positions
+    moved = DmpGeneraliser().generalise(trajectory, Task(start, goal)).positions
     np.testing.assert_allclose(moved[0], start, atol=1e-12)
     assert np.linalg.norm(moved[-1] - goal) < 0.01 * np.linalg.norm(goal - start)
     # The paper's point (Table 2): a DMP bends the shape where the affine map keeps it.
-    affine = AffineGeneraliser(off_chord="scaled").generalise(trajectory, start, goal).positions
+    affine = (
+        AffineGeneraliser(off_chord="scaled").generalise(trajectory, Task(start, goal)).positions
+    )
     assert procrustes(moved, trajectory.positions) > 0.3
     assert procrustes(affine, trajectory.positions) < 1e-9
     with pytest.raises(ConfigError, match="cannot pass through via-points"):
-        DmpGeneraliser().generalise(trajectory, start, goal, [np.zeros(2)])
+        DmpGeneraliser().generalise(trajectory, Task(start, goal, [np.zeros(2)]))
 
 
 def test_promp_generaliser_conditions_exactly(sshape: DemoSet) -> None:
     trajectory = sshape[0]
     start, goal, via = np.array([-60.0, 80.0]), np.array([40.0, -30.0]), np.array([0.0, 10.0])
     generaliser = PrompGeneraliser()
-    result = generaliser.generalise(trajectory, start, goal, [via], demos=sshape).positions
+    result = generaliser.generalise(trajectory, Task(start, goal, [via]), demos=sshape).positions
     np.testing.assert_allclose(result[[0, -1]], [start, goal], atol=1e-9)
     assert np.min(np.linalg.norm(result - via, axis=1)) < 1e-9
     assert generaliser.report()["n_demos"] == 7
     # Its own start and goal leave the trajectory's ProMP fit (nearly) unchanged.
-    same = generaliser.generalise(trajectory, trajectory.start, trajectory.goal, demos=sshape)
+    same = generaliser.generalise(trajectory, Task(trajectory.start, trajectory.goal), demos=sshape)
     assert mse(same.positions, trajectory.positions) < 0.01
     # Without demonstrations the isotropic prior alone still conditions exactly.
-    alone = PrompGeneraliser().generalise(trajectory, start, goal).positions
+    alone = PrompGeneraliser().generalise(trajectory, Task(start, goal)).positions
     np.testing.assert_allclose(alone[[0, -1]], [start, goal], atol=1e-9)
     with pytest.raises(ConfigError, match="goal .* NaN"):
-        generaliser.generalise(trajectory, start, [np.nan, 0.0], demos=sshape)
+        generaliser.generalise(trajectory, Task(start, [np.nan, 0.0]), demos=sshape)

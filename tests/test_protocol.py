@@ -35,7 +35,7 @@ def split_of(experiment: str, shape: str) -> tuple[dict[str, set[int]], dict[str
     pipeline = Pipeline.from_config(
         compose([f"experiment={experiment}", f"dataset.shape={shape}"])
     ).validate()
-    train, test = split_demos(pipeline.raw, pipeline.n_test)
+    train, test = split_demos(pipeline.raw, pipeline.stages.n_test)
     assert test is not None, f"{experiment} scores on its training demonstrations"
     return demo_indices(train), demo_indices(test)
 

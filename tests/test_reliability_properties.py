@@ -32,6 +32,7 @@ from lfdkit.filters.svd_plane import SvdPlaneFilter
 from lfdkit.generalisers.affine import AffineGeneraliser, fit_affine, plane_normal
 from lfdkit.metrics.trajectory import resample_to
 from lfdkit.registry import GENERALISERS, METRICS, REPRESENTATIONS
+from lfdkit.task import Task
 from lfdkit.types import Demonstration, DemoSet
 
 pytestmark = pytest.mark.filterwarnings("error")
@@ -520,7 +521,7 @@ def test_affine_maps_start_and_goal_exactly(data, case: Case, planar: bool, off_
     start, goal = data.draw(targets(case))
     generaliser = AffineGeneraliser(off_chord)
     result = outcome(
-        lambda: generaliser.generalise(case.demo, start, goal), "affine", "closed curve"
+        lambda: generaliser.generalise(case.demo, Task(start, goal)), "affine", "closed curve"
     )
     if result is None:
         assert _affine_refusal_expected(case.positions, start, goal)
@@ -562,7 +563,7 @@ def test_affine_passes_through_via_points(data, case: Case, n_via: int, off_chor
     via = [base[i] + spread * rng.normal(size=len(start)) for i in picks]
     generaliser = AffineGeneraliser(off_chord)
     result = outcome(
-        lambda: generaliser.generalise(case.demo, start, goal, via),
+        lambda: generaliser.generalise(case.demo, Task(start, goal, via)),
         "affine",
         "via-points",
         "closed curve",
@@ -588,7 +589,7 @@ def test_dmp_generaliser_starts_at_start_and_stays_bounded(data, case: Case, wit
     start, goal = data.draw(targets(case))
     via = [case.positions[len(case.positions) // 2]] if with_via else []
     generaliser = GENERALISERS.build("dmp")
-    result = outcome(lambda: generaliser.generalise(case.demo, start, goal, via), "dmp")
+    result = outcome(lambda: generaliser.generalise(case.demo, Task(start, goal, via)), "dmp")
     if result is None:
         assert with_via
         return
@@ -617,7 +618,7 @@ def test_promp_generaliser_conditions_on_start_goal_and_via_points(data, demos, 
     generaliser = GENERALISERS.build("promp")
     demo_set = case.demoset(*demos[1:])
     result = outcome(
-        lambda: generaliser.generalise(case.demo, start, goal, via, demos=demo_set),
+        lambda: generaliser.generalise(case.demo, Task(start, goal, via), demos=demo_set),
         "promp",
         "via-points",
     )
@@ -641,7 +642,7 @@ def test_promp_generaliser_conditions_on_start_goal_and_via_points(data, demos, 
 def test_none_generaliser_returns_the_trajectory(case: Case) -> None:
     generaliser = GENERALISERS.build("none")
     assert not generaliser.active
-    out = generaliser.generalise(case.demo, case.positions[0], case.positions[-1])
+    out = generaliser.generalise(case.demo, Task(case.positions[0], case.positions[-1]))
     np.testing.assert_array_equal(out.positions, case.positions)
 
 

@@ -72,10 +72,10 @@ def test_scores_that_are_not_numbers_never_make_a_complete_report(cfg, tmp_path:
     result = pipeline.run(out)
     result.metrics["reproduction"]["dtw"] = float("inf")
     with pytest.raises(DataError, match=r"scores are not finite numbers \(reproduction.dtw = inf"):
-        report.write(pipeline, result)
+        report.write(result)
     assert report.status(out) == report.UNFINISHED
     result.metrics["reproduction"]["dtw"] = 1.0
-    report.write(pipeline, result)
+    report.write(result)
     metrics, _ = report.read(out)
     metrics["reproduction"]["mse"] = None  # what NaN became in metrics.json before
     (out / "metrics.json").write_text(json.dumps(metrics))

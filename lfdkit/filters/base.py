@@ -45,6 +45,12 @@ class Filter(Plugin, ABC):
         """Scalars for ``metrics.json`` under ``preprocess.<step>``."""
         return {}
 
+    def figure_data(self) -> dict[str, Any]:
+        """What the run's figures draw of this step's fit, by kind (``clipped``: per training
+        demonstration, the distance each point was moved, 0 where it was kept; ``plane``: the
+        fitted plane's ``centre``, ``basis`` and ``residual_rms``); none by default."""
+        return {}
+
     def state(self) -> dict[str, np.ndarray]:
         """Fitted parameters as arrays, enough to rebuild ``forward``/``inverse`` without data."""
         return {}

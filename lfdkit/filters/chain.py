@@ -136,6 +136,17 @@ class FilterChain:
     def report(self) -> dict[str, Any]:
         return {name: step.report() for name, step in self.steps if step.report()}
 
+    def figure_data(self) -> dict[str, Any]:
+        """What the steps give the run's figures (:meth:`Filter.figure_data`), merged in chain
+        order; ``clipped`` only from the first step, the one that saw the points as loaded."""
+        data: dict[str, Any] = {}
+        for index, (_, step) in enumerate(self.steps):
+            for kind, value in step.figure_data().items():
+                if kind == "clipped" and index > 0:
+                    continue
+                data.setdefault(kind, value)
+        return data
+
     def signature(self) -> list[str]:
         """``"step:filter"`` of every step in order, saved with the state to recognise the chain."""
         return [f"{name}:{step.registry_name}" for name, step in self.steps]

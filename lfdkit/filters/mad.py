@@ -60,6 +60,8 @@ class MadFilter(Filter):
     def __init__(self, *args: Any, **params: Any) -> None:
         super().__init__(*args, **params)
         self.clipped_masks: list[np.ndarray] = []
+        #: Per training demonstration, how far each point was moved (0: kept).
+        self.clip_distances: list[np.ndarray] = []
         self._n_points = 0
 
     def _clip(self, positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -75,7 +77,12 @@ class MadFilter(Filter):
 
     def fit(self, demos: DemoSet) -> MadFilter:
         """Record which training points get clipped (for the report); bounds are per demo."""
-        self.clipped_masks = [self._clip(demo.positions)[1] for demo in demos]
+        clipped = [self._clip(demo.positions)[0] for demo in demos]
+        self.clip_distances = [
+            np.linalg.norm(c - demo.positions, axis=1)
+            for c, demo in zip(clipped, demos, strict=True)
+        ]
+        self.clipped_masks = [moved > 0 for moved in self.clip_distances]
         self._n_points = sum(d.n_points for d in demos)
         return self
 
@@ -84,6 +91,9 @@ class MadFilter(Filter):
 
     def forward(self, positions: np.ndarray) -> np.ndarray:
         return self._clip(positions)[0]
+
+    def figure_data(self) -> dict[str, Any]:
+        return {"clipped": list(self.clip_distances)}
 
     def report(self) -> dict[str, Any]:
         n_clipped = int(sum(int(m.sum()) for m in self.clipped_masks))

@@ -82,6 +82,10 @@ class SvdPlaneFilter(Filter):
             )
         return self.centre + positions @ self.basis.T
 
+    def figure_data(self) -> dict[str, Any]:
+        plane = {"centre": self.centre, "basis": self.basis, "residual_rms": self.residual_rms}
+        return {"plane": plane}
+
     def report(self) -> dict[str, Any]:
         return {
             "normal": self.normal.tolist(),

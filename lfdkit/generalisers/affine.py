@@ -50,17 +50,17 @@ Degenerate input:
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 
 from lfdkit.errors import ConfigError, DataError
-from lfdkit.generalisers._points import check_point, check_via_points, via_point_indices
+from lfdkit.generalisers._points import via_point_indices
 from lfdkit.generalisers.base import Generaliser
 from lfdkit.registry import GENERALISERS
 from lfdkit.schema import Config, param
+from lfdkit.task import Task
 from lfdkit.types import Demonstration, DemoSet, positions_usable
 
 #: Relative size (of the trajectory's extent) under which a length counts as zero.
@@ -253,24 +253,14 @@ class AffineGeneraliser(Generaliser):
         #: The last call's maps, one per piece between start, via-points and goal.
         self.maps: list[AffineMap] = []
 
-    def generalise(
-        self,
-        trajectory: Demonstration,
-        start: np.ndarray,
-        goal: np.ndarray,
-        via_points: Sequence[np.ndarray] = (),
-        demos: DemoSet | None = None,
+    def adapt(
+        self, trajectory: Demonstration, task: Task, demos: DemoSet | None = None
     ) -> Demonstration:
-        """``trajectory`` mapped to run from ``start`` through ``via_points`` to ``goal``.
+        """``trajectory`` mapped to run from ``task.start`` through its via-points (visited in
+        order) to ``task.goal``, all in dataset units; ``demos`` unused (the method is
+        geometric). Returns the generalised trajectory with the same time stamps.
 
-        Args:
-            trajectory: ``(n_points, n_dims)`` positions, 2D or planar 3D, dataset units.
-            start, goal: ``(n_dims,)`` in dataset units.
-            via_points: ``(n_dims,)`` points in dataset units, visited in order.
-            demos: unused (the method is geometric).
-
-        Returns:
-            The generalised trajectory with the same time stamps.
+        ``trajectory`` is 2D or planar 3D, ``(n_points, n_dims)`` in dataset units.
         """
         positions, n_dims = trajectory.positions, trajectory.n_dims
         if n_dims not in (2, 3):
@@ -278,9 +268,7 @@ class AffineGeneraliser(Generaliser):
                 f"generaliser 'affine' works on 2D or planar 3D trajectories, got {n_dims}D; "
                 "add an 'svd_plane' filter or pick another generaliser"
             )
-        start = check_point("affine", "start", start, n_dims)
-        goal = check_point("affine", "goal", goal, n_dims)
-        via = check_via_points("affine", via_points, n_dims, start, goal)
+        start, goal, via = task.start, task.goal, task.via_points
         normal = plane_normal(positions) if n_dims == 3 else None
         try:
             whole = fit_affine(positions, start, goal, self.config.off_chord, normal)

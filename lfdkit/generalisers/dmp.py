@@ -10,19 +10,15 @@ trajectories of a few points stay stable.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
 from lfdkit.checkpoints import library_version
-from lfdkit.errors import ConfigError
-from lfdkit.generalisers._points import check_point
 from lfdkit.generalisers.base import Generaliser
 from lfdkit.primitives import LIBRARY, DmpConfig, dmp_rollout, dmp_weights
 from lfdkit.registry import GENERALISERS
 from lfdkit.schema import param
+from lfdkit.task import Task
 from lfdkit.types import Demonstration, DemoSet
 
 
@@ -42,29 +38,13 @@ class DmpGeneraliser(Generaliser):
 
     config: DmpGeneraliserConfig
 
-    def generalise(
-        self,
-        trajectory: Demonstration,
-        start: np.ndarray,
-        goal: np.ndarray,
-        via_points: Sequence[np.ndarray] = (),
-        demos: DemoSet | None = None,
-    ) -> Demonstration:
-        """``trajectory``'s DMP integrated from ``start`` to ``goal`` (dataset units).
+    takes_via_points = False
 
-        Args:
-            trajectory: ``(n_points, n_dims)`` positions with time stamps in seconds.
-            start, goal: ``(n_dims,)`` dataset units.
-            via_points: must be empty.
-            demos: unused (the DMP imitates ``trajectory``).
-        """
-        if len(via_points):
-            raise ConfigError(
-                "generaliser 'dmp' cannot pass through via-points (a DMP only takes a start and "
-                "a goal); set task.via_points=[] or use generaliser=affine or promp"
-            )
-        start = check_point("dmp", "start", start, trajectory.n_dims)
-        goal = check_point("dmp", "goal", goal, trajectory.n_dims)
+    def adapt(
+        self, trajectory: Demonstration, task: Task, demos: DemoSet | None = None
+    ) -> Demonstration:
+        """``trajectory``'s DMP integrated from ``task.start`` to ``task.goal`` (dataset
+        units; ``demos`` unused: the DMP imitates ``trajectory``)."""
         weights = dmp_weights(
             trajectory.times,
             trajectory.positions,
@@ -76,8 +56,8 @@ class DmpGeneraliser(Generaliser):
         )
         positions = dmp_rollout(
             weights,
-            start,
-            goal,
+            task.start,
+            task.goal,
             trajectory.times,
             self.config.alpha_y,
             self.config.beta_y,

@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
-import numpy as np
-
 from lfdkit.generalisers.base import Generaliser
 from lfdkit.registry import GENERALISERS
+from lfdkit.task import Task
 from lfdkit.types import Demonstration, DemoSet
 
 
@@ -17,12 +14,7 @@ class NoGeneraliser(Generaliser):
 
     active = False
 
-    def generalise(
-        self,
-        trajectory: Demonstration,
-        start: np.ndarray,
-        goal: np.ndarray,
-        via_points: Sequence[np.ndarray] = (),
-        demos: DemoSet | None = None,
+    def adapt(
+        self, trajectory: Demonstration, task: Task, demos: DemoSet | None = None
     ) -> Demonstration:
         return trajectory

@@ -18,7 +18,6 @@ order).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -26,7 +25,7 @@ import numpy as np
 
 from lfdkit.checkpoints import library_version
 from lfdkit.errors import DataError
-from lfdkit.generalisers._points import check_point, check_via_points, via_point_indices
+from lfdkit.generalisers._points import via_point_indices
 from lfdkit.generalisers.base import Generaliser
 from lfdkit.primitives import (
     LIBRARY,
@@ -39,6 +38,7 @@ from lfdkit.primitives import (
 )
 from lfdkit.registry import GENERALISERS
 from lfdkit.schema import param
+from lfdkit.task import Task
 from lfdkit.types import Demonstration, DemoSet
 
 #: Smallest isotropic prior variance, relative to the largest variance of the demonstrations'
@@ -93,27 +93,19 @@ class PrompGeneraliser(Generaliser):
         cov = variance * np.eye(len(mean)) + spread
         return mean, cov
 
-    def generalise(
-        self,
-        trajectory: Demonstration,
-        start: np.ndarray,
-        goal: np.ndarray,
-        via_points: Sequence[np.ndarray] = (),
-        demos: DemoSet | None = None,
+    def adapt(
+        self, trajectory: Demonstration, task: Task, demos: DemoSet | None = None
     ) -> Demonstration:
         """The conditioned mean trajectory, sampled at ``trajectory``'s time stamps.
 
         Args:
             trajectory: ``(n_points, n_dims)`` positions, dataset units.
-            start, goal: ``(n_dims,)`` dataset units.
-            via_points: ``(n_dims,)`` points, visited in order.
+            task: start, goal and via-points (visited in order), dataset units.
             demos: training demonstrations in dataset units (their weight covariance shapes
                 the prior; ``None``: isotropic prior only).
         """
         n_dims = trajectory.n_dims
-        start = check_point("promp", "start", start, n_dims)
-        goal = check_point("promp", "goal", goal, n_dims)
-        via = check_via_points("promp", via_points, n_dims, start, goal)
+        start, goal, via = task.start, task.goal, task.via_points
         at_phases = phases(trajectory.times)
         mean, cov = self._prior(trajectory, demos)
         mean, cov = promp_condition(

@@ -42,6 +42,8 @@ class Execution:
 class Robot(Plugin, ABC):
     #: False for the ``none`` robot: the pipeline then skips the stage.
     active: bool = True
+    #: The execution :meth:`draw_figures` draws (the pipeline's run sets it).
+    last_execution: Execution | None = None
 
     @abstractmethod
     def execute(self, trajectory: Demonstration) -> Execution:
@@ -67,6 +69,12 @@ class Robot(Plugin, ABC):
     def plot(self, execution: Execution, path: Path) -> list[Path]:
         """Draw the execution to ``path`` (a .png) and what belongs beside it; the files."""
         return []
+
+    def draw_figures(self, folder: Path) -> list[Path]:
+        """``robot.png`` (and what :meth:`plot` draws beside it) of :attr:`last_execution`."""
+        if self.last_execution is None:
+            return []
+        return self.plot(self.last_execution, folder / "robot.png")
 
     def set_goal_source(self, source: GoalSource | None) -> None:
         """Follow a goal that moves during execution (``time_s -> (3,)`` world metres); only

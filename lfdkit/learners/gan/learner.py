@@ -38,7 +38,7 @@ from lfdkit.learners.gan import checkpoint_schema
 from lfdkit.learners.gan.config import GanConfig
 from lfdkit.reading import open_regular, read_json
 from lfdkit.registry import LEARNERS
-from lfdkit.rundir import FIGURES_DIR, TRAINING_CHECKPOINT
+from lfdkit.rundir import TRAINING_CHECKPOINT
 from lfdkit.schema import resumable_fields
 from lfdkit.types import Demonstration, DemoSet, positions_usable
 
@@ -159,6 +159,7 @@ class GanLearner(Learner):
         self._training: dict[str, Any] = {}
         #: Per-epoch losses of the last :meth:`fit` (empty when loaded from a checkpoint).
         self.history: list[dict[str, float]] = []
+        self._history_title = ""
         self._upsampling: dict[int, np.ndarray] = {}
         self._times: dict[tuple[int, int], np.ndarray] = {}
         self._resume_path: Path | None = None
@@ -172,6 +173,17 @@ class GanLearner(Learner):
         """Where :meth:`fit` writes ``gan_training.csv``, ``figures/gan_losses.png`` and the
         training checkpoint ``checkpoint/last.pt``."""
         self.output_dir = Path(path)
+
+    def draw_figures(self, folder: Path) -> list[Path]:
+        """``gan_losses.png``: the last :meth:`fit`'s losses and the discriminator's
+        accuracies per epoch (none for a learner loaded from a checkpoint)."""
+        from lfdkit.learners.gan import history
+
+        if not self.history:
+            return []
+        path = folder / history.FIGURE_NAME
+        history.plot_losses(self.history, path, title=self._history_title)
+        return [path]
 
     @property
     def checkpoint_path(self) -> Path | None:
@@ -340,13 +352,9 @@ class GanLearner(Learner):
             saved = self._write_checkpoint(
                 {**result.snapshot, "stopped": result.stopped, "message": result.message}, status
             )
+        self._history_title = f"GAN training ({result.epochs} epochs, {result.stopped})"
         if self.output_dir is not None and result.history:
             history.write_csv(result.history, self.output_dir / history.CSV_NAME)
-            history.plot_losses(
-                result.history,
-                self.output_dir / FIGURES_DIR / history.FIGURE_NAME,
-                title=f"GAN training ({result.epochs} epochs, {result.stopped})",
-            )
         if result.stopped == "interrupted":
             self._generator = self._forward = None  # an unfinished run's weights: no model
             raise RunInterrupted(
