@@ -67,7 +67,6 @@ class RunResult:
             ``preprocess_state.npz``).
         raw: the training split as loaded (the figures' raw-data panel).
         preprocessing: what the filters give the figures (:meth:`FilterChain.figure_data`).
-        robot_paths: the robot's ``commanded`` and ``executed`` paths in dataset units.
         plugins: the run's plugins; the report calls their :meth:`Plugin.draw_figures`.
         objective: the value of the config's ``objective`` (``None`` without one).
     """
@@ -81,7 +80,6 @@ class RunResult:
     chain: FilterChain | None = None
     raw: DemoSet | None = None
     preprocessing: dict[str, Any] = field(default_factory=dict)
-    robot_paths: dict[str, np.ndarray] = field(default_factory=dict)
     plugins: list[Plugin] = field(default_factory=list)
     objective: float | None = None
 
@@ -266,16 +264,24 @@ class Pipeline:
                     f"trajectories, but the demonstrations are {self.raw.n_dims}D; use "
                     "generaliser=none (or dmp, promp) for them"
                 )
-        self._preprocess(train_raw, test_raw)
+        prepared = self._preprocess(train_raw, test_raw)
+        task = None
         if self.generaliser.active:
             label = str(wanted) if wanted is not None else labels[0]
-            self.resolved_task = self.task(self.raw.n_dims, label=label)
+            in_units = self._in_dataset_units(prepared[0]).with_label(label)
+            task = resolve_task(self.stages.task, self.raw.n_dims, in_units)
             if self.robot.active:
-                self._check_task_reach(self.resolved_task)
+                self._check_task_reach(task)
+        # Kept only once everything is checked: a pipeline that failed validation holds nothing.
+        self.train_raw, self.test_raw = train_raw, test_raw
+        self.train, self.clean_train, self.test = prepared
+        self.resolved_task = task
         return self
 
-    def _preprocess(self, train_raw: DemoSet, test_raw: DemoSet | None) -> None:
-        """Fit the filter chain on the training split; transform both splits."""
+    def _preprocess(
+        self, train_raw: DemoSet, test_raw: DemoSet | None
+    ) -> tuple[DemoSet, DemoSet, DemoSet | None]:
+        """The filter chain fitted on the training split: ``(train, clean_train, test)``."""
         assert self.raw is not None
         labels = ", ".join(repr(label) for label in self.raw.labels)
         log.info(
@@ -285,7 +291,6 @@ class Pipeline:
             self.raw.n_dims,
             labels,
         )
-        self.train_raw, self.test_raw = train_raw, test_raw
         steps = " -> ".join(name for name, _ in self.chain) or "none"
         log.info("preprocessing: %s", steps)
         train = self.chain.fit_transform(train_raw)
@@ -296,9 +301,8 @@ class Pipeline:
                 "/".join(map(str, self.chain.dims[step] or ())),
                 n_dims,
             )
-        self.clean_train = self.chain.transform(train_raw)
-        self.test = None if test_raw is None else self.chain.transform(test_raw)
-        self.train = train
+        clean = self.chain.transform(train_raw)
+        return train, clean, None if test_raw is None else self.chain.transform(test_raw)
 
     def _check_task_reach(self, task: Task) -> None:
         """The robot reaches the task's start, goal and via-points (dataset units)."""
@@ -486,11 +490,11 @@ class Pipeline:
 
     def _demos_in_units(self) -> DemoSet | None:
         """The training demonstrations, preprocessed, mapped back to dataset units."""
-        if self.train is None:
-            return None
-        return self.train.replace(
-            [d.with_positions(self.chain.inverse(d.positions)) for d in self.train]
-        )
+        return None if self.train is None else self._in_dataset_units(self.train)
+
+    def _in_dataset_units(self, demos: DemoSet) -> DemoSet:
+        """Preprocessed ``demos`` mapped back to dataset units."""
+        return demos.replace([d.with_positions(self.chain.inverse(d.positions)) for d in demos])
 
     # -- the whole run ----------------------------------------------------------------------
 
@@ -594,7 +598,6 @@ class Pipeline:
             drawn = self.model.sample(label, SAMPLES_SHOWN, n_points, seed=0)
             trajectories["samples"] = np.stack([self.chain.inverse(s) for s in drawn])
         final = generated
-        robot_paths: dict[str, np.ndarray] = {}
         if self.generaliser.active:
             final = self._run_generaliser(generated, metrics, trajectories)
         if self.robot.active:
@@ -606,10 +609,7 @@ class Pipeline:
             metrics["robot"] = {"name": self.robot.registry_name, **execution.info}
             metrics["robot"].update(self.robot.score_against(final, execution, references))
             self.execution = self.robot.last_execution = execution
-            for key in ("commanded", "executed"):
-                in_units = self.robot.in_dataset_units(trajectories[key])
-                if in_units is not None:
-                    robot_paths[key] = in_units
+            trajectories.update(self._robot_paths_in_units(execution, generated.n_dims))
         return RunResult(
             self.output_dir,
             metrics,
@@ -620,10 +620,23 @@ class Pipeline:
             chain=self.chain,
             raw=self.train_raw,
             preprocessing=self.chain.figure_data(),
-            robot_paths=robot_paths,
             plugins=self.plugins,
             objective=objective_value(self.cfg, metrics),
         )
+
+    def _robot_paths_in_units(self, execution: Execution, n_dims: int) -> dict[str, np.ndarray]:
+        """The robot's commanded and executed paths, and for an online run the goal it
+        followed, in the dataset's frame and units (``*_in_units``), where the robot has that
+        map: the figures draw them beside the demonstrations."""
+        paths = {"commanded": execution.commanded, "executed": execution.executed}
+        if execution.online is not None:
+            paths["goals"] = execution.online.goals
+        drawn = {}
+        for key, world in paths.items():
+            in_units = self.robot.in_dataset_units(world)
+            if in_units is not None:
+                drawn[f"{key}_in_units"] = in_units[:, :n_dims]
+        return drawn
 
     def _run_generaliser(
         self, generated: Demonstration, metrics: dict[str, Any], trajectories: dict[str, np.ndarray]

@@ -165,6 +165,11 @@ def plot_dimensions(result: RunResult, path: Path) -> None:
     plt.close(fig)
 
 
+#: A clipped point is drawn when the clip moved it by more than this fraction of the data's
+#: extent: the spikes the filter removed, not the many points it nudged within the noise.
+VISIBLE_CLIP = 0.01
+
+
 def _draw_preprocessing_3d(ax, result: RunResult) -> bool:
     """Raw 3D points, the outliers the first filter clipped and the fitted plane
     (``result.preprocessing``: ``clipped``, ``plane``), on a 3D ``ax``."""
@@ -176,8 +181,15 @@ def _draw_preprocessing_3d(ax, result: RunResult) -> bool:
     clipped = result.preprocessing.get("clipped")
     moved = np.concatenate(clipped) if clipped else None
     if moved is not None and len(moved) == len(points):  # the filter saw the raw points
-        mask = moved > 0
-        ax.scatter(*points[mask].T, s=6, color="tab:red", label=f"clipped ({int(mask.sum())})")
+        threshold = VISIBLE_CLIP * float(np.max(np.ptp(points, axis=0)))
+        mattered = moved > threshold
+        small = int(np.count_nonzero((moved > 0) & ~mattered))
+        label = f"clipped: {int(mattered.sum())} moved > {threshold:.2g} {raw.units}"
+        if small:
+            label += f" ({small} smaller clips not drawn)"
+        ax.scatter(*points[mattered].T, s=14, color="tab:red", label=label)
+    for axis, name in zip("xyz", ("x", "y", "z"), strict=True):
+        getattr(ax, f"set_{axis}label")(f"{name} [{raw.units}]" if raw.units else name, fontsize=8)
     plane = result.preprocessing.get("plane")
     title = f"{len(raw)} raw 3D recordings"
     if plane is not None:
@@ -206,6 +218,14 @@ def plot_preprocessing_3d(result: RunResult, path: Path) -> bool:
         fig.savefig(tmp, dpi=110)
     plt.close(fig)
     return True
+
+
+def _empty(ax, text: str) -> None:
+    """A panel for a stage the run skipped: its name, no axes (no fake 0-1 scale in mm)."""
+    ax.axis("off")
+    ax.text(
+        0.5, 0.5, text, ha="center", va="center", fontsize=11, color="0.4", transform=ax.transAxes
+    )
 
 
 def _flat(points: np.ndarray, centre: np.ndarray, basis: np.ndarray | None) -> np.ndarray:
@@ -292,13 +312,11 @@ def plot_overview(result: RunResult, path: Path) -> None:
             mark(general_ax, via, color="k", marker="D", s=40, label=label)
         general_ax.legend(loc="best", fontsize=7)
     else:
-        general_ax = planar(3, "no generaliser (generaliser=none)")
+        _empty(fig.add_subplot(2, 2, 3), "no generaliser (generaliser=none)")
 
     robot = result.metrics.get("robot")
-    n_dims = t["generated"].shape[1]
-    commanded, executed = result.robot_paths.get("commanded"), result.robot_paths.get("executed")
+    commanded, executed = t.get("commanded_in_units"), t.get("executed_in_units")
     if commanded is not None and executed is not None and robot:
-        commanded, executed = commanded[:, :n_dims], executed[:, :n_dims]
         robot_ax = planar(
             4,
             f"executed by {robot['name']} (tracking RMS {robot['tracking_rms_mm']:.2g} mm, "
@@ -306,9 +324,13 @@ def plot_overview(result: RunResult, path: Path) -> None:
         )
         draw(robot_ax, commanded, color="k", lw=1.2, ls="--", label="commanded")
         draw(robot_ax, executed, color="tab:purple", lw=1.6, label="executed")
+        goals = t.get("goals_in_units")
+        if goals is not None:  # an online run: the goal moved while the robot drew
+            draw(robot_ax, goals, color="tab:green", lw=1.2, label="moving goal")
+            mark(robot_ax, goals[-1], color="tab:green", marker="X", s=60, label="final goal")
         robot_ax.legend(loc="best", fontsize=7)
     else:
-        planar(4, "no robot (robot=none)")
+        _empty(fig.add_subplot(2, 2, 4), "no robot (robot=none)")
     fig.suptitle(f"lfdkit run: {_title(result)}", fontsize=12)
     fig.tight_layout()
     with atomic_path(path) as tmp:

@@ -187,3 +187,67 @@ def test_metrics_name_the_dataset_for_built_in_data(cfg, tmp_path) -> None:
         "n_dims": 2,
         "units": "mm",
     }
+
+
+def test_the_task_is_resolved_once_and_checked_once_per_generaliser(cfg) -> None:
+    """``validate()`` resolves the config's task from the preprocessed demonstrations before
+    any training; the run generalises to exactly that task, and a generaliser plugin that
+    implements only ``adapt`` gets the task checked by ``Generaliser.generalise``."""
+    from lfdkit.generalisers.base import Generaliser
+    from lfdkit.task import Task
+
+    pipeline = Pipeline.from_config(cfg("generaliser=affine"))
+    task = pipeline.validate().resolved_task
+    assert task is not None and task.derived and pipeline.learner is not None
+    assert not pipeline.fitted  # nothing trained yet
+    result = pipeline.run()
+    assert result.metrics["generalisation"]["task"] == task.report()
+    assert pipeline.task(2) is task
+
+    seen: list[Task] = []
+
+    class Shift(Generaliser):
+        def adapt(self, trajectory, task, demos=None):
+            seen.append(task)
+            return trajectory.with_positions(trajectory.positions - trajectory.start + task.start)
+
+    made = pipeline.generate()
+    moved = Shift().generalise(made, Task([1.0, 2.0], [3.0, 4.0]))
+    np.testing.assert_allclose(moved.positions[0], [1.0, 2.0])
+    assert seen[0].start.dtype == float and seen[0].start.shape == (2,)
+    with pytest.raises(ConfigError, match=r"generaliser 'Shift': goal .* NaN"):
+        Shift().generalise(made, Task([1.0, 2.0], [np.nan, 4.0]))
+    with pytest.raises(ConfigError, match=r"generaliser 'Shift': start has 3 coordinates"):
+        Shift().generalise(made, Task([1.0, 2.0, 3.0], [3.0, 4.0, 5.0]))
+    assert len(seen) == 1  # the bad tasks never reached adapt()
+
+
+def test_report_write_takes_a_result_and_a_dir_only(cfg, tmp_path: Path) -> None:
+    """A run without a dir can be written later, anywhere, from its result alone; the dir
+    rebuilds the pipeline like any run dir."""
+    from lfdkit import report
+
+    result = Pipeline.from_config(cfg("dataset.shape=A", "report.figures=true")).run()
+    assert result.output_dir is None and result.config["dataset"]["shape"] == "A"
+    report.write(result, tmp_path / "later")
+    metrics, trajectories = read(tmp_path / "later")
+    np.testing.assert_allclose(trajectories["generated"], result.trajectories["generated"])
+    assert {"overview.png", "learned.png"} <= set(metrics["figures"])
+    again = Pipeline.from_run_dir(tmp_path / "later").generate()
+    np.testing.assert_allclose(again.positions, result.trajectories["generated"], atol=1e-9)
+
+
+def test_a_plugins_own_figures_follow_report_figures(cfg, tmp_path: Path) -> None:
+    """The GAN's loss figure and the robot's figure are drawn through the report's hook: with
+    ``report.figures=false`` the run writes no figure at all."""
+    overrides = ("experiment=gan_fast", "learner.epochs=3", "learner.min_epochs=1")
+    for figures in ("true", "false"):
+        out = tmp_path / figures
+        Pipeline.from_config(
+            cfg(*overrides, "robot=kinematic", f"report.figures={figures}"), out
+        ).run()
+        drawn = sorted(p.name for p in (out / "figures").glob("*.png"))
+        if figures == "true":
+            assert {"gan_losses.png", "robot.png", "overview.png"} <= set(drawn)
+        else:
+            assert drawn == [] and (out / "gan_training.csv").is_file()

@@ -562,7 +562,7 @@ def test_task_values_are_blamed_before_the_gan_trains(
     pipeline = Pipeline.from_config(node, tmp_path / "run")
     with pytest.raises(ConfigError, match=needle):
         pipeline.fit()
-    assert pipeline.train is None  # stopped before preprocessing, let alone training
+    assert pipeline.train is None  # a failed validate() keeps nothing; nothing trained
 
 
 # -- 6. lfdkit record's own inputs -----------------------------------------------------------

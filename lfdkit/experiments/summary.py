@@ -21,8 +21,10 @@ tasks and seeds of the sweep. Written next to the job folders:
 * ``summary.md``: the table (means), the jobs it averages and any failed jobs;
 * ``summary.csv``: the same table with the standard deviation and count of every cell;
 * ``jobs.csv``: one line per job with its swept values and metrics;
-* ``summary_grid.png``: demonstrations (grey), learned (red) and generalised (blue dashed)
-  trajectories, one panel per method and ``panels`` combination.
+* ``summary_grid.png``: one panel per method and ``panels`` combination: demonstrations
+  (grey), learned (red), each job's generalised trajectory (dashed, a colour per task when a
+  panel holds several, with the task's start and goal marked) and, for robot runs, the
+  executed path (purple) and the goal it followed (green: moving in an online run).
 
 A multirun whose config has no ``summary`` node (``lfdkit -m dataset.shape=A,G,X``) gets one
 row per job, labelled by its overrides, with the main metrics (:data:`MAIN_METRICS`).
@@ -358,13 +360,51 @@ def write_tables(table: Table, jobs: Sequence[Job], spec: dict[str, Any], out: P
             writer.writerow([job.folder.name, "ok" if job.metrics else "failed", *values, *metrics])
 
 
+#: What the grid draws of a job's ``trajectories.npz``, where the run has it.
+DRAWN = ("demos", "generated", "generalised", "executed_in_units", "goals_in_units")
+
+
+def _task_points(job: Job) -> tuple[np.ndarray, np.ndarray] | None:
+    """The ``(start, goal)`` a job generalised to (``metrics.json``), first two coordinates."""
+    task = lookup(job.metrics or {}, "generalisation.task")
+    if not isinstance(task, dict):
+        return None
+    try:
+        return np.asarray(task["start"], float)[:2], np.asarray(task["goal"], float)[:2]
+    except (KeyError, TypeError, ValueError):
+        return None
+
+
+def _draw_job(ax, saved: dict[str, np.ndarray], job: Job, index: int, several: bool) -> None:
+    """One job's generalised path (its own colour, with its task's start and goal, when a
+    panel holds several tasks) and, for a robot run, the executed path and the goal it
+    followed (moving in an online run)."""
+    colour = f"C{index % 10}" if several else "tab:blue"
+    first = index == 0
+    if "generalised" in saved:
+        generalised = saved["generalised"][:, :2]
+        label = ("generalised (a colour per task)" if several else "generalised") if first else None
+        ax.plot(*generalised.T, color=colour, lw=1.2, ls="--", label=label)
+        points = _task_points(job)
+        if points is not None:
+            ax.plot(*points[0], "o", color=colour, ms=5, label="task start" if first else None)
+            ax.plot(*points[1], "X", color=colour, ms=6, label="task goal" if first else None)
+    if "executed_in_units" in saved:
+        executed = saved["executed_in_units"][:, :2]
+        ax.plot(*executed.T, color="tab:purple", lw=1.2, label="executed" if first else None)
+    if "goals_in_units" in saved:
+        goals = saved["goals_in_units"][:, :2]
+        ax.plot(*goals.T, color="tab:green", lw=1.2, label="moving goal" if first else None)
+        ax.plot(*goals[-1], "X", color="tab:green", ms=6)
+
+
 def _drawn(job: Job) -> dict[str, np.ndarray]:
     """The trajectories of ``job`` the grid draws: ``demos`` ``(k, n, d)``, ``generated``
     ``(n, d)`` and, if any, ``generalised``; none (an empty panel, with a warning) when its
     ``trajectories.npz`` cannot be read or lacks them."""
     empty: dict[str, np.ndarray] = {"demos": np.zeros((0, 2, 2)), "generated": np.zeros((0, 2))}
     try:
-        saved = load_npz(job.folder / TRAJECTORIES_FILE, ("demos", "generated", "generalised"))
+        saved = load_npz(job.folder / TRAJECTORIES_FILE, DRAWN)
     except NUMPY_READ_ERRORS as err:
         log.warning("summary grid: %s cannot be read (%s)", job.folder / TRAJECTORIES_FILE, err)
         return empty
@@ -410,11 +450,7 @@ def plot_grid(jobs: Sequence[Job], spec: dict[str, Any], path: Path) -> bool:
                         label = "demonstrations" if k == 0 else None
                         ax.plot(demo[:, 0], demo[:, 1], color="0.7", lw=0.6, label=label)
                     ax.plot(*saved["generated"][:, :2].T, color="tab:red", lw=1.4, label="learned")
-                if "generalised" in saved:
-                    generalised = saved["generalised"][:, :2]
-                    label = "generalised" if i == 0 else None
-                    ax.plot(*generalised.T, color="tab:blue", lw=1.2, ls="--", label=label)
-                    ax.plot(*generalised[-1], "x", color="tab:blue", ms=5)
+                _draw_job(ax, saved, job, i, len(matching) > 1)
             if r == 0 and c == 0:
                 ax.legend(loc="best", fontsize=7)
             ax.set_aspect("equal", adjustable="datalim")

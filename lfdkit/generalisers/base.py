@@ -43,7 +43,7 @@ class Generaliser(Plugin, ABC):
         """``task`` with its points as finite ``(n_dims,)`` float arrays; a point of other
         dimensions, NaN, two equal consecutive anchors, or via-points given to a method that
         cannot pass through them raise a :class:`ConfigError` naming the generaliser."""
-        name = getattr(self, "registry_name", type(self).__name__)
+        name = self.registry_name or type(self).__name__
         start = check_point(name, "start", task.start, n_dims)
         goal = check_point(name, "goal", task.goal, n_dims)
         if len(task.via_points) and not self.takes_via_points:
