@@ -52,7 +52,9 @@ study: null
 # working directory, then the project root).
 plugins: []
 report:
-  figures: true
+  # Figures in figures/: true (all), false, overview (overview.png only) or auto: all in a
+  # single run, overview.png only in each job of a multirun (its summary draws the study).
+  figures: auto
 
 # Run dirs (defined here only): the study, a time stamp and a random run id (lfdkit.run_id), so
 # that runs and multiruns started in the same second never share a directory.

@@ -158,10 +158,11 @@ def run_job(cfg: Any) -> float | None:
     from hydra.types import RunMode
 
     from lfdkit.atomic import remove_own
+    from lfdkit.config import to_plain
     from lfdkit.experiments.launchers import stamp_job
     from lfdkit.interrupt import RunInterrupted
     from lfdkit.pipeline import Pipeline
-    from lfdkit.report import DirectoryInUse, claim
+    from lfdkit.report import DirectoryInUse, claim, figure_mode
 
     escape_logs()
     hydra_cfg = HydraConfig.get()
@@ -175,7 +176,10 @@ def run_job(cfg: Any) -> float | None:
             if multirun:
                 stamp_job(Path(hydra_cfg.sweep.dir), out)
             try:
-                result = Pipeline.from_config(cfg, out).run(claim=False)  # held above
+                node = to_plain(cfg)
+                if multirun and figure_mode(node, multirun=True) != figure_mode(node):
+                    node["report"]["figures"] = "overview"  # auto: a sweep's jobs draw one
+                result = Pipeline.from_config(node, out).run(claim=False)  # held above
                 value = result.objective
             except RunInterrupted:
                 raise

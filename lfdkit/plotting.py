@@ -338,14 +338,16 @@ def plot_overview(result: RunResult, path: Path) -> None:
     plt.close(fig)
 
 
-def draw_all(result: RunResult, folder: Path) -> list[str]:
+def draw_all(result: RunResult, folder: Path, only_overview: bool = False) -> list[str]:
     """Draw every figure that applies, then those the run's plugins draw of their own
     (:meth:`lfdkit.plugin.Plugin.draw_figures`: the robot's, the GAN's losses); return their
-    file names."""
+    file names. ``only_overview``: ``overview.png`` alone (a multirun's jobs)."""
     own_folder(folder)
     made = []
     plot_overview(result, folder / "overview.png")
     made.append("overview.png")
+    if only_overview:
+        return made
     plot_learned(result, folder / "learned.png")
     made.append("learned.png")
     plot_dimensions(result, folder / "dimensions.png")

@@ -275,9 +275,30 @@ def objective_value(cfg: dict[str, Any], metrics: dict[str, Any]) -> float | Non
     return float(flat[name])
 
 
+#: ``report.figures``: every figure, none, only ``overview.png``, or ``auto`` (the default):
+#: every figure in a single run, only ``overview.png`` in each job of a multirun (whose
+#: summary draws the study's own figure), so that figures do not dominate a sweep.
+FIGURE_MODES = ("auto", "true", "false", "overview")
+
+
+def figure_mode(cfg: Any, multirun: bool = False) -> str:
+    """``all``, ``overview`` or ``none``: what a run with config ``cfg`` draws
+    (``report.figures``, :data:`FIGURE_MODES`); a bad value raises :class:`ConfigError`."""
+    value = (cfg.get("report") or {}).get("figures", "auto")
+    text = str(value).lower() if isinstance(value, (bool, str)) else None
+    if text not in FIGURE_MODES:
+        raise ConfigError(
+            f"report.figures = {value!r} should be one of {', '.join(FIGURE_MODES)} (auto: "
+            "every figure in a single run, only overview.png in each job of a multirun)"
+        )
+    if text == "auto":
+        return "overview" if multirun else "all"
+    return {"true": "all", "false": "none"}.get(text, text)
+
+
 def draws_figures(cfg: Any) -> bool:
-    """Whether a run with config ``cfg`` draws its figures (``report.figures``, default on)."""
-    return bool((cfg.get("report") or {}).get("figures", True))
+    """Whether a run with config ``cfg`` draws any figure (``report.figures``)."""
+    return figure_mode(cfg) != "none"
 
 
 def begin(out: Path, cfg: dict[str, Any]) -> None:
@@ -297,7 +318,7 @@ def write(result: RunResult, out: Path | str | None = None, begun: bool = False)
     (:func:`unscored`), or whose config's ``objective`` names no number of it, raises before
     ``metrics.json`` is written: such a report would claim what it does not hold.
 
-    Figures (``report.figures``, default on) are drawn from ``result`` alone
+    Figures (``report.figures``, :func:`figure_mode`) are drawn from ``result`` alone
     (:func:`lfdkit.plotting.draw_all`), with those the run's plugins draw of their own
     (:meth:`lfdkit.plugin.Plugin.draw_figures`)."""
     folder = out if out is not None else result.output_dir
@@ -325,10 +346,12 @@ def write(result: RunResult, out: Path | str | None = None, begun: bool = False)
     replace_folder(staging, out / LEARNER_DIR)
     result.chain.save(out / PREPROCESS_STATE)
     save_npz_atomic(out / TRAJECTORIES_FILE, result.trajectories)
-    if draws_figures(result.config):
+    mode = figure_mode(result.config)
+    if mode != "none":
         from lfdkit import plotting
 
-        result.metrics["figures"] = plotting.draw_all(result, out / FIGURES_DIR)
+        folder = out / FIGURES_DIR
+        result.metrics["figures"] = plotting.draw_all(result, folder, only_overview=mode != "all")
     write_json_atomic(out / METRICS_FILE, result.metrics)
 
 

@@ -29,6 +29,7 @@ from lfdkit.registry import (
     REPRESENTATIONS,
     ROBOTS,
 )
+from lfdkit.report import figure_mode
 from lfdkit.representations.base import Representation
 from lfdkit.robots.base import Robot
 from lfdkit.task import is_set, task_settings
@@ -117,6 +118,7 @@ def build_stages(cfg: dict[str, Any]) -> Stages:
         raise ConfigError(f"metrics = {metric_names!r} should be a list of metric names")
     if not isinstance(c.get("objective") or "", str):
         raise ConfigError(f"objective = {c['objective']!r} should be a dotted metric name")
+    figure_mode(c)  # report.figures: a bad value stops the run before anything loads
     return Stages(
         dataset=dataset,
         chain=chain,

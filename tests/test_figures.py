@@ -67,7 +67,8 @@ def test_overview_of_an_online_run_draws_the_moving_goal(cfg, tmp_path: Path, ke
 
 def test_summary_grid_draws_each_task_in_its_own_colour(tmp_path: Path, kept) -> None:
     """Two tasks of one panel: two generalised paths in two colours, each task's start and
-    goal marked (the grid once drew every task as one blue line)."""
+    goal marked (the grid once drew every task as one blue line); with ``report.figures=auto``
+    each job of the multirun draws only its overview."""
     from lfdkit.experiments.summary import load_jobs, plot_grid, summary_spec
 
     done = run_cli(
@@ -78,11 +79,15 @@ def test_summary_grid_draws_each_task_in_its_own_colour(tmp_path: Path, kept) ->
             "task.goal=[30,30]",
             "+summary={title: tasks, rows: [generaliser.name], metrics: {DCA: generalisation.dca}}",
             "hydra.sweep.dir=sweep",
+            "report.figures=auto",
         ],
         tmp_path,
     )
     assert done.returncode == 0, done.stderr[-2000:]
     jobs = load_jobs(tmp_path / "sweep")
+    for job in jobs:  # auto: a multirun's jobs draw the overview only, the summary the study
+        assert sorted(p.name for p in (job.folder / "figures").iterdir()) == ["overview.png"]
+    assert (tmp_path / "sweep" / "summary_grid.png").is_file()
     assert plot_grid(jobs, summary_spec(jobs), tmp_path / "grid.png")
     ax = kept[-1].axes[0]
     dashed = [line for line in ax.get_lines() if line.get_linestyle() == "--"]
@@ -92,3 +97,16 @@ def test_summary_grid_draws_each_task_in_its_own_colour(tmp_path: Path, kept) ->
         (-20.0, 10.0),
         (10.0, -25.0),
     ]
+
+
+def test_report_figures_takes_four_values(cfg) -> None:
+    from lfdkit.errors import ConfigError
+    from lfdkit.report import figure_mode
+
+    assert figure_mode({"report": {"figures": "auto"}}) == "all"
+    assert figure_mode({"report": {"figures": "auto"}}, multirun=True) == "overview"
+    assert figure_mode({"report": {"figures": True}}, multirun=True) == "all"
+    assert figure_mode({"report": {"figures": False}}) == "none"
+    assert figure_mode({}) == "all"
+    with pytest.raises(ConfigError, match="report.figures = 'some' should be one of auto"):
+        Pipeline.from_config(cfg("report.figures=some"))
