@@ -13,7 +13,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Generic, TypeVar
 
 import numpy as np
 
@@ -46,6 +46,7 @@ from lfdkit.task import Task, resolve_task
 from lfdkit.types import Demonstration, DemoSet
 
 log = logging.getLogger(__name__)
+T = TypeVar("T")
 
 
 #: Samples of a learner that draws them (``Learner.draws_samples``) kept in the report
@@ -125,6 +126,21 @@ def read_run_config(run_dir: Path) -> dict[str, Any]:
     return cfg
 
 
+class _Stage(Generic[T]):
+    """A :class:`~lfdkit.stages.Stages` field read through the pipeline that holds them."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, pipeline: Any, owner: type | None = None) -> T:
+        if pipeline is None:  # read on the class (help(), documentation tools)
+            return self  # type: ignore[return-value]
+        return getattr(pipeline.stages, self.name)
+
+    def __set__(self, pipeline: Any, value: T) -> None:
+        setattr(pipeline.stages, self.name, value)
+
+
 class Pipeline:
     """A configured run. ``cfg`` is the composed config (DictConfig or plain dict)."""
 
@@ -145,43 +161,17 @@ class Pipeline:
         self.fit_seconds = 0.0  # fitting or loading the learner, by fit()
         self.execution: Execution | None = None  # what the robot did, by run()
 
-    # The stages, read through the pipeline (``pipeline.learner``); they live in ``stages``.
-    @property
-    def dataset(self) -> Dataset:
-        return self.stages.dataset
-
-    @property
-    def chain(self) -> FilterChain:
-        return self.stages.chain
-
-    @property
-    def representation(self) -> Representation:
-        return self.stages.representation
-
-    @property
-    def learner_cls(self) -> type[Learner]:
-        return self.stages.learner_cls
-
-    @property
-    def learner(self) -> Learner | None:
-        """The learner: built from the config, or loaded by :meth:`fit` / :meth:`from_run_dir`."""
-        return self.stages.learner
-
-    @learner.setter
-    def learner(self, learner: Learner | None) -> None:
-        self.stages.learner = learner
-
-    @property
-    def generaliser(self) -> Generaliser:
-        return self.stages.generaliser
-
-    @property
-    def robot(self) -> Robot:
-        return self.stages.robot
-
-    @property
-    def metrics(self) -> dict[str, Metric]:
-        return self.stages.metrics
+    # The stages, read (and the learner set) through the pipeline: ``pipeline.chain`` is
+    # ``pipeline.stages.chain``.
+    dataset: _Stage[Dataset] = _Stage()
+    chain: _Stage[FilterChain] = _Stage()
+    representation: _Stage[Representation] = _Stage()
+    learner_cls: _Stage[type[Learner]] = _Stage()
+    #: The learner: built from the config, or loaded by :meth:`fit` / :meth:`from_run_dir`.
+    learner: _Stage[Learner | None] = _Stage()
+    generaliser: _Stage[Generaliser] = _Stage()
+    robot: _Stage[Robot] = _Stage()
+    metrics: _Stage[dict[str, Metric]] = _Stage()
 
     @classmethod
     def from_config(cls, cfg: Any, output_dir: Path | str | None = None) -> Pipeline:
