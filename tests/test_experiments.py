@@ -251,3 +251,26 @@ def test_table2_multirun_writes_its_summary(tmp_path: Path) -> None:
     # the default (a similarity) keeps the shape; eq. 21 taken literally does not
     assert float(rows["affine scaled"]["Procrustes mean"]) < 1e-6
     assert float(rows["affine kept"]["Procrustes mean"]) > 0.01
+
+
+def test_summary_says_which_swept_values_no_job_finished(tmp_path: Path) -> None:
+    """Every job of one shape failed: the mean is not "over" that shape, and the summary says
+    so; ``values`` relabels a row key's values and ``layout: long`` gives a row per method and
+    column value (the moving-goal table once had 21 columns and rows named "affine False")."""
+    for number, job in enumerate(
+        [("mean", "Sshape", 0.0, 1.0), ("mean", "Angle", 0.0, None), ("dmp", "Angle", 1.0, None)]
+        + [("dmp", "Sshape", 1.0, 2.0), ("mean", "Sshape", 1.0, 3.0)]
+    ):
+        fake_job(tmp_path, number, *job)
+    (tmp_path / "multirun.yaml").write_text("hydra: {}\n")
+    text = summary.write_summary(tmp_path)
+    assert (
+        "Mean over dataset.shape in {Sshape}. No job with dataset.shape = Angle finished." in text
+    )
+    jobs = summary.load_jobs(tmp_path)
+    spec = {**SPEC, "layout": "long", "values": {"learner.name": {"mean": "mean (null)"}}}
+    table = summary.aggregate(jobs, spec)
+    lines = summary.markdown(table, jobs, spec).splitlines()
+    assert lines[2] == "| Method | sigma | MSE | Generation (ms) |"
+    assert "| mean (null) | 0.0 | 1 | 10 |" in lines and "| mean (null) | 1.0 | 3 | 30 |" in lines
+    assert "| dmp | 1.0 | 2 | 20 |" in lines and not any("| dmp | 0.0 |" in x for x in lines)

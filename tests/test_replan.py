@@ -246,9 +246,9 @@ def test_moving_goal_multirun_writes_its_summary(tmp_path: Path) -> None:
     )
     assert done.returncode == 0, done.stderr[-2000:]
     text = (sweep_dir / "summary.md").read_text()
-    assert "| affine False |" in text and "| dmp True |" in text
+    assert "| affine (current goal) | jump |" in text and "| dmp (predicted goal) | jump |" in text
     assert "4 of 4 jobs finished." in text
     with (sweep_dir / "summary.csv").open() as stream:
         rows = {row["method"]: row for row in csv.DictReader(stream)}
-    assert float(rows["affine False"]["Goal error (mm) (variant=jump) mean"]) < 1e-6
-    assert float(rows["dmp False"]["Goal error (mm) (variant=jump) mean"]) > 0.01
+    assert float(rows["affine (current goal)"]["Goal error (mm) (variant=jump) mean"]) < 1e-6
+    assert float(rows["dmp (current goal)"]["Goal error (mm) (variant=jump) mean"]) > 0.01

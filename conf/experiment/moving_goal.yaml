@@ -39,10 +39,14 @@ robot:
 
 summary:
   title: "Moving goal: re-planned at every control tick"
-  # predict_goal labels the rows (False: the current goal; True: the goal extrapolated).
+  # A row per re-planner and goal (the current one, or extrapolated from its motion) and
+  # variant (layout: long), a column per metric.
   rows: [robot.replan, robot.predict_goal]
-  order: [affine False, affine True, dmp False, dmp True]
+  values:
+    robot.predict_goal: {false: "(current goal)", true: "(predicted goal)"}
+  order: [affine (current goal), affine (predicted goal), dmp (current goal), dmp (predicted goal)]
   columns: variant
+  layout: long
   metrics:
     Goal error (mm): robot.online.final_goal_error_mm
     Shape (Procrustes): robot.online.shape_procrustes

@@ -14,6 +14,8 @@ summarise in a ``summary`` node::
       metrics: {MSE: reproduction.mse, Generation (ms): generation_ms}   # label -> metric
       panels: [dataset.shape]       # figure grid: one row per value combination
       ranks: true                   # optional: a second table ranking the methods per column
+      values: {robot.predict_goal: {false: (current goal)}}   # optional: row value labels
+      layout: long                  # optional: a row per method and column value instead
 
 Every cell is the mean over the jobs sharing that method (and column value): the shapes,
 tasks and seeds of the sweep. Written next to the job folders:
@@ -108,7 +110,14 @@ def method_of(job: Job, spec: dict[str, Any]) -> str:
     if spec["rows"] == BY_JOB:
         return " ".join(spec["labels"].get(job.folder.name, [])) or f"job {job.folder.name}"
     keys = spec["rows"] if isinstance(spec["rows"], list) else [spec["rows"]]
-    return " ".join(show(v) for v in (lookup(job.config, k) for k in keys) if v is not None)
+    names = spec.get("values") or {}
+    shown = []
+    for key in keys:
+        value = lookup(job.config, key)
+        if value is not None:
+            labels = {show(k): str(v) for k, v in (names.get(key) or {}).items()}
+            shown.append(labels.get(show(value), show(value)))
+    return " ".join(shown)
 
 
 def _choices(folder: Path) -> dict[str, Any]:
@@ -233,16 +242,19 @@ def _column_label(metric: str, split_key: str | None, value: str | None) -> str:
     return f"{metric} ({split_key.rsplit('.', 1)[-1]}={value})"
 
 
+def _split_values(jobs: Sequence[Job], split_key: str | None) -> list[str | None]:
+    """The values of the ``columns`` key over ``jobs``, in order (``[None]`` without one)."""
+    if not split_key:
+        return [None]
+    return list(dict.fromkeys(show(lookup(j.config, split_key)) for j in jobs))
+
+
 def aggregate(jobs: Sequence[Job], spec: dict[str, Any]) -> Table:
     """Mean, standard deviation and count of every metric per method and column value."""
     split_key = spec.get("columns")
     done = [j for j in jobs if j.metrics is not None]
     methods = _ordered([method_of(j, spec) for j in jobs], spec.get("order", []))
-    split_values = (
-        list(dict.fromkeys(show(lookup(j.config, split_key)) for j in jobs))
-        if split_key
-        else [None]
-    )
+    split_values = _split_values(jobs, split_key)
     columns, cells = [], {}
     for metric, metric_key in spec["metrics"].items():
         for value in split_values:
@@ -275,23 +287,37 @@ def markdown(table: Table, jobs: Sequence[Job], spec: dict[str, Any]) -> str:
     """The summary table (means) with what it averages over and any failed jobs."""
     lines = [f"# {spec.get('title', 'Experiment summary')}", ""]
     by_job = spec["rows"] == BY_JOB
-    status = ["Status"] if by_job else []
-    lines.append("| " + " | ".join(["Job" if by_job else "Method", *status, *table.columns]) + " |")
-    lines.append("|---|" + "---|" * (len(status) + len(table.columns)))
-    for method in table.methods:
-        cells = [table.cells.get((method, c)) for c in table.columns]
-        shown = [_number(cell[0]) if cell else "n/a" for cell in cells]
-        if by_job:
-            ok = any(j.metrics is not None for j in jobs if method_of(j, spec) == method)
-            shown.insert(0, "ok" if ok else "failed")
-        lines.append(f"| {method} | " + " | ".join(shown) + " |")
+    split_key = spec.get("columns")
+    if spec.get("layout") == "long" and split_key and not by_job:
+        lines += _long_rows(table, jobs, spec, split_key)
+    else:
+        status = ["Status"] if by_job else []
+        header = ["Job" if by_job else "Method", *status, *table.columns]
+        lines.append("| " + " | ".join(header) + " |")
+        lines.append("|---|" + "---|" * (len(status) + len(table.columns)))
+        for method in table.methods:
+            cells = [table.cells.get((method, c)) for c in table.columns]
+            shown = [_number(cell[0]) if cell else "n/a" for cell in cells]
+            if by_job:
+                ok = any(j.metrics is not None for j in jobs if method_of(j, spec) == method)
+                shown.insert(0, "ok" if ok else "failed")
+            lines.append(f"| {method} | " + " | ".join(shown) + " |")
     lines.append("")
     if spec.get("ranks"):
         lines += ranks_table(table)
+    finished = [j for j in jobs if j.metrics is not None]
     for key in spec.get("panels", []):
         if key != spec.get("columns"):
-            swept = list(dict.fromkeys(show(lookup(j.config, key)) for j in jobs))
-            lines.append(f"Mean over {key} in {{{', '.join(swept)}}}.")
+            swept = list(dict.fromkeys(show(lookup(j.config, key)) for j in finished))
+            lost = [
+                v
+                for v in dict.fromkeys(show(lookup(j.config, key)) for j in jobs)
+                if v not in swept
+            ]
+            line = f"Mean over {key} in {{{', '.join(swept)}}}."
+            if lost:
+                line += f" No job with {key} = {', '.join(lost)} finished."
+            lines.append(line)
     failed = [j for j in jobs if j.metrics is None]
     missing = missing_jobs(jobs[0].folder.parent, jobs)
     _, damaged = read_owner(jobs[0].folder.parent)
@@ -309,6 +335,26 @@ def markdown(table: Table, jobs: Sequence[Job], spec: dict[str, Any]) -> str:
     for number, overrides in missing.items():
         lines.append(f"- job {number} ({' '.join(overrides)}) never started")
     return "\n".join(printable(line) for line in lines) + "\n"
+
+
+def _long_rows(
+    table: Table, jobs: Sequence[Job], spec: dict[str, Any], split_key: str
+) -> list[str]:
+    """The table with a row per method and ``columns`` value and a column per metric
+    (``layout: long``): narrow where many values times many metrics would be too wide."""
+    values = _split_values(jobs, split_key)
+    metrics = list(spec["metrics"])
+    short = split_key.rsplit(".", 1)[-1]
+    lines = ["| Method | " + " | ".join([short, *metrics]) + " |"]
+    lines.append("|---|" + "---|" * (len(metrics) + 1))
+    for method in table.methods:
+        for value in values:
+            cells = [table.cells.get((method, _column_label(m, split_key, value))) for m in metrics]
+            if not any(cells):
+                continue
+            shown = [_number(cell[0]) if cell else "n/a" for cell in cells]
+            lines.append(f"| {method} | {value} | " + " | ".join(shown) + " |")
+    return lines
 
 
 def ranks_table(table: Table) -> list[str]:
