@@ -43,6 +43,10 @@ summary:
     DTW: reproduction.dtw
     Generation (ms): generation_ms
   panels: [dataset.shape, preprocess.filters.noise.sigma]
+  notes:
+    - "Generation (ms): the median time of one generate() call. gan, gan_paper and mean return a
+      trajectory computed once when fitting (per class); dmp integrates its rollout, promp
+      evaluates its weights' mean and gmr conditions on time at every call."
 
 study: table1
 

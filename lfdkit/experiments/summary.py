@@ -16,6 +16,7 @@ summarise in a ``summary`` node::
       ranks: true                   # optional: a second table ranking the methods per column
       values: {robot.predict_goal: {false: (current goal)}}   # optional: row value labels
       layout: long                  # optional: a row per method and column value instead
+      notes: ["Generation: ..."]    # optional: lines printed under the table
 
 Every cell is the mean over the jobs sharing that method (and column value): the shapes,
 tasks and seeds of the sweep. Written next to the job folders:
@@ -303,6 +304,10 @@ def markdown(table: Table, jobs: Sequence[Job], spec: dict[str, Any]) -> str:
                 shown.insert(0, "ok" if ok else "failed")
             lines.append(f"| {method} | " + " | ".join(shown) + " |")
     lines.append("")
+    notes = spec.get("notes") or []
+    lines += [str(note) for note in ([notes] if isinstance(notes, str) else notes)]
+    if notes:
+        lines.append("")
     if spec.get("ranks"):
         lines += ranks_table(table)
     finished = [j for j in jobs if j.metrics is not None]
