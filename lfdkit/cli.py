@@ -41,6 +41,7 @@ COMMANDS = {
     "plugins": "lfdkit.cli:list_plugins",
     "summary": "lfdkit.experiments.summary:main",
     "record": "lfdkit.robots.record:main",
+    "export": "lfdkit.export:main",
 }
 
 

@@ -1,0 +1,65 @@
+"""lfdkit export: a run's trajectory as CSV or JSON for a real arm's software."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import run_cli
+
+from lfdkit.errors import ConfigError, DataError
+from lfdkit.export import export
+from lfdkit.pipeline import Pipeline
+from lfdkit.report import read
+
+
+def _rows(path: Path) -> tuple[list[str], np.ndarray]:
+    with path.open() as stream:
+        reader = csv.reader(stream)
+        header = next(reader)
+        return header, np.array([[float(v) for v in row] for row in reader])
+
+
+def test_a_robot_runs_commanded_and_executed_path_with_velocities(cfg, tmp_path: Path) -> None:
+    run = tmp_path / "run"
+    Pipeline.from_config(cfg("robot=kinematic", "generaliser=affine"), run).run()
+    _, saved = read(run)
+    (cartesian,) = export(run)
+    header, rows = _rows(cartesian)
+    assert header[:7] == ["time_s", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s"]
+    np.testing.assert_allclose(rows[:, 1:4], saved["commanded"], atol=1e-8)
+    np.testing.assert_allclose(rows[:, 7:10], saved["executed"], atol=1e-8)
+    assert rows[0, 0] == 0.0 and np.all(np.diff(rows[:, 0]) > 0)
+    # the velocity integrates back to the path (trapezoids over the time stamps)
+    moved = np.trapz(rows[:, 4:7], rows[:, 0], axis=0)
+    np.testing.assert_allclose(moved, rows[-1, 1:4] - rows[0, 1:4], atol=2e-4)
+    (document,) = export(run, "json", tmp_path / "json")
+    loaded = json.loads(document.read_text())
+    assert loaded["format"] == "lfdkit-trajectory/1" and loaded["cartesian"]["frame"] == "world"
+    np.testing.assert_allclose(loaded["cartesian"]["positions"], saved["commanded"], atol=1e-12)
+    assert loaded["joint_trajectory"] is None  # the kinematic robot has no joints
+
+
+def test_a_run_without_robot_exports_its_plan_and_bad_input_is_one_line(
+    cfg, tmp_path: Path
+) -> None:
+    run = tmp_path / "run"
+    Pipeline.from_config(cfg(), run).run()
+    _, saved = read(run)
+    (cartesian,) = export(run, out=tmp_path / "out")
+    header, rows = _rows(cartesian)
+    assert header == ["time_s", "x_mm", "y_mm", "vx_mm_s", "vy_mm_s"]
+    np.testing.assert_allclose(rows[:, 1:3], saved["generated"], atol=1e-6)
+    with pytest.raises(ConfigError, match="format='xml': use one of csv, json"):
+        export(run, "xml")
+    with pytest.raises(DataError, match="is not an lfdkit run directory"):
+        export(tmp_path / "nothing")
+    done = run_cli(["export", str(run), "fromat=json"], tmp_path, base=())
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [
+        "lfdkit: error: lfdkit export has no key 'fromat'. Did you mean 'format'? usage: "
+        "lfdkit export RUN_DIR [format=csv|json] [out=DIR]"
+    ]
