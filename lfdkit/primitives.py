@@ -71,15 +71,9 @@ def dmp_weights(
         times: ``(n_points,)`` seconds.
         positions: ``(n_points, n_dims)`` demonstration.
     """
-    dmp_module = import_library("dmp")
     times = times - times[0]
-    dmp = dmp_module.DMP(
-        positions.shape[1],
-        execution_time=float(times[-1]),
-        n_weights_per_dim=n_weights_per_dim,
-        smooth_scaling=smooth_scaling,
-        alpha_y=alpha_y,
-        beta_y=beta_y,
+    dmp = _dmp(
+        positions.shape[1], float(times[-1]), n_weights_per_dim, alpha_y, beta_y, smooth_scaling
     )
     dmp.imitate(times, positions, regularization_coefficient=regularization)
     return dmp.forcing_term.weights_.copy()
@@ -103,30 +97,108 @@ def dmp_rollout(
     Returns:
         ``(n_points, n_dims)`` positions at ``times``.
     """
-    dmp_module = import_library("dmp")
-    n_dims, n_weights_per_dim = weights.shape
     times = times - times[0]
     duration = float(times[-1])
     # Integration steps of their own (at least the library's default step for alpha_y = 25):
     # a step as long as the gap between a few samples makes the integration unstable (a 2-point
     # trajectory ended thousands of times its size away).
     n_steps = max(len(times) - 1, math.ceil(4 * (alpha_y + beta_y)))
-    dmp = dmp_module.DMP(
+    dmp = _dmp_with(
+        weights, start, goal, duration, duration / n_steps, alpha_y, beta_y, smooth_scaling
+    )
+    # open_loop samples arange(0, T + dt, dt) (n_points or n_points + 1 instants): interpolate.
+    integration_times, positions = dmp.open_loop()
+    return np.stack(
+        [np.interp(times, integration_times, positions[:, k]) for k in range(len(weights))], 1
+    )
+
+
+def _dmp(
+    n_dims: int,
+    duration: float,
+    n_weights_per_dim: int,
+    alpha_y: float,
+    beta_y: float,
+    smooth_scaling: bool = False,
+    dt: float = 0.01,
+) -> Any:
+    """An empty ``movement_primitives.dmp.DMP`` lasting ``duration`` s, stepping ``dt`` s."""
+    return import_library("dmp").DMP(
         n_dims,
         execution_time=duration,
-        dt=duration / n_steps,
+        dt=dt,
         n_weights_per_dim=n_weights_per_dim,
         smooth_scaling=smooth_scaling,
         alpha_y=alpha_y,
         beta_y=beta_y,
     )
+
+
+def _dmp_with(
+    weights: np.ndarray,
+    start: np.ndarray,
+    goal: np.ndarray,
+    duration: float,
+    dt: float,
+    alpha_y: float,
+    beta_y: float,
+    smooth_scaling: bool = False,
+) -> Any:
+    """A DMP with the forcing-term ``weights`` ``(n_dims, n_weights_per_dim)``, configured to
+    run from ``start`` to ``goal`` ``(n_dims,)``."""
+    n_dims, n_weights_per_dim = weights.shape
+    dmp = _dmp(n_dims, duration, n_weights_per_dim, alpha_y, beta_y, smooth_scaling, dt)
     dmp.forcing_term.weights_[:, :] = weights
-    dmp.configure(start_y=np.asarray(start, float), goal_y=np.asarray(goal, float))
-    # open_loop samples arange(0, T + dt, dt) (n_points or n_points + 1 instants): interpolate.
-    integration_times, positions = dmp.open_loop()
-    return np.stack(
-        [np.interp(times, integration_times, positions[:, k]) for k in range(n_dims)], 1
-    )
+    dmp.configure(start_y=np.array(start, float), goal_y=np.array(goal, float))
+    return dmp
+
+
+class DmpStepper:
+    """A DMP integrated one step at a time, its goal set anew before each step (online use).
+
+    Args:
+        weights: ``(n_dims, n_weights_per_dim)`` from :func:`dmp_weights`.
+        start, goal: ``(n_dims,)``, where it starts and its first goal.
+        duration: seconds from start to goal; ``dt``: seconds a step.
+        alpha_y, beta_y: the gains the weights were fitted with.
+    """
+
+    def __init__(
+        self,
+        weights: np.ndarray,
+        start: np.ndarray,
+        goal: np.ndarray,
+        duration: float,
+        dt: float,
+        alpha_y: float,
+        beta_y: float,
+    ) -> None:
+        self.dmp = _dmp_with(weights, start, goal, duration, dt, alpha_y, beta_y)
+        self.position = np.array(start, float)
+        self.velocity = np.zeros(len(self.position))
+
+    @property
+    def dt(self) -> float:
+        """Seconds a step."""
+        return float(self.dmp.dt_)
+
+    def step(self, goal: np.ndarray) -> np.ndarray:
+        """One step towards ``goal`` ``(n_dims,)``; returns the new position (a copy)."""
+        self.dmp.configure(goal_y=np.array(goal, float))
+        self.position, self.velocity = self.dmp.step(self.position, self.velocity)
+        return self.position.copy()
+
+    def rollout(self, n_steps: int) -> np.ndarray:
+        """``(n_steps + 1, n_dims)``: the position and the next ``n_steps`` steps for the goal
+        as it is; the DMP is left as it was."""
+        dmp = self.dmp
+        saved = (dmp.t, dmp.last_t, dmp.initialized, dmp.current_y.copy(), dmp.current_yd.copy())
+        position, velocity, ahead = self.position, self.velocity, [self.position]
+        for _ in range(n_steps):
+            position, velocity = dmp.step(position, velocity)
+            ahead.append(position)
+        dmp.t, dmp.last_t, dmp.initialized, dmp.current_y, dmp.current_yd = saved
+        return np.array(ahead)
 
 
 def promp(n_dims: int, n_weights_per_dim: int) -> Any:

@@ -1,4 +1,4 @@
-"""Online re-planning: a goal that moves while the robot draws (lfdkit/robots/replan.py)."""
+"""Online re-planning: a goal that moves while the robot draws (lfdkit/generalisers/replan.py)."""
 
 from __future__ import annotations
 
@@ -12,12 +12,12 @@ from conftest import run_cli
 
 from lfdkit.datasets.handwriting import template
 from lfdkit.errors import ConfigError, DataError
-from lfdkit.generalisers.affine import fit_affine
+from lfdkit.generalisers.affine import fit_affine, similarity_about
+from lfdkit.generalisers.replan import GoalMotion, SimilarityReplanner
 from lfdkit.metrics.trajectory import procrustes
 from lfdkit.pipeline import Pipeline
 from lfdkit.registry import ROBOTS
 from lfdkit.robots._drawing import distance_to_polyline
-from lfdkit.robots.replan import GoalMotion, similarity_about
 from lfdkit.types import Demonstration
 
 JUMP = {"goal_motion": "jump", "goal_jump_s": 1.0, "goal_offset": [6.0, 4.0]}
@@ -46,6 +46,18 @@ def test_similarity_is_the_affine_generalisers_scaled_map(rng: np.random.Generat
     linear = similarity_about(points[0], points[-1], lifted)
     assert np.allclose(linear.T @ linear, np.eye(3) * (linear[:, 0] @ linear[:, 0]))
     np.testing.assert_allclose(points[0] + linear @ (points[-1] - points[0]), lifted)
+
+
+def test_the_affine_replanner_remaps_the_rest_by_fit_affines_scaled_map() -> None:
+    world = ROBOTS.build("kinematic", {}).plane.to_world(letter().positions)
+    for moved in ([0.004, -0.003, 0.0], [0.004, -0.003, 0.01]):  # in the plane, then out of it
+        goal = world[-1] + moved
+        replanner = SimilarityReplanner(world, 50, 0.08, 0.5)
+        replanner.remap(goal[None])  # the first tick's re-map, about the start
+        normal = np.cross(world[-1] - world[0], goal - world[0])
+        expected = fit_affine(world, world[0], goal, "scaled", normal).apply(world)
+        np.testing.assert_allclose(replanner.points, expected, rtol=0, atol=1e-12)
+        assert np.array_equal(replanner.points[-1], goal)
 
 
 def test_goal_motions_start_on_the_trajectorys_end() -> None:

@@ -15,15 +15,9 @@ from lfdkit import schema
 from lfdkit.datasets.handwriting import template
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.registry import ROBOTS
-from lfdkit.robots._drawing import (
-    UR5E_CELL,
-    DrawingPlane,
-    compare_paths,
-    distance_to_polyline,
-    speed_profile,
-    time_path,
-)
+from lfdkit.robots._drawing import UR5E_CELL, DrawingPlane, compare_paths, distance_to_polyline
 from lfdkit.robots.base import Execution
+from lfdkit.timing import speed_profile, time_path
 from lfdkit.types import Demonstration
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -135,7 +135,7 @@ def _tilted_normal(normal: np.ndarray, chord: np.ndarray, new_chord: np.ndarray)
     ``chord`` to ``new_chord`` instead.
     """
     projected = normal - (normal @ new_chord) * new_chord
-    length = np.linalg.norm(projected)
+    length = math.sqrt(projected @ projected)  # np.linalg.norm's sum, without its overhead
     if length > 1e-6:
         return projected / length
     axis = np.cross(chord, new_chord)
@@ -183,18 +183,11 @@ def fit_affine(
             "trajectory's own start and goal differ; an affine map would collapse it. "
             "Give distinct start and goal"
         )
-    direction, new_direction = chord / length, new_chord / new_length
-    if normal is None:
-        side, new_side = _left_normal(direction), _left_normal(new_direction)
-    else:
-        normal = normal - (normal @ direction) * direction
-        normal = normal / np.linalg.norm(normal)
-        new_normal = _tilted_normal(normal, direction, new_direction)
-        side, new_side = np.cross(normal, direction), np.cross(new_normal, new_direction)
-    along = relative @ direction
+    frames = ChordFrames.of(chord / length, new_chord / new_length, normal)
+    along = relative @ frames.direction
     along -= length / 2  # signed distance from the perpendicular bisector
     third = int(np.abs(along).argmin())  # eq. 20: nearest the perpendicular bisector
-    s, h = float(along[third]), float(relative[third] @ side)
+    s, h = float(along[third]), float(relative[third] @ frames.side)
     if abs(h) <= _TOLERANCE * extent:
         third, s, h = -1, 0.0, length / 2
     ratio = new_length / length
@@ -205,16 +198,85 @@ def fit_affine(
     # triangular [[ratio, shear], [0, scale]] and no translation. As |s| <= length / 2, the
     # shear is at most |h| / length or length / |h| <= 1 / _TOLERANCE; the map never reflects.
     shear = s * (scale - ratio) / h
-    terms = [
-        (ratio, new_direction, direction),
-        (shear, new_direction, side),
-        (scale, new_side, side),
-    ]
     determinant = ratio * scale
-    if normal is not None:
-        terms.append((scale, new_normal, normal))
+    if frames.normal is not None:
         determinant *= scale
-    return AffineMap(_outer_sum(terms), a, start, third, determinant)
+    return AffineMap(frames.linear(ratio, scale, shear), a, start, third, determinant)
+
+
+@dataclass(frozen=True)
+class ChordFrames:
+    """The frames of a chord and of the new chord it is mapped to (eq. 21), unit vectors.
+
+    ``direction`` runs along the chord and ``side`` is its left normal (2D) or ``normal x
+    direction`` (3D, ``normal`` the plane's, made normal to the chord); the ``new_*`` axes are
+    the new chord's, in 3D in the plane through it tilted as little as possible from the old
+    one (:func:`_tilted_normal`). :func:`fit_affine` and :func:`similarity_about` build their
+    maps with :meth:`linear`.
+    """
+
+    direction: np.ndarray
+    side: np.ndarray
+    new_direction: np.ndarray
+    new_side: np.ndarray
+    normal: np.ndarray | None = None
+    new_normal: np.ndarray | None = None
+
+    @classmethod
+    def of(
+        cls, direction: np.ndarray, new_direction: np.ndarray, normal: np.ndarray | None = None
+    ) -> ChordFrames:
+        """The frames of the unit chords ``direction`` and ``new_direction`` (2- or
+        3-vectors); a 3D chord needs ``normal``, a vector not along it."""
+        if normal is None:
+            return cls(
+                direction, _left_normal(direction), new_direction, _left_normal(new_direction)
+            )
+        normal = normal - (normal @ direction) * direction
+        normal = normal / math.sqrt(normal @ normal)
+        new_normal = _tilted_normal(normal, direction, new_direction)
+        side, new_side = _cross(normal, direction), _cross(new_normal, new_direction)
+        return cls(direction, side, new_direction, new_side, normal, new_normal)
+
+    def linear(self, along: float, across: float, shear: float = 0.0) -> np.ndarray:
+        """The ``(n_dims, n_dims)`` linear map sending the chord frame onto the new one:
+        ``direction`` to ``along`` times the new direction, ``side`` (and ``normal``) to
+        ``across`` times the new ones, plus ``shear`` times the side onto the new direction
+        (eq. 22 solved in the chord frames). ``along == across`` and no shear: a similarity."""
+        terms = [(along, self.new_direction, self.direction)]
+        if shear:  # a term of zeros changes no sum: left out, as in every similarity
+            terms.append((shear, self.new_direction, self.side))
+        terms.append((across, self.new_side, self.side))
+        if self.normal is not None and self.new_normal is not None:
+            terms.append((across, self.new_normal, self.normal))
+        return _outer_sum(terms)
+
+
+def similarity_about(pivot: np.ndarray, end: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """The ``(3, 3)`` linear part ``k R`` of the similarity fixing ``pivot`` that sends ``end``
+    to ``goal`` (all ``(3,)``, ``end`` and ``goal`` away from ``pivot``): ``R`` the least
+    rotation turning ``end - pivot`` towards ``goal - pivot`` (about their cross product), ``k``
+    the ratio of their lengths.
+
+    It is :func:`fit_affine`'s ``off_chord=scaled`` map from ``pivot`` with the plane normal
+    to both chords (:class:`ChordFrames`), without the search for a third point, which a
+    similarity does not need: the online re-planner calls it every control tick.
+    """
+    chord, new_chord = end - pivot, goal - pivot
+    length, new_length = math.hypot(*chord.tolist()), math.hypot(*new_chord.tolist())
+    direction, new_direction = chord / length, new_chord / new_length
+    axis = _cross(direction, new_direction)
+    if axis @ axis < 1e-24:  # (anti-)parallel chords: about any axis normal to the chord
+        axis = _cross(direction, np.eye(3)[0 if abs(direction[0]) < 0.9 else 1])
+    ratio = new_length / length
+    return ChordFrames.of(direction, new_direction, axis).linear(ratio, ratio)
+
+
+def _cross(first: np.ndarray, second: np.ndarray) -> np.ndarray:
+    """``np.cross`` of two ``(3,)`` vectors, the same operations in Python floats: numpy's
+    costs 30 times as much on vectors this small (the re-planner builds frames every tick)."""
+    (ax, ay, az), (bx, by, bz) = first.tolist(), second.tolist()
+    return np.array([ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx])
 
 
 def _outer_sum(terms: list[tuple[float, np.ndarray, np.ndarray]]) -> np.ndarray:

@@ -27,7 +27,8 @@ from scipy.spatial.transform import Rotation
 
 from lfdkit.budget import progress
 from lfdkit.errors import ConfigError
-from lfdkit.robots._drawing import PEN_LENGTH, SIMULATION_HZ, time_path
+from lfdkit.robots._drawing import PEN_LENGTH, SIMULATION_HZ
+from lfdkit.timing import time_path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 

@@ -23,7 +23,7 @@ from lfdkit.robots.ur5e import Ur5eConfig
 from lfdkit.types import Demonstration
 
 if TYPE_CHECKING:
-    from lfdkit.robots.replan import GoalSource
+    from lfdkit.generalisers.replan import GoalSource
 
 log = logging.getLogger(__name__)
 

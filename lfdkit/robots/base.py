@@ -14,7 +14,8 @@ from lfdkit.plugin import Plugin
 from lfdkit.types import Demonstration
 
 if TYPE_CHECKING:
-    from lfdkit.robots.replan import GoalSource, OnlineRecord
+    from lfdkit.generalisers.replan import GoalSource
+    from lfdkit.robots.online import OnlineRecord
 
 
 @dataclass

@@ -13,8 +13,7 @@ from typing import Any
 import numpy as np
 
 from lfdkit.registry import ROBOTS
-from lfdkit.robots.online import OnlineConfig, ReplanningRobot
-from lfdkit.robots.replan import Tick
+from lfdkit.robots.online import OnlineConfig, ReplanningRobot, Tick
 
 
 @dataclass(frozen=True)

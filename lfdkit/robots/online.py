@@ -1,39 +1,195 @@
 """The drawing robots' online mode (``robot.replan``): execute while the goal moves.
 
 :class:`ReplanningRobot` is the ``kinematic`` and ``ur5e`` robots' base: with ``replan`` set it
-ticks a re-planner of :mod:`lfdkit.robots.replan` at the control rate, checks every command
+ticks a re-planner of :mod:`lfdkit.generalisers.replan` at the control rate
+(:class:`OnlineRun`, which asks the goal source and records every tick), checks every command
 against the arm's reach before it is sent, and scores the run (``robot.online.*`` in
 ``metrics.json``, ``figures/replan.png``).
 """
 
 from __future__ import annotations
 
+import time
 from abc import abstractmethod
+from collections import deque
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 
 from lfdkit.atomic import atomic_path
-from lfdkit.errors import ConfigError
-from lfdkit.robots._drawing import DrawingConfig, DrawingRobot, compare_paths
-from lfdkit.robots.base import Execution
-from lfdkit.robots.replan import (
+from lfdkit.errors import ConfigError, DataError
+from lfdkit.generalisers.replan import (
     DmpReplanner,
     GoalMotion,
     GoalSource,
-    OnlineRecord,
-    OnlineRun,
     Replanner,
     SimilarityReplanner,
-    Tick,
 )
+from lfdkit.robots._drawing import DrawingConfig, DrawingRobot, compare_paths
+from lfdkit.robots.base import Execution
 from lfdkit.schema import param
-from lfdkit.types import Demonstration
+from lfdkit.types import MAX_MAGNITUDE, Demonstration
 
 Method = Literal["none", "affine", "dmp"]
+#: Ticks over which the goal's velocity is estimated for its prediction (the median, so a jump
+#: in one tick is ignored).
+PREDICTION_TICKS = 5
+
+
+@dataclass
+class OnlineRecord:
+    """What happened tick by tick in an online run (tick 0 is the start, before any re-plan).
+
+    Attributes:
+        times: ``(m,)`` s. ``commanded``, ``goals``: ``(m, 3)`` m, world frame (the goal
+            without the via-points).
+        replan_s: ``(m - 1,)`` wall-clock seconds each tick's re-plan took.
+        replan_cpu_s: ``(m - 1,)`` the same in this process's CPU time, which leaves out the
+            time the OS gave other processes (what the re-plan itself costs on a busy machine).
+        plans: ``(tick, (k, 3) m)`` snapshots of the planned rest of the path.
+        method: the re-planner (``affine`` or ``dmp``).
+    """
+
+    times: np.ndarray
+    commanded: np.ndarray
+    goals: np.ndarray
+    replan_s: np.ndarray
+    replan_cpu_s: np.ndarray
+    plans: list[tuple[int, np.ndarray]] = field(default_factory=list)
+    method: str = ""
+
+
+@dataclass(frozen=True)
+class Tick:
+    """One control tick: its number, the command ``(3,)`` m, the commands planned for the next
+    :data:`PREVIEW_TICKS` ticks ``(PREVIEW_TICKS, 3)`` m and the goal ``(3,)`` m."""
+
+    index: int
+    command: np.ndarray
+    preview: np.ndarray
+    goal: np.ndarray
+
+
+def goal_rows(wanted: object) -> np.ndarray | None:
+    """What a goal source returned as float ``(3,)`` or ``(k + 1, 3)`` world metres, or
+    ``None`` when it is no such thing: not an array or a list of real numbers (a string, a
+    mapping, a generator, a ragged list), empty, not finite or beyond lfdkit's data range."""
+    try:
+        rows = np.asarray(wanted)
+    except (TypeError, ValueError, OverflowError):  # ragged lists, objects numpy refuses
+        return None
+    if rows.dtype.kind not in "iuf" or rows.ndim not in (1, 2) or rows.size == 0:
+        return None
+    rows = rows.astype(float)
+    if rows.shape[-1] != 3 or not np.all(np.isfinite(rows)):
+        return None
+    return rows if float(np.max(np.abs(rows))) <= MAX_MAGNITUDE else None
+
+
+class OnlineRun:
+    """Ticks a re-planner with a goal source until it is done; iterate :meth:`ticks`.
+
+    Args:
+        replanner: a :class:`Replanner` starting at ``start`` ``(3,)`` m.
+        source: the goal source; ``first_goal`` ``(3,)`` m is the goal before it is asked.
+        rate_hz: control ticks per second.
+        max_ticks: ticks after which a goal that is never reached raises :class:`DataError`.
+        expected_ticks: the static plan's length; plans are kept at ``n_snapshots`` ticks
+            spread over it.
+        predict: give the re-planner the goal extrapolated to the end of the path
+            (:meth:`predicted`) instead of the goal itself.
+    """
+
+    def __init__(
+        self,
+        replanner: Replanner,
+        source: GoalSource,
+        start: np.ndarray,
+        first_goal: np.ndarray,
+        rate_hz: float,
+        max_ticks: int,
+        expected_ticks: int,
+        predict: bool = False,
+        n_snapshots: int = 6,
+    ) -> None:
+        self.replanner, self.source = replanner, source
+        self.start, self.first_goal = np.asarray(start, float), np.asarray(first_goal, float)
+        self.rate_hz, self.max_ticks = rate_hz, max_ticks
+        self.every = max(1, expected_ticks // (n_snapshots + 1))
+        self.n_snapshots = n_snapshots
+        self.predict = predict
+        self.record: OnlineRecord | None = None
+
+    def _goal(self, time_s: float, goal: np.ndarray) -> np.ndarray:
+        """The source's goal at ``time_s``, checked: ``(3,)`` or ``(k + 1, 3)`` m."""
+        wanted = self.source(time_s)
+        if wanted is None:
+            return goal
+        checked = goal_rows(wanted)
+        if checked is None:
+            shown = repr(wanted)
+            shown = shown if len(shown) <= 80 else f"{shown[:77]}..."
+            raise DataError(
+                f"the goal source gave {shown} ({type(wanted).__name__}) at {time_s:.3f} s; it "
+                "must return the goal as 3 finite world coordinates in metres, or rows "
+                "[via-point, ..., goal] of 3 (or None to keep the goal)"
+            )
+        return checked
+
+    def predicted(self, goals: list[np.ndarray]) -> np.ndarray:
+        """The last of ``goals`` with its goal (last row) moved on at the goal's velocity
+        (median over the last :data:`PREDICTION_TICKS` ticks, so one jump does not count) for
+        the time the re-planner will have left after this tick: a goal moving steadily is met
+        where it will be. Via-points are not predicted."""
+        anchors = np.reshape(goals[-1], (-1, 3)).copy()
+        recent = np.array([np.reshape(g, (-1, 3))[-1] for g in goals[-PREDICTION_TICKS - 1 :]])
+        if len(recent) < 2:
+            return goals[-1]
+        velocity = np.median(np.diff(recent, axis=0), axis=0) * self.rate_hz
+        horizon = max(self.replanner.remaining_s() - 1.0 / self.rate_hz, 0.0)
+        anchors[-1] += velocity * horizon
+        return anchors if np.ndim(goals[-1]) > 1 else anchors[0]
+
+    def ticks(self) -> Iterator[Tick]:
+        """Yields a :class:`Tick` per control tick, the start first, so a robot can send each
+        command as it comes; :attr:`record` is set at the end."""
+        replanner, dt = self.replanner, 1.0 / self.rate_hz
+        goal = self.first_goal  # the source's last answer: (3,), or (k + 1, 3) with via-points
+        recent = deque([goal], maxlen=PREDICTION_TICKS + 1)
+        commanded, goals, replan_s, replan_cpu_s = [self.start], [goal], [], []
+        plans: list[tuple[int, np.ndarray]] = []
+        yield Tick(0, self.start, replanner.preview(), goal)
+        tick = 0
+        while not replanner.done:
+            tick += 1
+            if tick > self.max_ticks:
+                raise DataError(
+                    f"online re-planning did not reach the goal in {self.max_ticks} ticks "
+                    f"({self.max_ticks * dt:.1f} s); the goal moved away faster than the pen "
+                    "can follow (robot.max_speed)"
+                )
+            goal = self._goal(tick * dt, goal)
+            recent.append(goal)
+            started, started_cpu = time.perf_counter(), time.process_time()
+            command = replanner.step(self.predicted(list(recent)) if self.predict else goal)
+            replan_s.append(time.perf_counter() - started)
+            replan_cpu_s.append(time.process_time() - started_cpu)
+            if tick % self.every == 0 and len(plans) < self.n_snapshots:
+                plans.append((tick, replanner.plan()))
+            commanded.append(command)
+            goals.append(np.reshape(goal, (-1, 3))[-1])
+            yield Tick(tick, command, replanner.preview(), goals[-1])
+        self.record = OnlineRecord(
+            np.arange(len(commanded)) * dt,
+            np.array(commanded),
+            np.array(goals),
+            np.array(replan_s),
+            np.array(replan_cpu_s),
+            plans,
+        )
 
 
 def continuity(commanded: np.ndarray, rate_hz: float) -> dict[str, float]:

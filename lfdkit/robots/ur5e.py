@@ -22,9 +22,9 @@ from typing import Any
 
 import numpy as np
 
+from lfdkit.generalisers.replan import PREVIEW_TICKS
 from lfdkit.registry import ROBOTS
-from lfdkit.robots.online import OnlineConfig, ReplanningRobot
-from lfdkit.robots.replan import PREVIEW_TICKS, Tick
+from lfdkit.robots.online import OnlineConfig, ReplanningRobot, Tick
 from lfdkit.schema import param
 
 

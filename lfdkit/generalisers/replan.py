@@ -1,38 +1,41 @@
-"""Online re-planning: the goal moves while a drawing robot executes (issue 15).
+"""Online re-planning: the next commanded point, one control tick at a time, for a goal that
+moves while a path is drawn (issue 15).
 
-At every control tick a re-planner turns the current goal into the next commanded point:
+A :class:`Replanner` is stepped once per tick with the current goal:
 
-* ``affine``: the part of the path not yet executed is re-mapped by the similarity that keeps
-  the current commanded point and sends the path's end to the current goal
-  (:func:`similarity_about`, the affine generaliser's ``off_chord=scaled`` mode), so the command
-  never jumps and the rest of the path keeps its shape. Where the remaining path's chord (or the
-  new one) is too short to fix a similarity, the rest of the path is pulled to the goal by a
-  displacement growing linearly with arc length instead (:func:`pull_to`). The timing is then
-  re-done for the re-mapped rest within the speed and acceleration limits
-  (:class:`SimilarityReplanner`), in O(n) numpy per tick and no new objects.
-* ``dmp``: the peer, ``movement_primitives``' DMP imitating the statically timed path and
-  stepped once per tick with its goal set to the current goal (``configure(goal_y=...)``).
+* :class:`SimilarityReplanner` (``robot.replan=affine``): the part of the path not yet executed
+  is re-mapped by the similarity that keeps the current commanded point and sends the path's
+  end to the current goal (:func:`lfdkit.generalisers.affine.similarity_about`, the affine
+  generaliser's ``off_chord=scaled`` map), so the command never jumps and the rest of the path
+  keeps its shape. Where the remaining path's chord (or the new one) is too short to fix a
+  similarity, the rest of the path is pulled to the goal by a displacement growing linearly
+  with arc length instead (:func:`pull_to`). The timing is then re-done for the re-mapped rest
+  within the speed and acceleration limits (:mod:`lfdkit.timing`), in O(n) numpy per tick and
+  no new objects.
+* :class:`DmpReplanner` (``robot.replan=dmp``): the peer, the DMP of :mod:`lfdkit.primitives`
+  imitating the statically timed path and stepped once per tick with its goal set to the
+  current goal.
 
 The goal comes from a :data:`GoalSource`: scripted motions from the robot's config
 (:class:`GoalMotion`: a steady drift, a jump at a given time, a circle) or any Python callable,
-e.g. one fed by a ROS node (:meth:`lfdkit.robots.base.Robot.set_goal_source`). The robots use
-all this through :class:`lfdkit.robots.online.ReplanningRobot`.
+e.g. one fed by a ROS node (:meth:`lfdkit.robots.base.Robot.set_goal_source`). The robots tick
+a re-planner through :class:`lfdkit.robots.online.OnlineRun`.
 """
 
 from __future__ import annotations
 
 import math
-import time
-from collections import deque
-from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Literal, Protocol
 
 import numpy as np
 
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.generalisers._points import via_point_indices
-from lfdkit.robots._drawing import arc_length, sample_progress, speed_profile
+from lfdkit.generalisers.affine import similarity_about
+from lfdkit.primitives import DmpStepper, dmp_weights
+from lfdkit.timing import arc_length, sample_progress, speed_profile
 from lfdkit.types import MAX_MAGNITUDE
 
 #: ``time_s -> goal`` ``(3,)`` world metres at that time since the drawing started, or
@@ -41,9 +44,6 @@ GoalSource = Callable[[float], "np.ndarray | None"]
 Motion = Literal["none", "drift", "jump", "circle"]
 #: Preview ticks a re-planner gives beyond the next command (the UR5e's feedforward needs them).
 PREVIEW_TICKS = 3
-#: Ticks over which the goal's velocity is estimated for its prediction (the median, so a jump
-#: in one tick is ignored).
-PREDICTION_TICKS = 5
 #: Remaining chords shorter than this fraction of the remaining path's extent are not re-mapped
 #: by a similarity (its scale would blow up) but pulled to the goal (:func:`pull_to`).
 MIN_CHORD_FRACTION = 0.2
@@ -122,35 +122,6 @@ class GoalMotion:
         return goal
 
 
-def similarity_about(pivot: np.ndarray, end: np.ndarray, goal: np.ndarray) -> np.ndarray:
-    """The ``(3, 3)`` linear part ``k R`` of the similarity fixing ``pivot`` that sends ``end``
-    to ``goal`` (all ``(3,)`` m): ``R`` the least rotation turning ``end - pivot`` towards
-    ``goal - pivot`` (about their cross product), ``k`` the ratio of their lengths.
-
-    For a goal in the path's plane this is the affine generaliser's ``off_chord=scaled`` map
-    fitted with start ``pivot`` (a test checks the two agree).
-    """
-    # Plain floats: numpy's overhead on 3-vectors would cost more than the whole O(n) re-map.
-    cx, cy, cz = (end - pivot).tolist()
-    nx, ny, nz = (goal - pivot).tolist()
-    length, new_length = (
-        math.sqrt(cx * cx + cy * cy + cz * cz),
-        math.sqrt(nx * nx + ny * ny + nz * nz),
-    )
-    ux, uy, uz = cx / length, cy / length, cz / length
-    vx, vy, vz = nx / new_length, ny / new_length, nz / new_length
-    ax, ay, az = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
-    cosine = ux * vx + uy * vy + uz * vz
-    if cosine > -1.0 + 1e-12:
-        cross = np.array([[0.0, -az, ay], [az, 0.0, -ax], [-ay, ax, 0.0]])
-        rotation = np.eye(3) + cross + cross @ cross / (1.0 + cosine)
-    else:  # turned half way round: about any axis normal to the chord
-        axis = np.cross([ux, uy, uz], [1.0, 0.0, 0.0] if abs(ux) < 0.9 else [0.0, 1.0, 0.0])
-        axis /= np.linalg.norm(axis)
-        rotation = 2.0 * np.outer(axis, axis) - np.eye(3)
-    return (new_length / length) * rotation
-
-
 def _lengths(vectors: np.ndarray) -> np.ndarray:
     """``(m,)`` Euclidean lengths of ``vectors`` ``(m, 3)``."""
     return np.sqrt(np.einsum("ij,ij->i", vectors, vectors))
@@ -194,7 +165,7 @@ class SimilarityReplanner:
         rate_hz: control ticks per second.
         max_speed: m/s; no command step is longer than ``max_speed / rate_hz``.
         max_acceleration: m/s^2, tangential and centripetal, as in
-            :func:`lfdkit.robots._drawing.speed_profile`.
+            :func:`lfdkit.timing.speed_profile`.
 
     The speed allowed at each point of the remaining path comes from the path's own
     rest-to-rest profile without the speed cap (computed once): a similarity of scale ``k``
@@ -393,22 +364,13 @@ class DmpReplanner:
         alpha_y: float = 25.0,
         beta_y: float = 6.25,
     ) -> None:
-        from lfdkit.primitives import dmp_weights, import_library
-
         weights = dmp_weights(times, waypoints, n_weights_per_dim, alpha_y, beta_y, 0.0)
-        self.dmp = import_library("dmp").DMP(
-            3,
-            execution_time=float(times[-1] - times[0]),
-            dt=1.0 / rate_hz,
-            n_weights_per_dim=n_weights_per_dim,
-            alpha_y=alpha_y,
-            beta_y=beta_y,
+        duration = float(times[-1] - times[0])
+        self.dmp = DmpStepper(
+            weights, waypoints[0], waypoints[-1], duration, 1.0 / rate_hz, alpha_y, beta_y
         )
-        self.dmp.forcing_term.weights_[:, :] = weights
-        self.dmp.configure(start_y=waypoints[0].copy(), goal_y=waypoints[-1].copy())
         self.n_ticks = len(times) - 1
         self.ticks = 0
-        self.y, self.yd = waypoints[0].copy(), np.zeros(3)
         self.done = False
 
     def step(self, goal: np.ndarray) -> np.ndarray:
@@ -417,182 +379,17 @@ class DmpReplanner:
                 "robot.replan=dmp cannot pass through via-points (a DMP only takes a goal); "
                 "use robot.replan=affine"
             )
-        self.dmp.configure(goal_y=np.reshape(goal, (-1, 3))[-1].astype(float))
-        self.y, self.yd = self.dmp.step(self.y, self.yd)
+        command = self.dmp.step(np.reshape(goal, (-1, 3))[-1])
         self.ticks += 1
         self.done = self.ticks >= self.n_ticks
-        return self.y.copy()
+        return command
 
     def preview(self) -> np.ndarray:
-        return self._rollout(PREVIEW_TICKS)[1:]
-
-    def _rollout(self, n_ticks: int) -> np.ndarray:
-        """``(n_ticks + 1, 3)`` m: the state and the next ``n_ticks`` steps, the DMP restored."""
-        dmp = self.dmp
-        saved = (dmp.t, dmp.last_t, dmp.initialized, dmp.current_y.copy(), dmp.current_yd.copy())
-        y, yd, ahead = self.y, self.yd, [self.y]
-        for _ in range(n_ticks):
-            y, yd = dmp.step(y, yd)
-            ahead.append(y)
-        dmp.t, dmp.last_t, dmp.initialized, dmp.current_y, dmp.current_yd = saved
-        return np.array(ahead)
+        return self.dmp.rollout(PREVIEW_TICKS)[1:]
 
     def plan(self) -> np.ndarray:
         """The DMP's rollout from its state to the current goal, ``(k, 3)`` m."""
-        return self._rollout(max(self.n_ticks - self.ticks, 1))
+        return self.dmp.rollout(max(self.n_ticks - self.ticks, 1))
 
     def remaining_s(self) -> float:
-        return max(self.n_ticks - self.ticks, 0) * self.dmp.dt_
-
-
-@dataclass
-class OnlineRecord:
-    """What happened tick by tick in an online run (tick 0 is the start, before any re-plan).
-
-    Attributes:
-        times: ``(m,)`` s. ``commanded``, ``goals``: ``(m, 3)`` m, world frame (the goal
-            without the via-points).
-        replan_s: ``(m - 1,)`` wall-clock seconds each tick's re-plan took.
-        replan_cpu_s: ``(m - 1,)`` the same in this process's CPU time, which leaves out the
-            time the OS gave other processes (what the re-plan itself costs on a busy machine).
-        plans: ``(tick, (k, 3) m)`` snapshots of the planned rest of the path.
-        method: the re-planner (``affine`` or ``dmp``).
-    """
-
-    times: np.ndarray
-    commanded: np.ndarray
-    goals: np.ndarray
-    replan_s: np.ndarray
-    replan_cpu_s: np.ndarray
-    plans: list[tuple[int, np.ndarray]] = field(default_factory=list)
-    method: str = ""
-
-
-@dataclass(frozen=True)
-class Tick:
-    """One control tick: its number, the command ``(3,)`` m, the commands planned for the next
-    :data:`PREVIEW_TICKS` ticks ``(PREVIEW_TICKS, 3)`` m and the goal ``(3,)`` m."""
-
-    index: int
-    command: np.ndarray
-    preview: np.ndarray
-    goal: np.ndarray
-
-
-def goal_rows(wanted: object) -> np.ndarray | None:
-    """What a goal source returned as float ``(3,)`` or ``(k + 1, 3)`` world metres, or
-    ``None`` when it is no such thing: not an array or a list of real numbers (a string, a
-    mapping, a generator, a ragged list), empty, not finite or beyond lfdkit's data range."""
-    try:
-        rows = np.asarray(wanted)
-    except (TypeError, ValueError, OverflowError):  # ragged lists, objects numpy refuses
-        return None
-    if rows.dtype.kind not in "iuf" or rows.ndim not in (1, 2) or rows.size == 0:
-        return None
-    rows = rows.astype(float)
-    if rows.shape[-1] != 3 or not np.all(np.isfinite(rows)):
-        return None
-    return rows if float(np.max(np.abs(rows))) <= MAX_MAGNITUDE else None
-
-
-class OnlineRun:
-    """Ticks a re-planner with a goal source until it is done; iterate :meth:`ticks`.
-
-    Args:
-        replanner: a :class:`Replanner` starting at ``start`` ``(3,)`` m.
-        source: the goal source; ``first_goal`` ``(3,)`` m is the goal before it is asked.
-        rate_hz: control ticks per second.
-        max_ticks: ticks after which a goal that is never reached raises :class:`DataError`.
-        expected_ticks: the static plan's length; plans are kept at ``n_snapshots`` ticks
-            spread over it.
-        predict: give the re-planner the goal extrapolated to the end of the path
-            (:meth:`predicted`) instead of the goal itself.
-    """
-
-    def __init__(
-        self,
-        replanner: Replanner,
-        source: GoalSource,
-        start: np.ndarray,
-        first_goal: np.ndarray,
-        rate_hz: float,
-        max_ticks: int,
-        expected_ticks: int,
-        predict: bool = False,
-        n_snapshots: int = 6,
-    ) -> None:
-        self.replanner, self.source = replanner, source
-        self.start, self.first_goal = np.asarray(start, float), np.asarray(first_goal, float)
-        self.rate_hz, self.max_ticks = rate_hz, max_ticks
-        self.every = max(1, expected_ticks // (n_snapshots + 1))
-        self.n_snapshots = n_snapshots
-        self.predict = predict
-        self.record: OnlineRecord | None = None
-
-    def _goal(self, time_s: float, goal: np.ndarray) -> np.ndarray:
-        """The source's goal at ``time_s``, checked: ``(3,)`` or ``(k + 1, 3)`` m."""
-        wanted = self.source(time_s)
-        if wanted is None:
-            return goal
-        checked = goal_rows(wanted)
-        if checked is None:
-            shown = repr(wanted)
-            shown = shown if len(shown) <= 80 else f"{shown[:77]}..."
-            raise DataError(
-                f"the goal source gave {shown} ({type(wanted).__name__}) at {time_s:.3f} s; it "
-                "must return the goal as 3 finite world coordinates in metres, or rows "
-                "[via-point, ..., goal] of 3 (or None to keep the goal)"
-            )
-        return checked
-
-    def predicted(self, goals: list[np.ndarray]) -> np.ndarray:
-        """The last of ``goals`` with its goal (last row) moved on at the goal's velocity
-        (median over the last :data:`PREDICTION_TICKS` ticks, so one jump does not count) for
-        the time the re-planner will have left after this tick: a goal moving steadily is met
-        where it will be. Via-points are not predicted."""
-        anchors = np.reshape(goals[-1], (-1, 3)).copy()
-        recent = np.array([np.reshape(g, (-1, 3))[-1] for g in goals[-PREDICTION_TICKS - 1 :]])
-        if len(recent) < 2:
-            return goals[-1]
-        velocity = np.median(np.diff(recent, axis=0), axis=0) * self.rate_hz
-        horizon = max(self.replanner.remaining_s() - 1.0 / self.rate_hz, 0.0)
-        anchors[-1] += velocity * horizon
-        return anchors if np.ndim(goals[-1]) > 1 else anchors[0]
-
-    def ticks(self) -> Iterator[Tick]:
-        """Yields a :class:`Tick` per control tick, the start first, so a robot can send each
-        command as it comes; :attr:`record` is set at the end."""
-        replanner, dt = self.replanner, 1.0 / self.rate_hz
-        goal = self.first_goal  # the source's last answer: (3,), or (k + 1, 3) with via-points
-        recent = deque([goal], maxlen=PREDICTION_TICKS + 1)
-        commanded, goals, replan_s, replan_cpu_s = [self.start], [goal], [], []
-        plans: list[tuple[int, np.ndarray]] = []
-        yield Tick(0, self.start, replanner.preview(), goal)
-        tick = 0
-        while not replanner.done:
-            tick += 1
-            if tick > self.max_ticks:
-                raise DataError(
-                    f"online re-planning did not reach the goal in {self.max_ticks} ticks "
-                    f"({self.max_ticks * dt:.1f} s); the goal moved away faster than the pen "
-                    "can follow (robot.max_speed)"
-                )
-            goal = self._goal(tick * dt, goal)
-            recent.append(goal)
-            started, started_cpu = time.perf_counter(), time.process_time()
-            command = replanner.step(self.predicted(list(recent)) if self.predict else goal)
-            replan_s.append(time.perf_counter() - started)
-            replan_cpu_s.append(time.process_time() - started_cpu)
-            if tick % self.every == 0 and len(plans) < self.n_snapshots:
-                plans.append((tick, replanner.plan()))
-            commanded.append(command)
-            goals.append(np.reshape(goal, (-1, 3))[-1])
-            yield Tick(tick, command, replanner.preview(), goals[-1])
-        self.record = OnlineRecord(
-            np.arange(len(commanded)) * dt,
-            np.array(commanded),
-            np.array(goals),
-            np.array(replan_s),
-            np.array(replan_cpu_s),
-            plans,
-        )
+        return max(self.n_ticks - self.ticks, 0) * self.dmp.dt
