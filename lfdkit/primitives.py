@@ -103,9 +103,9 @@ def dmp_rollout(
     # a step as long as the gap between a few samples makes the integration unstable (a 2-point
     # trajectory ended thousands of times its size away).
     n_steps = max(len(times) - 1, math.ceil(4 * (alpha_y + beta_y)))
-    dmp = _dmp_with(
+    dmp = DmpStepper(
         weights, start, goal, duration, duration / n_steps, alpha_y, beta_y, smooth_scaling
-    )
+    ).dmp
     # open_loop samples arange(0, T + dt, dt) (n_points or n_points + 1 instants): interpolate.
     integration_times, positions = dmp.open_loop()
     return np.stack(
@@ -134,33 +134,15 @@ def _dmp(
     )
 
 
-def _dmp_with(
-    weights: np.ndarray,
-    start: np.ndarray,
-    goal: np.ndarray,
-    duration: float,
-    dt: float,
-    alpha_y: float,
-    beta_y: float,
-    smooth_scaling: bool = False,
-) -> Any:
-    """A DMP with the forcing-term ``weights`` ``(n_dims, n_weights_per_dim)``, configured to
-    run from ``start`` to ``goal`` ``(n_dims,)``."""
-    n_dims, n_weights_per_dim = weights.shape
-    dmp = _dmp(n_dims, duration, n_weights_per_dim, alpha_y, beta_y, smooth_scaling, dt)
-    dmp.forcing_term.weights_[:, :] = weights
-    dmp.configure(start_y=np.array(start, float), goal_y=np.array(goal, float))
-    return dmp
-
-
 class DmpStepper:
-    """A DMP integrated one step at a time, its goal set anew before each step (online use).
+    """A DMP with given weights, integrated one step at a time with its goal set anew before
+    each step (online use), or open loop through :attr:`dmp` (:func:`dmp_rollout`).
 
     Args:
         weights: ``(n_dims, n_weights_per_dim)`` from :func:`dmp_weights`.
         start, goal: ``(n_dims,)``, where it starts and its first goal.
         duration: seconds from start to goal; ``dt``: seconds a step.
-        alpha_y, beta_y: the gains the weights were fitted with.
+        alpha_y, beta_y, smooth_scaling: as the weights were fitted with.
     """
 
     def __init__(
@@ -172,8 +154,12 @@ class DmpStepper:
         dt: float,
         alpha_y: float,
         beta_y: float,
+        smooth_scaling: bool = False,
     ) -> None:
-        self.dmp = _dmp_with(weights, start, goal, duration, dt, alpha_y, beta_y)
+        n_dims, n_weights_per_dim = weights.shape
+        self.dmp = _dmp(n_dims, duration, n_weights_per_dim, alpha_y, beta_y, smooth_scaling, dt)
+        self.dmp.forcing_term.weights_[:, :] = weights
+        self.dmp.configure(start_y=np.array(start, float), goal_y=np.array(goal, float))
         self.position = np.array(start, float)
         self.velocity = np.zeros(len(self.position))
 
