@@ -1,4 +1,4 @@
-"""What the drawing robots share: plane mapping, reach check, executing, path scoring, figures.
+"""What the drawing robots share: plane mapping, reach check, executing and path scoring.
 
 A trajectory in dataset units is drawn on a plane in the arm's workspace. The plane frame has
 its origin at ``origin`` (metres, world frame) and axes given by ``orientation_deg`` (roll,
@@ -8,7 +8,8 @@ axes, and a 3D trajectory's third coordinate runs along the plane normal (the pl
 
 Every mapped point is checked against the UR5e's reach in the simulated cell
 (:data:`UR5E_CELL`) before anything moves. The path is then timed for a maximum end-effector
-speed and sampled at the control rate (:mod:`lfdkit.timing`).
+speed and sampled at the control rate (:mod:`lfdkit.timing`), executed and scored; its figures
+are drawn by :mod:`lfdkit.robots.figures`.
 """
 
 from __future__ import annotations
@@ -21,7 +22,6 @@ from typing import Any
 
 import numpy as np
 
-from lfdkit.atomic import atomic_path
 from lfdkit.budget import check_simulated_time
 from lfdkit.errors import DataError
 from lfdkit.robots.base import Execution, Robot
@@ -363,53 +363,9 @@ class DrawingRobot(Robot):
         """
 
     def plot(self, execution: Execution, path: Path) -> list[Path]:
-        """Draw the commanded and executed paths to ``path`` (a .png).
+        """Draw the commanded and executed paths to ``path`` (a .png) and, with camera frames,
+        a strip and a GIF beside it (:func:`lfdkit.robots.figures.plot_execution`). Returns
+        the files written."""
+        from lfdkit.robots.figures import plot_execution
 
-        Left: both paths in plane coordinates (dataset units); right: the tracking error over
-        time. With camera frames, also writes ``<stem>_frames.png`` (a strip of up to 8) and
-        ``<stem>.gif`` (all of them) beside it. Returns the files written.
-        """
-        from lfdkit.plotting import pyplot
-
-        plt = pyplot()
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        commanded = self.plane.to_plane(execution.commanded)
-        executed = self.plane.to_plane(execution.executed)
-        error_mm = 1000.0 * np.linalg.norm(execution.executed - execution.commanded, axis=1)
-        figure, (left, right) = plt.subplots(1, 2, figsize=(10, 4.2))
-        left.plot(commanded[:, 0], commanded[:, 1], "k--", lw=1.2, label="commanded")
-        left.plot(executed[:, 0], executed[:, 1], "C3", lw=1.5, label="executed")
-        left.plot(*commanded[0, :2], "go", label="start")
-        left.set_aspect("equal", adjustable="datalim")
-        left.set_xlabel("plane x (dataset units)")
-        left.set_ylabel("plane y (dataset units)")
-        left.legend(loc="best", fontsize=8)
-        left.set_title(f"robot '{self.registry_name}': drawn path")
-        right.plot(execution.times, error_mm, "C3")
-        right.set_xlabel("time (s)")
-        right.set_ylabel("tracking error (mm)")
-        rms = execution.info.get("tracking_rms_mm", float(np.sqrt(np.mean(error_mm**2))))
-        right.set_title(f"tracking error (RMS {rms:.2f} mm)")
-        figure.tight_layout()
-        with atomic_path(path) as tmp:
-            figure.savefig(tmp, dpi=120)
-        plt.close(figure)
-        written = [path]
-        if execution.frames is not None and len(execution.frames):
-            written += save_frames(execution.frames, execution.times[-1], path)
-        return written
-
-
-def save_frames(frames: np.ndarray, duration_s: float, path: Path) -> list[Path]:
-    """Write a strip of up to 8 of ``frames`` ``(k, h, w, 3)`` uint8 and a GIF of all of them."""
-    from PIL import Image
-
-    chosen = np.linspace(0, len(frames) - 1, min(len(frames), 8)).round().astype(int)
-    strip_path = path.with_name(f"{path.stem}_frames.png")
-    Image.fromarray(np.concatenate(list(frames[chosen]), axis=1)).save(strip_path)
-    gif_path = path.with_suffix(".gif")
-    images = [Image.fromarray(frame) for frame in frames]
-    frame_ms = max(int(1000.0 * duration_s / len(frames)), 20)
-    images[0].save(gif_path, save_all=True, append_images=images[1:], duration=frame_ms, loop=0)
-    return [strip_path, gif_path]
+        return plot_execution(self, execution, path)

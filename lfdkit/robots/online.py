@@ -19,7 +19,6 @@ from typing import Any, Literal
 
 import numpy as np
 
-from lfdkit.atomic import atomic_path
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.generalisers.replan import (
     DmpReplanner,
@@ -393,58 +392,12 @@ class ReplanningRobot(DrawingRobot):
     def plot(self, execution: Execution, path: Path) -> list[Path]:
         """The figures of :meth:`DrawingRobot.plot`, and ``replan.png`` beside them for an
         online run."""
+        from lfdkit.robots.figures import plot_online
+
         written = super().plot(execution, path)
         if execution.online is not None:
             written.append(plot_online(self, execution, Path(path).with_name("replan.png")))
         return written
-
-
-def plot_online(robot: DrawingRobot, execution: Execution, path: Path) -> Path:
-    """Left: the moving goal, a few successive plans and the executed path (plane
-    coordinates, dataset units); right: the re-plan time of every tick (wall clock and CPU
-    time). Returns ``path``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    record = execution.online
-    assert record is not None
-    to_plane = robot.plane.to_plane
-    figure, (left, right) = plt.subplots(1, 2, figsize=(10, 4.2))
-    goals, executed = to_plane(record.goals), to_plane(execution.executed)
-    for number, (_tick, plan) in enumerate(record.plans):
-        points = to_plane(plan)
-        label = "plans (every few ticks)" if number == 0 else None
-        left.plot(points[:, 0], points[:, 1], color="0.6", lw=0.8, ls="--", label=label)
-        left.plot(*points[0, :2], ".", color="0.4", ms=4)
-    left.plot(executed[:, 0], executed[:, 1], "C3", lw=1.5, label="executed")
-    left.plot(goals[:, 0], goals[:, 1], "C0", lw=1.2, label="goal")
-    left.plot(*goals[-1, :2], "C0o", ms=5)
-    left.plot(*executed[0, :2], "go", label="start")
-    left.set_aspect("equal", adjustable="datalim")
-    left.set_xlabel("plane x (dataset units)")
-    left.set_ylabel("plane y (dataset units)")
-    left.legend(loc="best", fontsize=8)
-    online = execution.info.get("online", {})
-    left.set_title(
-        f"{record.method}: goal error {online.get('final_goal_error_mm', float('nan')):.2f} mm, "
-        f"shape {online.get('shape_procrustes', float('nan')):.3f}"
-    )
-    right.plot(record.times[1:], 1000.0 * record.replan_s, "C2", lw=1.0, label="wall clock")
-    right.plot(record.times[1:], 1000.0 * record.replan_cpu_s, "C1", lw=1.0, label="CPU time")
-    right.set_xlabel("time (s)")
-    right.set_ylabel("re-plan time (ms)")
-    right.legend(loc="best", fontsize=8)
-    right.set_title(
-        f"re-plan per tick: p99 {online.get('replan_ms_p99', float('nan')):.3f} ms "
-        f"(CPU {online.get('replan_cpu_ms_p99', float('nan')):.3f} ms)"
-    )
-    figure.tight_layout()
-    with atomic_path(path) as tmp:
-        figure.savefig(tmp, dpi=120)
-    plt.close(figure)
-    return path
 
 
 def check_method(owner: str, method: object) -> Method:
