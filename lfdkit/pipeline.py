@@ -596,6 +596,9 @@ class Pipeline:
             trajectories["commanded"] = execution.commanded
             trajectories["executed"] = execution.executed
             trajectories["executed_times"] = execution.times
+            if execution.joints is not None:
+                trajectories["executed_joints"] = execution.joints
+                trajectories["joint_names"] = np.array(execution.joint_names or [], dtype=str)
             metrics["robot"] = {"name": self.robot.registry_name, **execution.info}
             metrics["robot"].update(self.robot.score_against(final, execution, references))
             self.execution = self.robot.last_execution = execution

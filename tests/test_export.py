@@ -63,3 +63,22 @@ def test_a_run_without_robot_exports_its_plan_and_bad_input_is_one_line(
         "lfdkit: error: lfdkit export has no key 'fromat'. Did you mean 'format'? usage: "
         "lfdkit export RUN_DIR [format=csv|json] [out=DIR]"
     ]
+
+
+@pytest.mark.slow
+def test_the_ur5es_joint_trajectory_is_exported(cfg, tmp_path: Path) -> None:
+    pytest.importorskip("robosuite", reason="sim extra: pip install 'lfdkit[sim]'")
+    run = tmp_path / "run"
+    Pipeline.from_config(cfg("robot=ur5e", "generaliser=affine"), run).run()
+    _, saved = read(run)
+    joints = saved["executed_joints"]
+    assert joints.shape == (len(saved["executed"]), 6)
+    cartesian, joint_file = export(run)
+    header, rows = _rows(joint_file)
+    assert header[1] == "shoulder_pan_joint_rad" and header[-1] == "wrist_3_joint_rad_s"
+    np.testing.assert_allclose(rows[:, 1:7], joints, atol=1e-8)
+    assert np.ptp(joints, axis=0).max() > 0.05  # the arm moved to draw
+    (document,) = export(run, "json", tmp_path / "json")
+    points = json.loads(document.read_text())["joint_trajectory"]["points"]
+    assert len(points) == len(joints) and points[-1]["time_from_start"] > 1.0
+    assert len(points[0]["positions"]) == len(points[0]["velocities"]) == 6

@@ -209,6 +209,12 @@ class Ur5eSim:
         self.shoulder = self.data.body("robot0_shoulder_link").xpos.copy()
         self.n_substeps = 0
         self._action = np.zeros(self.env.action_dim)
+        arm = self.env.robots[0]
+        #: The arm's joints (robosuite's names, ``robot0_`` dropped) and their qpos indices.
+        self.joint_names = [name.removeprefix("robot0_") for name in arm.robot_joints]
+        self._joint_index = np.asarray(arm._ref_joint_pos_indexes)
+        #: The joint angles ``(k, 6)`` rad at each step of the last :meth:`follow`.
+        self.last_joints = np.zeros((0, len(self.joint_names)))
 
     def flange_position(self) -> np.ndarray:
         """World position ``(3,)`` m of the flange, as of the last :meth:`pen_pose`."""
@@ -267,14 +273,17 @@ class Ur5eSim:
         frames = []
         tilt = 0.0
         total = len(setpoints) if isinstance(setpoints, Sized) else None
+        joints = []
         for k, (setpoint, goal) in enumerate(progress(setpoints, total, "ur5e", "step")):
             position, rotation = self.pen_pose()
             executed.append(position)
+            joints.append(self.data.qpos[self._joint_index].copy())
             tilt = max(tilt, _angle_deg(rotation[:, 2], axis))
             if camera is not None and k in frame_steps:
                 pen = np.stack([self.flange_position(), position])
                 frames.append(camera.frame(self.data, pen, np.array(executed), goal))
             self.command(setpoint, rotvec)
+        self.last_joints = np.array(joints).reshape(-1, len(self.joint_names))
         return np.array(executed), (np.stack(frames) if frames else None), tilt
 
 

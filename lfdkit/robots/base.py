@@ -30,6 +30,8 @@ class Execution:
         info: scalars for ``metrics.json`` under ``robot``.
         online: for an online run (``robot.replan``), the goals, plans and re-plan times of
             every tick.
+        joints: ``(n_points, n_joints)`` measured joint angles, rad, at the same instants, for
+            an arm that has them (the UR5e), with their ``joint_names``.
     """
 
     commanded: np.ndarray
@@ -38,6 +40,8 @@ class Execution:
     frames: np.ndarray | None = None
     info: dict[str, Any] = field(default_factory=dict)
     online: OnlineRecord | None = None
+    joints: np.ndarray | None = None
+    joint_names: list[str] | None = None
 
 
 class Robot(Plugin, ABC):

@@ -24,8 +24,10 @@ import numpy as np
 
 from lfdkit.generalisers.replan import PREVIEW_TICKS
 from lfdkit.registry import ROBOTS
+from lfdkit.robots.base import Execution
 from lfdkit.robots.online import OnlineConfig, ReplanningRobot, Tick
 from lfdkit.schema import param
+from lfdkit.types import Demonstration
 
 
 @dataclass(frozen=True)
@@ -80,6 +82,15 @@ class Ur5eRobot(ReplanningRobot):
 
             self._sim = Ur5eSim(self.control_freq, self.config.kp, self.config.damping_ratio)
         return self._sim
+
+    def execute(self, trajectory: Demonstration) -> Execution:
+        """:meth:`ReplanningRobot.execute`, with the arm's measured joint angles at every
+        executed sample (``Execution.joints``, rad; ``lfdkit export`` writes them)."""
+        execution = super().execute(trajectory)
+        joints = self.sim.last_joints
+        if len(joints) == len(execution.executed):
+            execution.joints, execution.joint_names = joints, list(self.sim.joint_names)
+        return execution
 
     def setpoints(self, times: np.ndarray, commanded: np.ndarray) -> np.ndarray:
         """The ``(m, 3)`` positions sent at ``times`` to follow ``commanded`` ``(m, 3)`` m.
