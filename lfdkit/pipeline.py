@@ -85,6 +85,24 @@ class RunResult:
     objective: float | None = None
 
 
+def expected_drawing(demos: DemoSet, task: Task | None) -> np.ndarray:
+    """The points a run is expected to draw, ``(n, n_dims)`` dataset units, before anything
+    is learnt: the demonstrations, or with a task its points and the demonstrations mapped
+    onto its chord (moved to its middle, scaled by the chord's length ratio), for the robot's
+    placement (:meth:`lfdkit.robots.base.Robot.place`)."""
+    points = np.concatenate([d.positions for d in demos])
+    if task is None:
+        return points
+    starts = np.stack([d.positions[0] for d in demos]).mean(axis=0)
+    goals = np.stack([d.positions[-1] for d in demos]).mean(axis=0)
+    chord = float(np.linalg.norm(goals - starts))
+    ratio = float(np.linalg.norm(task.goal - task.start)) / chord if chord > 0 else 1.0
+    moved = (points - 0.5 * (starts + goals)) * ratio + 0.5 * (task.start + task.goal)
+    return np.concatenate(
+        [moved, task.start[None], task.goal[None], *(v[None] for v in task.via_points)]
+    )
+
+
 def split_demos(demos: DemoSet, n_test: int) -> tuple[DemoSet, DemoSet | None]:
     """Hold out the last ``n_test`` demonstrations of every class."""
     if n_test <= 0:
@@ -157,6 +175,8 @@ class Pipeline:
         self.test: DemoSet | None = None
         #: The config's generalisation task, resolved once by :meth:`validate`.
         self.resolved_task: Task | None = None
+        #: How the robot placed the drawing to reach it (``Robot.place``; empty: as given).
+        self.placement: dict[str, Any] = {}
         self.fitted = False
         self.fit_seconds = 0.0  # fitting or loading the learner, by fit()
         self.execution: Execution | None = None  # what the robot did, by run()
@@ -256,16 +276,28 @@ class Pipeline:
                 )
         prepared = self._preprocess(train_raw, test_raw)
         task = None
+        label = str(wanted) if wanted is not None else labels[0]
+        in_units = self._in_dataset_units(prepared[0]).with_label(label)
         if self.generaliser.active:
-            label = str(wanted) if wanted is not None else labels[0]
-            in_units = self._in_dataset_units(prepared[0]).with_label(label)
             task = resolve_task(self.stages.task, self.raw.n_dims, in_units)
-            if self.robot.active:
+        placement: dict[str, Any] = {}
+        if self.robot.active:
+            placement = self.robot.place(expected_drawing(in_units, task), self.raw.units)
+            if placement:
+                log.info(
+                    "robot %s: the drawing would leave the arm's workspace; centred on "
+                    "robot.origin at %.3g m per dataset unit (%s; robot.placement=fixed keeps it as given)",
+                    self.robot.registry_name,
+                    placement["scale"],
+                    self.raw.units or "unit",
+                )
+            if task is not None:
                 self._check_task_reach(task)
         # Kept only once everything is checked: a pipeline that failed validation holds nothing.
         self.train_raw, self.test_raw = train_raw, test_raw
         self.train, self.clean_train, self.test = prepared
         self.resolved_task = task
+        self.placement = placement
         return self
 
     def _preprocess(
@@ -601,6 +633,8 @@ class Pipeline:
                 trajectories["joint_names"] = np.array(execution.joint_names or [], dtype=str)
             metrics["robot"] = {"name": self.robot.registry_name, **execution.info}
             metrics["robot"].update(self.robot.score_against(final, execution, references))
+            if self.placement:
+                metrics["robot"]["placement"] = self.placement
             self.execution = self.robot.last_execution = execution
             trajectories.update(self._robot_paths_in_units(execution, generated.n_dims))
         return RunResult(

@@ -251,3 +251,22 @@ def test_a_plugins_own_figures_follow_report_figures(cfg, tmp_path: Path) -> Non
             assert {"gan_losses.png", "robot.png", "overview.png"} <= set(drawn)
         else:
             assert drawn == [] and (out / "gan_training.csv").is_file()
+
+
+def test_a_far_lasa_task_is_placed_where_the_arm_reaches_it(cfg, tmp_path: Path) -> None:
+    """LASA's units put a far task beyond the UR5e's reach at the default scale: by default
+    (``robot.placement=auto``) the drawing is centred on ``robot.origin`` and shrunk until it
+    fits, before anything trains; ``fixed`` refuses it as before."""
+    far = ("dataset=lasa", "generaliser=affine", "task.start=[-200,150]", "task.goal=[100,-160]")
+    result = Pipeline.from_config(cfg(*far, "robot=kinematic"), tmp_path / "auto").run()
+    placement = result.metrics["robot"]["placement"]
+    assert placement["moved"] and 0.0002 < placement["scale"] < 0.002
+    assert result.metrics["robot"]["demo_dca"] > 0.9
+    # the executed path, mapped back, is the generalised one: the placement is the robot's frame
+    executed = result.trajectories["executed_in_units"]
+    assert np.linalg.norm(executed[-1] - result.trajectories["generalised"][-1]) < 1.0
+    fixed = Pipeline.from_config(cfg(*far, "robot=kinematic", "robot.placement=fixed"))
+    with pytest.raises(DataError, match=r"out of reach.*or robot.placement=auto"):
+        fixed.validate()
+    near = Pipeline.from_config(cfg("dataset=lasa", "generaliser=affine", "robot=kinematic"))
+    assert near.validate().placement == {}  # a drawing that fits is left as configured

@@ -22,3 +22,5 @@ robot:
   origin: [0.0, 0.0, 0.0]
   orientation_deg: [0.0, 0.0, 0.0]
   scale: 0.001
+  # world coordinates: never moved or shrunk to fit (an unreachable point is an error)
+  placement: fixed

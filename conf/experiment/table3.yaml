@@ -27,6 +27,8 @@ robot:
   origin: [0.0, 0.0, 0.0]
   orientation_deg: [0.0, 0.0, 0.0]
   scale: 0.001
+  # world coordinates: never moved or shrunk to fit (an unreachable point is an error)
+  placement: fixed
 
 # Two tasks per letter on the board (world mm): the demonstrations' start moved by (45, -35) mm
 # in the board's axes, and their start-goal chord turned by 25 degrees and made 1.4 times

@@ -8,6 +8,9 @@ max_speed: 0.08
 max_acceleration: 0.5
 timing: max_speed
 control_freq: 50
+# auto: a drawing that would leave the arm's workspace is centred on origin and, if it
+# must, shrunk (to 1/10 at most) until it fits; fixed: origin and scale as given.
+placement: auto
 # Online re-planning: none (draw the plan as it is), affine (at every control tick the rest of
 # the path is re-mapped by a similarity from the current command to the current goal, and
 # re-timed) or dmp (the peer: a DMP stepped with the current goal).

@@ -15,6 +15,9 @@ max_acceleration: 0.5
 # max_speed where needed.
 timing: max_speed
 control_freq: 50
+# auto: a drawing that would leave the arm's workspace is centred on origin and, if it
+# must, shrunk (to 1/10 at most) until it fits; fixed: origin and scale as given.
+placement: auto
 # OSC stiffness (1/s^2) and damping ratio; feedforward cancels the controller's lag.
 kp: 2000.0
 damping_ratio: 1.5

@@ -18,7 +18,7 @@ from abc import abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -28,6 +28,10 @@ from lfdkit.robots.base import Execution, Robot
 from lfdkit.schema import Config, param
 from lfdkit.timing import Timing, arc_length, interpolate, time_path
 from lfdkit.types import Demonstration
+
+#: ``placement=auto`` shrinks a drawing to at most this fraction of ``scale``: a task
+#: farther out than that is refused (the reach check names it), not drawn ten times smaller.
+MIN_PLACEMENT_SCALE = 0.1
 
 #: The simulator's physics rate (robosuite's SIMULATION_TIMESTEP of 2 ms).
 SIMULATION_HZ = 500
@@ -221,6 +225,12 @@ class DrawingConfig(Config):
         "trajectory's own time stamps, slowed where they exceed max_speed",
     )
     control_freq: int = param(50, "waypoints per second; must divide the simulator's 500 Hz", ge=1)
+    placement: Literal["auto", "fixed"] = param(
+        "auto",
+        "auto: a drawing (the task and the path expected) that would leave the arm's workspace "
+        "is centred on origin and, if it must, shrunk until it fits (reported under "
+        "robot.placement); fixed: origin and scale exactly as given",
+    )
 
     def check(self) -> None:
         if len(self.origin) != 3 or len(self.orientation_deg) != 3:
@@ -272,6 +282,30 @@ class DrawingRobot(Robot):
         """World positions ``(n, 3)`` m in plane coordinates, dataset units."""
         return self.plane.to_plane(world)
 
+    def place(self, points: np.ndarray, units: str) -> dict[str, Any]:
+        """With ``placement=auto``, when ``points`` ``(n, 2 or 3)`` (dataset units: what the
+        run will draw) do not all lie in the workspace, move the plane so that their middle
+        maps to ``origin`` and, if that is not enough, lower the scale (down to
+        :data:`MIN_PLACEMENT_SCALE` of it) until they do. Returns what changed (``moved``, ``scale``, ``origin``); ``{}`` when
+        nothing did, or nothing fits (the reach check then names the point)."""
+        if self.config.placement == "fixed" or len(points) == 0:
+            return {}
+        normal = self.plane.normal
+        if not self.workspace.problems(self.plane.to_world(points), normal):
+            return {}
+        centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
+        centre = np.pad(centre, (0, 3 - len(centre)))
+        origin = np.asarray(self.config.origin, dtype=float)
+        for factor in (1.0, *np.geomspace(0.95, MIN_PLACEMENT_SCALE, 45)):
+            scale = self.config.scale * float(factor)
+            plane = DrawingPlane(
+                origin - scale * self.plane.rotation @ centre, self.plane.rotation, scale
+            )
+            if not self.workspace.problems(plane.to_world(points), normal):
+                self.plane = plane
+                return {"moved": True, "scale": scale, "origin": plane.origin.tolist()}
+        return {}
+
     def check_reach(self, positions: np.ndarray, units: str) -> np.ndarray:
         """``positions`` ``(n, 2 or 3)`` in dataset units mapped to the world ``(n, 3)`` m;
         :class:`DataError` naming the first one the pen cannot reach and the keys to change."""
@@ -282,7 +316,8 @@ class DrawingRobot(Robot):
             self.plane.normal,
             self.registry_name,
             f"Move robot.origin (now [{origin}]) towards the arm or lower robot.scale "
-            f"(now {self.plane.scale:g} m per {units}).",
+            f"(now {self.plane.scale:g} m per {units})"
+            + (", or robot.placement=auto." if self.config.placement == "fixed" else "."),
         )
         return world
 

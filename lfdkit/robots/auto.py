@@ -66,6 +66,9 @@ class AutoRobot(Robot):
     def execute(self, trajectory: Demonstration) -> Execution:
         return self.robot.execute(trajectory)
 
+    def place(self, points: np.ndarray, units: str) -> dict[str, Any]:
+        return self.robot.place(points, units)
+
     def check_reach(self, positions: np.ndarray, units: str) -> np.ndarray | None:
         return self.robot.check_reach(positions, units)
 

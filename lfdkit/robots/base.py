@@ -54,6 +54,13 @@ class Robot(Plugin, ABC):
     def execute(self, trajectory: Demonstration) -> Execution:
         """Run ``trajectory`` (dataset units) and record the executed path."""
 
+    def place(self, points: np.ndarray, units: str) -> dict[str, Any]:
+        """Fit the robot's frame to ``points`` ``(n, n_dims)`` (dataset units): what the run
+        will draw, the task's points and the path expected; called before the reach checks.
+        Returns what it changed, for ``metrics.json`` (``robot.placement``); the default
+        changes nothing."""
+        return {}
+
     def check_reach(self, positions: np.ndarray, units: str) -> np.ndarray | None:
         """Raise :class:`~lfdkit.errors.DataError` if the robot cannot reach ``positions``
         ``(n, n_dims)`` (dataset units); called before training. The default checks nothing."""
