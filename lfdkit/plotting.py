@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -220,17 +221,51 @@ def plot_preprocessing_3d(result: RunResult, path: Path) -> bool:
     return True
 
 
+@dataclass(frozen=True)
+class ViewFrame:
+    """The 2-D frame every path figure of a run is drawn in (dataset units): 2-D data as it is,
+    3-D data in its demonstrations' plane (:func:`lfdkit.task.plane_basis`) about their
+    centre, so that ``overview.png`` and the robot's ``robot.png`` show the same path alike."""
+
+    centre: np.ndarray
+    basis: np.ndarray | None
+    units: str = ""
+
+    @property
+    def names(self) -> tuple[str, str]:
+        suffix = f" [{self.units}]" if self.units else ""
+        axes = ("plane u", "plane v") if self.basis is not None else ("x", "y")
+        return axes[0] + suffix, axes[1] + suffix
+
+    def project(self, points: np.ndarray) -> np.ndarray:
+        """``(n, d)`` dataset units -> ``(n, 2)`` in this frame."""
+        points = np.asarray(points)
+        if self.basis is None:
+            return points[:, :2]
+        return (points[:, : self.basis.shape[1]] - self.centre) @ self.basis.T
+
+
+def view_frame(result: RunResult) -> ViewFrame:
+    """The :class:`ViewFrame` of ``result``: from the demonstrations of its class."""
+    from lfdkit.task import plane_basis
+
+    t = result.trajectories
+    demos = t["demos"]
+    if "demo_labels" in t and result.label is not None:
+        demos = demos[t["demo_labels"] == str(result.label)]
+    points = np.concatenate(list(demos))
+    units = str(result.metrics.get("units") or "")
+    if points.shape[1] != 3:
+        return ViewFrame(points.mean(axis=0), None, units)
+    return ViewFrame(points.mean(axis=0), plane_basis(points), units)
+
+
 def _empty(ax, text: str) -> None:
     """A panel for a stage the run skipped: its name, no axes (no fake 0-1 scale in mm)."""
     ax.axis("off")
     ax.text(
         0.5, 0.5, text, ha="center", va="center", fontsize=11, color="0.4", transform=ax.transAxes
     )
-
-
-def _flat(points: np.ndarray, centre: np.ndarray, basis: np.ndarray | None) -> np.ndarray:
-    """``points`` in 2D: as they are, or their coordinates in the plane ``basis`` ``(2, d)``."""
-    return points[:, :2] if basis is None else (points - centre) @ basis.T
 
 
 def plot_overview(result: RunResult, path: Path) -> None:
@@ -243,19 +278,13 @@ def plot_overview(result: RunResult, path: Path) -> None:
 
     Panels 2-4 are in the dataset's units; 3D data is drawn in its demonstrations' plane.
     """
-    from lfdkit.task import plane_basis
-
     plt = pyplot()
     t = result.trajectories
     fig = plt.figure(figsize=(13, 10))
-    units = _units(result)
     demos = t["demos"]
     if "demo_labels" in t and result.label is not None:
         demos = demos[t["demo_labels"] == str(result.label)]
-    all_points = np.concatenate(list(demos))
-    basis = plane_basis(all_points) if all_points.shape[1] == 3 else None
-    centre = all_points.mean(axis=0)
-    axis_names = ("plane u", "plane v") if basis is not None else ("x", "y")
+    frame = view_frame(result)
 
     raw = result.raw
     assert raw is not None  # the run loaded its data in fit()
@@ -271,16 +300,16 @@ def plot_overview(result: RunResult, path: Path) -> None:
     def planar(index: int, title: str):
         ax = fig.add_subplot(2, 2, index)
         ax.set_aspect("equal", adjustable="datalim")
-        ax.set_xlabel(axis_names[0] + units)
-        ax.set_ylabel(axis_names[1] + units)
+        ax.set_xlabel(frame.names[0])
+        ax.set_ylabel(frame.names[1])
         ax.set_title(title, fontsize=10)
         return ax
 
     def draw(ax, points: np.ndarray, **style) -> None:
-        ax.plot(*_flat(points, centre, basis).T, **style)
+        ax.plot(*frame.project(points).T, **style)
 
     def mark(ax, point: np.ndarray, **style) -> None:
-        ax.scatter(*_flat(np.asarray(point)[None], centre, basis).T, zorder=6, **style)
+        ax.scatter(*frame.project(np.asarray(point)[None]).T, zorder=6, **style)
 
     reproduction = result.metrics.get("reproduction", {})
     score = ", ".join(f"{k} {reproduction[k]:.3g}" for k in ("dtw", "dca") if k in reproduction)
@@ -355,6 +384,6 @@ def draw_all(result: RunResult, folder: Path, only_overview: bool = False) -> li
     if plot_preprocessing_3d(result, folder / "preprocess_3d.png"):
         made.append("preprocess_3d.png")
     for plugin in result.plugins:
-        made += [p.name for p in plugin.draw_figures(folder) if p.name not in made]
+        made += [p.name for p in plugin.draw_figures(folder, result) if p.name not in made]
     made += sorted(p.name for p in folder.glob("*.png") if p.name not in made)
     return made

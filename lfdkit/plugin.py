@@ -17,6 +17,9 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 from lfdkit.schema import Config
 
+if TYPE_CHECKING:
+    from lfdkit.pipeline import RunResult
+
 
 class Plugin:
     """A registered implementation of one of lfdkit's interfaces.
@@ -85,9 +88,10 @@ class Plugin:
         by default; a stage that resamples says so."""
         return n_points
 
-    def draw_figures(self, folder: Path) -> list[Path]:
+    def draw_figures(self, folder: Path, result: RunResult | None = None) -> list[Path]:
         """Figures of the plugin's own, drawn into ``folder`` (the run's ``figures/``) by the
-        report when it draws figures (``report.figures``) after the run: the robot's
+        report when it draws figures (``report.figures``) after the run, with the run's
+        ``result`` (its trajectories, the frame the other figures use): the robot's
         execution, the GAN's training losses. Returns the files written; none by default."""
         return []
 

@@ -110,3 +110,22 @@ def test_report_figures_takes_four_values(cfg) -> None:
     assert figure_mode({}) == "all"
     with pytest.raises(ConfigError, match="report.figures = 'some' should be one of auto"):
         Pipeline.from_config(cfg("report.figures=some"))
+
+
+def test_robot_png_draws_the_path_in_the_overviews_frame(cfg, tmp_path: Path, kept) -> None:
+    """The same executed path, the same frame and units in robot.png and overview.png (3-D
+    data: the demonstrations' plane, in mm)."""
+    result = Pipeline.from_config(
+        cfg("dataset=handwriting_3d", "preprocess=robot3d", "robot=kinematic"), tmp_path / "run"
+    ).run()
+    plotting.draw_all(result, tmp_path / "figures")
+    by_name = {fig.axes[0].get_title(): fig for fig in kept}
+    robot_fig = next(f for title, f in by_name.items() if title.startswith("robot 'kinematic'"))
+    overview = next(f for f in kept if f.texts and "lfdkit run" in f.texts[0].get_text())
+    robot_ax, overview_ax = robot_fig.axes[0], overview.axes[3]
+    assert robot_ax.get_xlabel() == overview_ax.get_xlabel() == "plane u [mm]"
+
+    def executed(ax) -> np.ndarray:
+        return next(line for line in ax.get_lines() if line.get_label() == "executed").get_xydata()
+
+    np.testing.assert_allclose(executed(robot_ax), executed(overview_ax), atol=1e-9)

@@ -25,8 +25,8 @@ feedforward: true
 settle_s: 0.5
 # Offscreen frames of the arm writing (figures/robot_frames.png and robot.gif); 0 = no OpenGL.
 camera_frames: 16
-frame_size: [320, 240]
-camera_view: [140.0, -25.0, 1.7]
+frame_size: [480, 360]
+camera_view: [220.0, -50.0, 0.7]
 # the path is re-mapped by a similarity from the current command to the current goal, and
 # re-timed) or dmp (the peer: a DMP stepped with the current goal).
 replan: none

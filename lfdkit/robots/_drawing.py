@@ -18,7 +18,7 @@ from abc import abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -27,6 +27,10 @@ from lfdkit.errors import DataError
 from lfdkit.robots.base import Execution, Robot
 from lfdkit.schema import Config, param
 from lfdkit.timing import Timing, arc_length, interpolate, time_path
+
+if TYPE_CHECKING:
+    from lfdkit.plotting import ViewFrame
+
 from lfdkit.types import Demonstration
 
 #: ``placement=auto`` shrinks a drawing to at most this fraction of ``scale``: a task
@@ -397,10 +401,10 @@ class DrawingRobot(Robot):
         Returns ``(executed (m, 3) m at the same instants, frames or None, info scalars)``.
         """
 
-    def plot(self, execution: Execution, path: Path) -> list[Path]:
+    def plot(self, execution: Execution, path: Path, frame: ViewFrame | None = None) -> list[Path]:
         """Draw the commanded and executed paths to ``path`` (a .png) and, with camera frames,
         a strip and a GIF beside it (:func:`lfdkit.robots.figures.plot_execution`). Returns
         the files written."""
         from lfdkit.robots.figures import plot_execution
 
-        return plot_execution(self, execution, path)
+        return plot_execution(self, execution, path, frame)

@@ -24,6 +24,7 @@ from lfdkit.types import Demonstration
 
 if TYPE_CHECKING:
     from lfdkit.generalisers.replan import GoalSource
+    from lfdkit.plotting import ViewFrame
 
 log = logging.getLogger(__name__)
 
@@ -80,8 +81,8 @@ class AutoRobot(Robot):
     def in_dataset_units(self, world: np.ndarray) -> np.ndarray | None:
         return self.robot.in_dataset_units(world)
 
-    def plot(self, execution: Execution, path: Path) -> list[Path]:
-        return self.robot.plot(execution, path)
+    def plot(self, execution: Execution, path: Path, frame: ViewFrame | None = None) -> list[Path]:
+        return self.robot.plot(execution, path, frame)
 
     def set_goal_source(self, source: GoalSource | None) -> None:
         self.robot.set_goal_source(source)

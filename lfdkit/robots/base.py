@@ -15,6 +15,8 @@ from lfdkit.types import Demonstration
 
 if TYPE_CHECKING:
     from lfdkit.generalisers.replan import GoalSource
+    from lfdkit.pipeline import RunResult
+    from lfdkit.plotting import ViewFrame
     from lfdkit.robots.online import OnlineRecord
 
 
@@ -78,15 +80,22 @@ class Robot(Plugin, ABC):
         dataset's frame and units, ``(n, 3)``; ``None`` when the robot has no such map."""
         return None
 
-    def plot(self, execution: Execution, path: Path) -> list[Path]:
-        """Draw the execution to ``path`` (a .png) and what belongs beside it; the files."""
+    def plot(self, execution: Execution, path: Path, frame: ViewFrame | None = None) -> list[Path]:
+        """Draw the execution to ``path`` (a .png) and what belongs beside it, paths in
+        ``frame`` (the run's other figures' frame; ``None``: the robot's own); the files."""
         return []
 
-    def draw_figures(self, folder: Path) -> list[Path]:
-        """``robot.png`` (and what :meth:`plot` draws beside it) of :attr:`last_execution`."""
+    def draw_figures(self, folder: Path, result: RunResult | None = None) -> list[Path]:
+        """``robot.png`` (and what :meth:`plot` draws beside it) of :attr:`last_execution`, in
+        the frame of the run's other figures (:func:`lfdkit.plotting.view_frame`)."""
         if self.last_execution is None:
             return []
-        return self.plot(self.last_execution, folder / "robot.png")
+        frame = None
+        if result is not None:
+            from lfdkit.plotting import view_frame
+
+            frame = view_frame(result)
+        return self.plot(self.last_execution, folder / "robot.png", frame)
 
     def set_goal_source(self, source: GoalSource | None) -> None:
         """Follow a goal that moves during execution (``time_s -> (3,)`` world metres); only

@@ -13,31 +13,47 @@ from lfdkit.atomic import atomic_path
 from lfdkit.robots.base import Execution
 
 if TYPE_CHECKING:
+    from lfdkit.plotting import ViewFrame
     from lfdkit.robots._drawing import DrawingRobot
 
 
-def plot_execution(robot: DrawingRobot, execution: Execution, path: Path) -> list[Path]:
+def _view(robot: DrawingRobot, frame: ViewFrame | None, world: np.ndarray) -> np.ndarray:
+    """World paths ``(n, 3)`` m in ``frame`` (the run's figures' frame), else the robot's
+    plane coordinates (dataset units)."""
+    in_units = robot.plane.to_plane(world)
+    return in_units[:, :2] if frame is None else frame.project(in_units)
+
+
+def _label(left, frame: ViewFrame | None) -> None:
+    names = frame.names if frame is not None else ("plane x (dataset units)", "plane y")
+    left.set_xlabel(names[0])
+    left.set_ylabel(names[1])
+
+
+def plot_execution(
+    robot: DrawingRobot, execution: Execution, path: Path, frame: ViewFrame | None = None
+) -> list[Path]:
     """Draw ``robot``'s commanded and executed paths to ``path`` (a .png).
 
-    Left: both paths in plane coordinates (dataset units); right: the tracking error over
-    time. With camera frames, also writes ``<stem>_frames.png`` (a strip of up to 8) and
-    ``<stem>.gif`` (all of them) beside it. Returns the files written.
+    Left: both paths in ``frame`` (the one ``overview.png`` draws them in; without it the
+    robot's plane coordinates), dataset units; right: the tracking error over time. With
+    camera frames, also writes ``<stem>_frames.png`` (a strip of up to 8) and ``<stem>.gif``
+    (all of them) beside it. Returns the files written.
     """
     from lfdkit.plotting import pyplot
 
     plt = pyplot()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    commanded = robot.plane.to_plane(execution.commanded)
-    executed = robot.plane.to_plane(execution.executed)
+    commanded = _view(robot, frame, execution.commanded)
+    executed = _view(robot, frame, execution.executed)
     error_mm = 1000.0 * np.linalg.norm(execution.executed - execution.commanded, axis=1)
     figure, (left, right) = plt.subplots(1, 2, figsize=(10, 4.2))
     left.plot(commanded[:, 0], commanded[:, 1], "k--", lw=1.2, label="commanded")
     left.plot(executed[:, 0], executed[:, 1], "C3", lw=1.5, label="executed")
     left.plot(*commanded[0, :2], "go", label="start")
     left.set_aspect("equal", adjustable="datalim")
-    left.set_xlabel("plane x (dataset units)")
-    left.set_ylabel("plane y (dataset units)")
+    _label(left, frame)
     left.legend(loc="best", fontsize=8)
     left.set_title(f"robot '{robot.registry_name}': drawn path")
     right.plot(execution.times, error_mm, "C3")
@@ -69,7 +85,9 @@ def save_frames(frames: np.ndarray, duration_s: float, path: Path) -> list[Path]
     return [strip_path, gif_path]
 
 
-def plot_online(robot: DrawingRobot, execution: Execution, path: Path) -> Path:
+def plot_online(
+    robot: DrawingRobot, execution: Execution, path: Path, frame: ViewFrame | None = None
+) -> Path:
     """Left: the moving goal, a few successive plans and the executed path (plane
     coordinates, dataset units); right: the re-plan time of every tick (wall clock and CPU
     time). Returns ``path``."""
@@ -78,11 +96,11 @@ def plot_online(robot: DrawingRobot, execution: Execution, path: Path) -> Path:
     plt = pyplot()
     record = execution.online
     assert record is not None
-    to_plane = robot.plane.to_plane
     figure, (left, right) = plt.subplots(1, 2, figsize=(10, 4.2))
-    goals, executed = to_plane(record.goals), to_plane(execution.executed)
+    goals = _view(robot, frame, record.goals)
+    executed = _view(robot, frame, execution.executed)
     for number, (_tick, plan) in enumerate(record.plans):
-        points = to_plane(plan)
+        points = _view(robot, frame, plan)
         label = "plans (every few ticks)" if number == 0 else None
         left.plot(points[:, 0], points[:, 1], color="0.6", lw=0.8, ls="--", label=label)
         left.plot(*points[0, :2], ".", color="0.4", ms=4)
@@ -91,8 +109,7 @@ def plot_online(robot: DrawingRobot, execution: Execution, path: Path) -> Path:
     left.plot(*goals[-1, :2], "C0o", ms=5)
     left.plot(*executed[0, :2], "go", label="start")
     left.set_aspect("equal", adjustable="datalim")
-    left.set_xlabel("plane x (dataset units)")
-    left.set_ylabel("plane y (dataset units)")
+    _label(left, frame)
     left.legend(loc="best", fontsize=8)
     online = execution.info.get("online", {})
     left.set_title(

@@ -15,7 +15,7 @@ from collections import deque
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -30,6 +30,10 @@ from lfdkit.generalisers.replan import (
 from lfdkit.robots._drawing import DrawingConfig, DrawingRobot, compare_paths
 from lfdkit.robots.base import Execution
 from lfdkit.schema import param
+
+if TYPE_CHECKING:
+    from lfdkit.plotting import ViewFrame
+
 from lfdkit.types import MAX_MAGNITUDE, Demonstration
 
 Method = Literal["none", "affine", "dmp"]
@@ -389,14 +393,15 @@ class ReplanningRobot(DrawingRobot):
             position (3,) m once it has come to rest)``.
         """
 
-    def plot(self, execution: Execution, path: Path) -> list[Path]:
+    def plot(self, execution: Execution, path: Path, frame: ViewFrame | None = None) -> list[Path]:
         """The figures of :meth:`DrawingRobot.plot`, and ``replan.png`` beside them for an
         online run."""
         from lfdkit.robots.figures import plot_online
 
-        written = super().plot(execution, path)
+        written = super().plot(execution, path, frame)
         if execution.online is not None:
-            written.append(plot_online(self, execution, Path(path).with_name("replan.png")))
+            replan = Path(path).with_name("replan.png")
+            written.append(plot_online(self, execution, replan, frame))
         return written
 
 

@@ -46,12 +46,13 @@ class Ur5eConfig(OnlineConfig):
         16, "offscreen frames over the drawing (0: no rendering, no OpenGL needed)", ge=0
     )
     frame_size: list[int] = param(
-        (320, 240), "[width, height] of a frame, pixels", ge=16, each=True
+        (480, 360), "[width, height] of a frame, pixels", ge=16, each=True
     )
     camera_view: list[float] = param(
-        (140.0, -25.0, 1.7),
-        "[azimuth, elevation, distance] (deg, deg, m) of the camera, which looks between the "
-        "drawn path's middle and the arm's shoulder from at least 3 times the path's size",
+        (220.0, -50.0, 0.7),
+        "[azimuth, elevation, distance] (deg, deg, m) of the camera, which looks at the drawn "
+        "path's middle (drawn a little towards the arm's shoulder) from at least 3 times the "
+        "path's size, from the side away from the arm so that it does not hide the drawing",
     )
 
     def check(self) -> None:
@@ -120,7 +121,7 @@ class Ur5eRobot(ReplanningRobot):
         low, high = path.min(axis=0), path.max(axis=0)
         azimuth, elevation, distance = self.config.camera_view
         view = (azimuth, elevation, max(distance, 3.0 * float(np.max(high - low))))
-        lookat = 0.6 * (0.5 * (low + high)) + 0.4 * np.asarray(self.workspace.shoulder)
+        lookat = 0.85 * (0.5 * (low + high)) + 0.15 * np.asarray(self.workspace.shoulder)
         return Camera(self.sim.model, self.config.frame_size, lookat, view)
 
     def _draw(

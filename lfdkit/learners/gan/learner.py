@@ -174,7 +174,7 @@ class GanLearner(Learner):
         training checkpoint ``checkpoint/last.pt``."""
         self.output_dir = Path(path)
 
-    def draw_figures(self, folder: Path) -> list[Path]:
+    def draw_figures(self, folder: Path, result: Any = None) -> list[Path]:
         """``gan_losses.png``: the last :meth:`fit`'s losses and the discriminator's
         accuracies per epoch (none for a learner loaded from a checkpoint)."""
         from lfdkit.learners.gan import history
