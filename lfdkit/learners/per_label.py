@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import functools
 import json
-import time
 from abc import abstractmethod
 from pathlib import Path
 from typing import Any
@@ -58,7 +57,6 @@ class PerLabelLearner(Learner):
         super().__init__(*args, **params)
         self._states: dict[str | None, dict[str, np.ndarray]] = {}
         self._units = "unit"
-        self._fit_time_s: float | None = None  # None when loaded from a checkpoint
 
     @abstractmethod
     def _fit_label(self, demos: DemoSet) -> dict[str, np.ndarray]:
@@ -69,7 +67,6 @@ class PerLabelLearner(Learner):
         """``(n_points, n_dims)`` positions from one label's model."""
 
     def fit(self, demos: DemoSet) -> PerLabelLearner:
-        started = time.perf_counter()
         states = {}
         for label in demos.labels:
             chosen = demos.with_label(label)
@@ -79,7 +76,6 @@ class PerLabelLearner(Learner):
             state.setdefault("n_points", np.array(int(np.median([d.n_points for d in chosen]))))
             states[label] = state
         self._states, self._units = states, demos.units
-        self._fit_time_s = time.perf_counter() - started
         return self
 
     @property
@@ -157,6 +153,4 @@ class PerLabelLearner(Learner):
 
     def report(self) -> dict[str, Any]:
         report: dict[str, Any] = {"library": library_version(self.library)} if self.library else {}
-        if self._fit_time_s is not None:
-            report["fit_time_s"] = self._fit_time_s
         return {**report, "n_labels": len(self._states)}

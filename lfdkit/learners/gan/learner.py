@@ -21,7 +21,6 @@ import logging
 import math
 import os
 import pickle
-import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -257,7 +256,6 @@ class GanLearner(Learner):
         from lfdkit.learners.gan import history
         from lfdkit.learners.gan.training import train
 
-        started = time.perf_counter()
         self._labels = demos.labels
         self._meta = {
             "units": demos.units,
@@ -310,8 +308,6 @@ class GanLearner(Learner):
             "epochs": result.epochs,
             "stopped": result.stopped,
             "message": result.message,
-            "train_seconds": result.seconds,
-            "fit_time_s": time.perf_counter() - started,
             "device": str(device),
         }
         if result.resumed_epoch:
