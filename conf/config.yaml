@@ -12,6 +12,8 @@ defaults:
   - learner: gan
   - generaliser: affine
   - robot: auto
+  # Where the run's numbers go besides its report: csv (its own files), tensorboard, mlflow.
+  - logger: csv
   # _self_ before experiment: an experiment preset may override top-level keys (split, metrics).
   - _self_
   - experiment: null

@@ -433,12 +433,13 @@ class Pipeline:
 
         from lfdkit import report
         from lfdkit.atomic import remove_own
+        from lfdkit.loggers import logging_run
 
         if output_dir is not None:
             self.output_dir = Path(output_dir)
         if self.output_dir is None:
             return self._run()
-        with report.claim(self.output_dir):
+        with report.claim(self.output_dir), logging_run(self):
             remove_own(self.output_dir / METRICS_FILE)  # not final yet
             report.write_text_atomic(
                 self.output_dir / CONFIG_FILE, yaml.safe_dump(self.cfg, sort_keys=False)

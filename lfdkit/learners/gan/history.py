@@ -1,8 +1,8 @@
-"""The training log of the GAN: a per-epoch CSV and a figure of the loss curves."""
+"""The training log of the GAN as a figure of the loss curves (the per-epoch rows go to the run's
+loggers, :mod:`lfdkit.loggers`: ``gan_training.csv``)."""
 
 from __future__ import annotations
 
-import csv
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -10,19 +10,7 @@ from pathlib import Path
 from lfdkit.atomic import atomic_path, own_folder
 from lfdkit.learners.gan.training import HISTORY_COLUMNS
 
-CSV_NAME = "gan_training.csv"
 FIGURE_NAME = "gan_losses.png"
-
-
-def write_csv(history: Sequence[dict[str, float]], path: Path) -> Path:
-    """One row per epoch with :data:`HISTORY_COLUMNS`."""
-    own_folder(path.parent)
-    with atomic_path(path) as tmp, tmp.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=list(HISTORY_COLUMNS))
-        writer.writeheader()
-        for row in history:
-            writer.writerow({key: int(row[key]) if key == "epoch" else row[key] for key in row})
-    return path
 
 
 def plot_losses(history: Sequence[dict[str, float]], path: Path, title: str = "") -> Path:

@@ -168,8 +168,9 @@ class GanLearner(Learner):
     resumable = True
 
     def set_output_dir(self, path: Path) -> None:
-        """Where :meth:`fit` writes ``gan_training.csv``, ``figures/gan_losses.png`` and the
-        training checkpoint ``checkpoint/last.pt``."""
+        """Where :meth:`fit` writes ``figures/gan_losses.png`` and the training checkpoint
+        ``checkpoint/last.pt`` (the run's loggers write :attr:`history` to
+        ``gan_training.csv``, :mod:`lfdkit.loggers`)."""
         self.output_dir = Path(path)
 
     @property
@@ -337,7 +338,6 @@ class GanLearner(Learner):
                 {**result.snapshot, "stopped": result.stopped, "message": result.message}, status
             )
         if self.output_dir is not None and result.history:
-            history.write_csv(result.history, self.output_dir / history.CSV_NAME)
             history.plot_losses(
                 result.history,
                 self.output_dir / FIGURES_DIR / history.FIGURE_NAME,

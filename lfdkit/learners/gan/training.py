@@ -401,6 +401,7 @@ def train(
             break
         row = {key: sum(r[key] for r in rows) / steps for key in rows[0]}
         row = {"epoch": float(epoch), **row, "seconds": time.perf_counter() - epoch_started}
+        row = {key: row[key] for key in HISTORY_COLUMNS}  # the CSV log's column order
         reason = _divergence(row, reference, cfg.divergence_factor)
         if reason is not None:
             if good_state is None:
