@@ -55,6 +55,8 @@ study: null
 plugins: []
 report:
   figures: true
+# Print the composed config as a tree before the run starts (rich's, when it is installed).
+print_config: false
 
 # Run dirs (defined here only): the study, a time stamp and a random run id (lfdkit.run_id), so
 # that runs and multiruns started in the same second never share a directory.

@@ -164,6 +164,10 @@ def run_job(cfg: Any) -> float | None:
     from lfdkit.report import DirectoryInUse, claim, objective_value
 
     escape_logs()
+    if cfg.get("print_config"):
+        from lfdkit.config_tree import print_config
+
+        print_config(cfg)
     hydra_cfg = HydraConfig.get()
     out = Path(hydra_cfg.runtime.output_dir)
     multirun = hydra_cfg.mode == RunMode.MULTIRUN
