@@ -17,6 +17,8 @@ defaults:
   # _self_ before experiment: an experiment preset may override top-level keys (split, metrics).
   - _self_
   - experiment: null
+  # Presets that check a setup (conf/debug/): debug=fast (seconds, every stage), debug=overfit.
+  - debug: null
   # Names the failed jobs of a multirun and ends it with exit code 2; writes summary.md/csv
   # into every multirun's sweep dir (lfdkit/experiments/).
   - override hydra/callbacks: lfdkit
