@@ -78,4 +78,5 @@ hydra:
       Run the pipeline with Hydra overrides (lfdkit learner=gan dataset.shape=A),
       sweep with -m. Sub-commands: 'lfdkit plugins' lists every registered plugin,
       'lfdkit summary DIR' rebuilds an experiment summary, 'lfdkit record' records
-      demonstrations on the simulated UR5e.
+      demonstrations on the simulated UR5e, 'lfdkit show RUN_DIR' summarises a run,
+      'lfdkit eval RUN_DIR dataset=...' scores its learner on other data.

@@ -19,7 +19,7 @@ ROOT = project_root()
 #: them is most of a quick run's time): the tests about figures add ``report.figures=true``.
 QUICK = ("experiment=quick", "report.figures=false")
 #: Sub-commands of ``lfdkit``, which take no overrides base.
-COMMANDS = ("plugins", "summary", "record")
+COMMANDS = ("plugins", "summary", "record", "show", "eval")
 
 
 def with_base(args: list[str] | tuple[str, ...], base: tuple[str, ...] = QUICK) -> list[str]:

@@ -1,0 +1,280 @@
+"""``lfdkit show RUN_DIR`` and ``lfdkit eval RUN_DIR [KEY=VALUE ...]``: a finished run read back.
+
+* ``show``: what a run dir holds, in a few lines: its status, the config's choices (the option
+  of every config group, and the command line's overrides when Hydra kept them), the main
+  metrics, its files and its figures.
+* ``eval``: the run's learner (its ``learner/`` checkpoint, with its fitted preprocessing)
+  scored on other data: the overrides change only what is scored against (``dataset=lasa
+  dataset.shape=Sshape``, ``dataset.seed=1``, ``split.n_test=2``, ``label=...``,
+  ``metrics=[dtw,dca]``); ``out=FILE.json`` also writes the scores there.
+
+A missing folder, a folder that is not a run dir, and a run that did not finish each give one
+line saying so.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lfdkit.errors import CheckpointError, ConfigError, DataError
+from lfdkit.reading import read_yaml
+from lfdkit.rundir import (
+    CONFIG_FILE,
+    FIGURES_DIR,
+    HYDRA_DIR,
+    LEARNER_DIR,
+    METRICS_FILE,
+    PREPROCESS_STATE,
+)
+
+#: The config groups ``show`` names the choice of, in pipeline order.
+GROUPS = ("dataset", "preprocess", "representation", "learner", "generaliser", "robot", "logger")
+#: What ``eval`` may change: the data it scores against and how (everything else is the run's).
+EVAL_KEYS = ("dataset", "split", "label", "metrics")
+#: What a run dir must hold for ``eval`` (written by every finished run).
+EVAL_NEEDS = (CONFIG_FILE, METRICS_FILE, PREPROCESS_STATE, LEARNER_DIR)
+
+
+def _run_dir(argv: list[str], usage: str) -> tuple[Path, list[str]]:
+    """The run dir named first in ``argv`` (and the rest), checked to be one."""
+    words = [a for a in argv if "=" not in a]
+    if len(words) != 1 or "=" in argv[0]:
+        raise ConfigError(f"usage: {usage}")
+    run_dir = Path(argv[0])
+    if not run_dir.is_dir():
+        raise ConfigError(f"{run_dir}: no such run dir (give the folder a run wrote)")
+    if not (run_dir / CONFIG_FILE).is_file() and not (run_dir / METRICS_FILE).is_file():
+        raise ConfigError(
+            f"{run_dir} is not an lfdkit run dir: it holds neither {CONFIG_FILE} nor "
+            f"{METRICS_FILE} (a multirun's jobs are its numbered subfolders)"
+        )
+    return run_dir, argv[1:]
+
+
+def _choices(run_dir: Path) -> dict[str, str]:
+    """The option of every config group: Hydra's record of its choices when the run dir has
+    one (preset names such as ``gan_paper``), else the plugin names of ``config.yaml``."""
+    try:
+        hydra = read_yaml(run_dir / HYDRA_DIR / "hydra.yaml")
+        chosen = dict(hydra["hydra"]["runtime"]["choices"])
+    except (OSError, ValueError, KeyError, TypeError):
+        chosen = {}
+    try:
+        cfg = read_yaml(run_dir / CONFIG_FILE)
+    except (OSError, ValueError):
+        cfg = {}
+    cfg = cfg if isinstance(cfg, dict) else {}
+    found = {}
+    for group in (*GROUPS, "experiment", "debug"):
+        value = chosen.get(group)
+        if value is None and isinstance(cfg.get(group), dict):
+            value = cfg[group].get("name")
+        if value is not None:
+            found[group] = str(value)
+    return found
+
+
+def _overrides(run_dir: Path) -> list[str]:
+    try:
+        words = read_yaml(run_dir / HYDRA_DIR / "overrides.yaml")
+    except (OSError, ValueError):
+        return []
+    return [str(word) for word in words] if isinstance(words, list) else []
+
+
+def _size(path: Path) -> str:
+    total: float = (
+        sum(p.stat().st_size for p in path.rglob("*") if p.is_file())
+        if path.is_dir()
+        else path.stat().st_size
+    )
+    for unit in ("B", "kB", "MB", "GB"):
+        if total < 1000 or unit == "GB":
+            return f"{total:.0f} {unit}" if unit == "B" else f"{total:.1f} {unit}"
+        total /= 1000
+    raise AssertionError("unreachable")
+
+
+def describe(run_dir: Path) -> list[str]:
+    """The lines ``lfdkit show`` prints for ``run_dir``."""
+    from lfdkit.cli import headline
+    from lfdkit.report import COMPLETE, NOT_FINISHED, read_metrics
+
+    metrics, state = read_metrics(run_dir)
+    status = state if state == COMPLETE else f"{state}: {NOT_FINISHED.get(state, state)}"
+    lines = [f"run       {run_dir} ({status})"]
+    choices = _choices(run_dir)
+    if choices:
+        lines.append("config    " + " ".join(f"{k}={v}" for k, v in choices.items()))
+    overrides = _overrides(run_dir)
+    if overrides:
+        lines.append("overrides " + " ".join(overrides))
+    if metrics is not None:
+        if state == COMPLETE and "generation_ms" in metrics:
+            lines.append("metrics   " + headline(metrics))
+        learner = metrics.get("learner") or {}
+        trained = (
+            [f"{learner['epochs']} epochs ({learner.get('stopped')})"]
+            if "epochs" in learner
+            else []
+        )
+        if isinstance(metrics.get("fit_seconds"), (int, float)):
+            trained.append(f"fit {metrics['fit_seconds']:.3g} s")
+        if trained:
+            lines.append("learner   " + ", ".join(trained))
+        if "interrupted" in metrics:
+            resume = (metrics["interrupted"] or {}).get("resume")
+            lines.append(f"resume    lfdkit ... {resume}" if resume else "resume    no checkpoint")
+    files = sorted(
+        p for p in run_dir.iterdir() if not p.name.startswith(".") and p.name != FIGURES_DIR
+    )
+    lines.append(
+        "files     " + ", ".join(f"{p.name}{'/' if p.is_dir() else ''} ({_size(p)})" for p in files)
+    )
+    figures = sorted(p.name for p in (run_dir / FIGURES_DIR).glob("*.png"))
+    lines.append(f"figures   {', '.join(figures) if figures else 'none'}")
+    return lines
+
+
+def show(argv: list[str]) -> int:
+    """``lfdkit show RUN_DIR``: print :func:`describe`."""
+    if any(arg in ("-h", "--help") for arg in argv):
+        print("usage: lfdkit show RUN_DIR  (a summary of a run dir: config, metrics, files)")
+        return 0
+    run_dir, rest = _run_dir(argv, "lfdkit show RUN_DIR")
+    if rest:
+        raise ConfigError(f"lfdkit show takes only RUN_DIR, not {' '.join(rest)}")
+    print("\n".join(describe(run_dir)))
+    return 0
+
+
+def eval_config(run_cfg: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
+    """The run's config with ``overrides`` applied: a group choice (``dataset=lasa``) takes
+    that option's node from ``conf/``, then each ``key=value`` sets a value (YAML-parsed)."""
+    import copy
+
+    import yaml
+    from omegaconf import OmegaConf
+
+    from lfdkit.config import compose, to_plain
+
+    cfg = copy.deepcopy(run_cfg)
+    pairs = []
+    for word in overrides:
+        key, sep, value = word.partition("=")
+        top = key.split(".", 1)[0]
+        if not sep or not key:
+            raise ConfigError(f"'{word}' is not an override; give KEY=VALUE")
+        if top not in EVAL_KEYS:
+            raise ConfigError(
+                f"lfdkit eval scores the run's learner on other data: it changes only "
+                f"{', '.join(EVAL_KEYS)} (and out=FILE), not '{key}'"
+            )
+        pairs.append((key, value))
+    for key, value in pairs:
+        if key == "dataset":  # a group choice: that option's node, as the run would compose it
+            cfg["dataset"] = to_plain(compose([f"dataset={value}"])["dataset"])
+    node = OmegaConf.create(cfg)
+    for key, value in pairs:
+        if key != "dataset":
+            OmegaConf.update(node, key, yaml.safe_load(value), merge=False, force_add=True)
+    result = to_plain(node)
+    assert isinstance(result, dict)
+    return result
+
+
+def _references(pipeline: Any, cfg: dict[str, Any], label: str | None, n_points: int) -> np.ndarray:
+    """The demonstrations ``cfg`` names, of class ``label`` (of their only class when they
+    have no such class), held out by ``split.n_test`` when it is set, through the run's
+    fitted preprocessing and back to dataset units, resampled to ``n_points``."""
+    from lfdkit.config import plugin_params
+    from lfdkit.filters.resample import resample_demo
+    from lfdkit.pipeline import split_demos
+    from lfdkit.registry import DATASETS
+
+    demos = DATASETS.build(*plugin_params("dataset", cfg["dataset"])).load()
+    n_test = int((cfg.get("split") or {}).get("n_test") or 0)
+    _, test = split_demos(demos, n_test)
+    chosen = test if test is not None else demos
+    labels = [str(x) for x in chosen.labels]
+    if label is not None and label in labels:
+        chosen = chosen.with_label(label)
+    elif len(labels) != 1:
+        raise DataError(
+            f"the data scored against has no class {label!r} and several others ({labels}); "
+            "choose one with label=... or a dataset of one class"
+        )
+    cleaned = pipeline.chain.transform(chosen)
+    return np.stack(
+        [
+            resample_demo(d.with_positions(pipeline.chain.inverse(d.positions)), n_points).positions
+            for d in cleaned
+        ]
+    )
+
+
+def evaluate(run_dir: Path, overrides: list[str]) -> dict[str, Any]:
+    """The scores of ``run_dir``'s learner on the data the ``overrides`` name (see the module
+    doc): ``{"run_dir", "label", "dataset", "n_references", "scores": {metric: mean}}``."""
+    from lfdkit.evaluation import score
+    from lfdkit.pipeline import Pipeline
+    from lfdkit.registry import METRICS
+    from lfdkit.report import COMPLETE, NOT_FINISHED, status
+
+    missing = [name for name in EVAL_NEEDS if not (run_dir / name).exists()]
+    state = status(run_dir)
+    if state != COMPLETE:
+        raise CheckpointError(
+            f"{run_dir} {NOT_FINISHED.get(state, state)}: not a finished run to score"
+        )
+    if missing:
+        raise CheckpointError(
+            f"{run_dir} lacks {', '.join(missing)}: the run dir is incomplete (copy the whole folder)"
+        )
+    pipeline = Pipeline.from_run_dir(run_dir)
+    cfg = eval_config(pipeline.cfg, overrides)
+    wanted = cfg.get("label")
+    label = pipeline.label if wanted is None else str(wanted)
+    generated = pipeline.generate(label)
+    references = _references(pipeline, cfg, label, generated.n_points)
+    names = cfg.get("metrics") or []
+    if not isinstance(names, list) or not names:
+        raise ConfigError(f"metrics = {names!r} should be a list of metric names")
+    metrics = {str(name): METRICS.build(str(name)) for name in names}
+    return {
+        "run_dir": str(run_dir),
+        "label": label,
+        "dataset": cfg["dataset"],
+        "split": cfg.get("split"),
+        "n_references": len(references),
+        "scores": score(metrics, generated.positions, references),
+    }
+
+
+def eval_main(argv: list[str]) -> int:
+    """``lfdkit eval RUN_DIR [KEY=VALUE ...]``: print the scores (and write them to
+    ``out=FILE``)."""
+    from lfdkit.report import write_json_atomic
+
+    usage = "lfdkit eval RUN_DIR [dataset=... dataset.KEY=... split.n_test=N label=L metrics=[..] out=FILE]"
+    if any(arg in ("-h", "--help") for arg in argv):
+        print(f"usage: {usage}")
+        return 0
+    run_dir, rest = _run_dir(argv, usage)
+    out = [word.partition("=")[2] for word in rest if word.startswith("out=")]
+    result = evaluate(run_dir, [word for word in rest if not word.startswith("out=")])
+    dataset = result["dataset"]
+    shown = " ".join(f"{k}={v}" for k, v in dataset.items() if k in ("name", "shape", "path"))
+    print(
+        f"eval {run_dir}: label {result['label']!r} against {result['n_references']} "
+        f"demonstrations of {shown}"
+    )
+    for name, value in result["scores"].items():
+        print(f"  {name:<12} {value:.6g}")
+    if out:
+        write_json_atomic(Path(out[-1]), result)
+        print(f"written to {out[-1]}")
+    return 0
