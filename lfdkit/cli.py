@@ -5,8 +5,9 @@ every other Hydra flag work); a few sub-commands do other jobs:
 
 * ``lfdkit plugins [OVERRIDES...]``: every registered name per interface;
 * ``lfdkit summary MULTIRUN_DIR``: rebuild an experiment's summary table;
-* ``lfdkit record ...``: record demonstrations on the simulated UR5e (handwriting, or with
-  ``--task lift|stack|door`` robosuite manipulation to an HDF5 file);
+* ``lfdkit record KEY=VALUE...``: record demonstrations on the simulated UR5e (handwriting, or
+  with ``task=lift|stack|door`` robosuite manipulation to an HDF5 file; the recorder's flags
+  work too, :mod:`lfdkit.record_overrides`);
 * ``lfdkit show RUN_DIR``: a finished (or stopped) run's config, metrics, files and figures;
 * ``lfdkit eval RUN_DIR [OVERRIDES...]``: a run's learner scored on other data
   (``dataset=...``, ``split.n_test=...``, ``label=...``, ``metrics=[...]``);
@@ -43,7 +44,7 @@ _IN_PLACE = False
 COMMANDS = {
     "plugins": "lfdkit.cli:list_plugins",
     "summary": "lfdkit.experiments.summary:main",
-    "record": "lfdkit.robots.record:main",
+    "record": "lfdkit.record_overrides:main",
     "show": "lfdkit.run_commands:show",
     "eval": "lfdkit.run_commands:eval_main",
 }
