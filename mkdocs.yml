@@ -35,6 +35,7 @@ nav:
   - Robots and re-planning: robots.md
   - Manipulation (robosuite): manipulation.md
   - Sweeps and launchers: sweeps.md
+  - Run tools: run-tools.md
   - Benchmarks: benchmarks.md
   - Writing plugins: plugins.md
   - Code layout: code-layout.md
