@@ -64,8 +64,10 @@ class RunLogger(ABC):
         the run's final metrics."""
 
     @abstractmethod
-    def close(self) -> None:
-        """Write what is buffered and release the files."""
+    def close(self, status: str = "complete") -> None:
+        """Write what is buffered and release the files; ``status`` is the report's
+        (:func:`lfdkit.report.read_metrics`: ``complete``, ``incomplete`` for an interrupted
+        run, ``unfinished`` for one that failed)."""
 
 
 class CsvLogger(RunLogger):
@@ -87,7 +89,7 @@ class CsvLogger(RunLogger):
             return
         self._rows.setdefault(prefix or "metrics", []).append({STEP_COLUMN: step, **metrics})
 
-    def close(self) -> None:
+    def close(self, status: str = "complete") -> None:
         own_folder(self.run_dir)
         for name, rows in self._rows.items():
             columns = list(dict.fromkeys(key for row in rows for key in row))
@@ -135,13 +137,15 @@ class TensorBoardLogger(RunLogger):
         for key, value in metrics.items():
             self._writer.add_scalar(f"{prefix}/{key}" if prefix else key, value, at)
 
-    def close(self) -> None:
+    def close(self, status: str = "complete") -> None:
         self._writer.close()
 
 
 class MlflowLogger(RunLogger):
     """An MLflow run in the store ``tracking_uri`` (a local folder by default)."""
 
+    #: MLflow's run status for the report's status (any other: FAILED).
+    RUN_STATUS = {"complete": "FINISHED", "incomplete": "KILLED"}
     #: The longest parameter value MLflow keeps; longer ones are cut (with "...").
     MAX_PARAM = 6000
 
@@ -183,8 +187,8 @@ class MlflowLogger(RunLogger):
         for start in range(0, len(batch), 1000):  # MLflow takes at most 1000 per batch
             self._client.log_batch(self.run_id, metrics=batch[start : start + 1000])
 
-    def close(self) -> None:
-        self._client.set_terminated(self.run_id)
+    def close(self, status: str = "complete") -> None:
+        self._client.set_terminated(self.run_id, self.RUN_STATUS.get(status, "FAILED"))
 
 
 #: The ``logger.name`` options (``conf/logger/<name>.yaml``); csv runs with each of them.
@@ -250,7 +254,7 @@ def logging_run(pipeline: Pipeline) -> Iterator[list[RunLogger]]:
         learner = pipeline.learner
         rows = list(getattr(learner, "history", None) or [])
         prefix = f"{getattr(learner, 'registry_name', 'learner')}_training"
-        metrics, _ = read_metrics(out)
+        metrics, state = read_metrics(out)
         for logger in loggers:
             for row in rows:
                 step = int(row[STEP_COLUMN])
@@ -259,4 +263,4 @@ def logging_run(pipeline: Pipeline) -> Iterator[list[RunLogger]]:
                 )
             if metrics is not None:
                 logger.log_metrics(numbers(metrics))
-            logger.close()
+            logger.close(state)

@@ -103,3 +103,13 @@ def test_mlflow_logger_writes_a_run_to_the_local_file_store(cfg, tmp_path: Path)
     assert run.data.metrics["reproduction.dtw"] == pytest.approx(saved["reproduction"]["dtw"])
     history = client.get_metric_history(run.info.run_id, "gan_training/loss_d")
     assert sorted(m.step for m in history) == [1, 2, 3]
+    with pytest.raises(ConfigError, match="objective"):  # fails after training, before its report
+        Pipeline.from_config(
+            cfg(*GAN, "logger=mlflow", f"logger.tracking_uri={store}", "objective=nope"),
+            tmp_path / "failed",
+        ).run()
+    (failed,) = [
+        r for r in client.search_runs([run.info.experiment_id]) if r.info.run_name == "failed"
+    ]
+    assert failed.info.status == "FAILED"
+    assert len(client.get_metric_history(failed.info.run_id, "gan_training/loss_d")) == 3
