@@ -12,9 +12,13 @@ defaults:
   - learner: gan
   - generaliser: affine
   - robot: auto
+  # Where the run's numbers go besides its report: csv (its own files), tensorboard, mlflow.
+  - logger: csv
   # _self_ before experiment: an experiment preset may override top-level keys (split, metrics).
   - _self_
   - experiment: null
+  # Presets that check a setup (conf/debug/): debug=fast (seconds, every stage), debug=overfit.
+  - debug: null
   # Names the failed jobs of a multirun and ends it with exit code 2; writes summary.md/csv
   # into every multirun's sweep dir (lfdkit/experiments/).
   - override hydra/callbacks: lfdkit
@@ -55,6 +59,8 @@ report:
   # Figures in figures/: true (all), false, overview (overview.png only) or auto: all in a
   # single run, overview.png only in each job of a multirun (its summary draws the study).
   figures: auto
+# Print the composed config as a tree before the run starts (rich's, when it is installed).
+print_config: false
 
 # Run dirs (defined here only): the study, a time stamp and a random run id (lfdkit.run_id), so
 # that runs and multiruns started in the same second never share a directory.
@@ -74,4 +80,5 @@ hydra:
       Run the pipeline with Hydra overrides (lfdkit learner=gan dataset.shape=A),
       sweep with -m. Sub-commands: 'lfdkit plugins' lists every registered plugin,
       'lfdkit summary DIR' rebuilds an experiment summary, 'lfdkit record' records
-      demonstrations on the simulated UR5e.
+      demonstrations on the simulated UR5e, 'lfdkit show RUN_DIR' summarises a run,
+      'lfdkit eval RUN_DIR dataset=...' scores its learner on other data.

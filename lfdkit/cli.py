@@ -5,8 +5,12 @@ every other Hydra flag work); a few sub-commands do other jobs:
 
 * ``lfdkit plugins [OVERRIDES...]``: every registered name per interface;
 * ``lfdkit summary MULTIRUN_DIR``: rebuild an experiment's summary table;
-* ``lfdkit record ...``: record demonstrations on the simulated UR5e (handwriting, or with
-  ``--task lift|stack|door`` robosuite manipulation to an HDF5 file);
+* ``lfdkit record KEY=VALUE...``: record demonstrations on the simulated UR5e (handwriting, or
+  with ``task=lift|stack|door`` robosuite manipulation to an HDF5 file; the recorder's flags
+  work too, :mod:`lfdkit.record_overrides`);
+* ``lfdkit show RUN_DIR``: a finished (or stopped) run's config, metrics, files and figures;
+* ``lfdkit eval RUN_DIR [OVERRIDES...]``: a run's learner scored on other data
+  (``dataset=...``, ``split.n_test=...``, ``label=...``, ``metrics=[...]``);
 * ``lfdkit --version``: lfdkit's version.
 """
 
@@ -40,8 +44,10 @@ _IN_PLACE = False
 COMMANDS = {
     "plugins": "lfdkit.cli:list_plugins",
     "summary": "lfdkit.experiments.summary:main",
-    "record": "lfdkit.robots.record:main",
+    "record": "lfdkit.record_overrides:main",
     "export": "lfdkit.export:main",
+    "show": "lfdkit.run_commands:show",
+    "eval": "lfdkit.run_commands:eval_main",
 }
 
 
@@ -166,6 +172,10 @@ def run_job(cfg: Any) -> float | None:
     from lfdkit.report import DirectoryInUse, claim, figure_mode
 
     escape_logs()
+    if cfg.get("print_config"):
+        from lfdkit.config_tree import print_config
+
+        print_config(cfg)
     hydra_cfg = HydraConfig.get()
     out = Path(hydra_cfg.runtime.output_dir)
     multirun = hydra_cfg.mode == RunMode.MULTIRUN

@@ -548,7 +548,14 @@ class Pipeline:
             return self._run_into(self.output_dir)
 
     def _run_into(self, out: Path) -> RunResult:
-        """:meth:`run` into ``out``, which this process holds."""
+        """:meth:`run` into ``out``, which this process holds, with the run's loggers
+        (:func:`lfdkit.loggers.logging_run`)."""
+        from lfdkit.loggers import logging_run
+
+        with logging_run(self):
+            return self._report_into(out)
+
+    def _report_into(self, out: Path) -> RunResult:
         from lfdkit import report
 
         report.begin(out, self.cfg)

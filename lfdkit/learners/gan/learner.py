@@ -21,7 +21,6 @@ import logging
 import math
 import os
 import pickle
-import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -170,8 +169,9 @@ class GanLearner(Learner):
     resumable = True
 
     def set_output_dir(self, path: Path) -> None:
-        """Where :meth:`fit` writes ``gan_training.csv``, ``figures/gan_losses.png`` and the
-        training checkpoint ``checkpoint/last.pt``."""
+        """Where :meth:`fit` writes the training checkpoint ``checkpoint/last.pt`` (the run's
+        loggers write :attr:`history` to ``gan_training.csv``, :mod:`lfdkit.loggers`; the
+        report draws ``figures/gan_losses.png``, :meth:`draw_figures`)."""
         self.output_dir = Path(path)
 
     def draw_figures(self, folder: Path, result: Any = None) -> list[Path]:
@@ -266,10 +266,8 @@ class GanLearner(Learner):
         """Train on ``demos`` (any lengths; one class per label)."""
         import torch
 
-        from lfdkit.learners.gan import history
         from lfdkit.learners.gan.training import train
 
-        started = time.perf_counter()
         self._labels = demos.labels
         self._meta = {
             "units": demos.units,
@@ -322,8 +320,6 @@ class GanLearner(Learner):
             "epochs": result.epochs,
             "stopped": result.stopped,
             "message": result.message,
-            "train_seconds": result.seconds,
-            "fit_time_s": time.perf_counter() - started,
             "device": str(device),
         }
         if result.resumed_epoch:
@@ -353,8 +349,6 @@ class GanLearner(Learner):
                 {**result.snapshot, "stopped": result.stopped, "message": result.message}, status
             )
         self._history_title = f"GAN training ({result.epochs} epochs, {result.stopped})"
-        if self.output_dir is not None and result.history:
-            history.write_csv(result.history, self.output_dir / history.CSV_NAME)
         if result.stopped == "interrupted":
             self._generator = self._forward = None  # an unfinished run's weights: no model
             raise RunInterrupted(
