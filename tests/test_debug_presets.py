@@ -20,8 +20,8 @@ def test_fast_runs_every_stage_with_a_few_gan_epochs(tmp_path: Path) -> None:
     metrics = result.metrics
     assert metrics["learner"]["epochs"] == 3 and metrics["dataset"]["n_dims"] == 3
     assert {"reproduction", "generalisation", "robot"} <= set(metrics)
-    assert "figures" not in metrics  # the report draws none (the GAN's loss curves remain)
-    assert [p.name for p in (tmp_path / "figures").iterdir()] == ["gan_losses.png"]
+    assert "figures" not in metrics  # no figure at all: the GAN's loss curves neither
+    assert not (tmp_path / "figures").exists()
 
 
 def test_fast_keeps_the_groups_given_on_the_command_line() -> None:
