@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from lfdkit.atomic import atomic_path, own_folder
-from lfdkit.errors import ConfigError, DataError
+from lfdkit.errors import ConfigError, DataError, OutputError
 from lfdkit.rundir import CONFIG_FILE
 
 #: The document format of ``trajectory.json``.
@@ -166,8 +166,13 @@ def export(run_dir: Path | str, fmt: str = "csv", out: Path | str | None = None)
         raise ConfigError(f"format={fmt!r}: use one of {', '.join(FORMATS)}")
     run_dir = Path(run_dir)
     trajectory = trajectory_of(run_dir)
-    folder = own_folder(Path(out) if out is not None else run_dir / "export")
-    return (write_csv if fmt == "csv" else write_json)(trajectory, folder)
+    folder = Path(out) if out is not None else run_dir / "export"
+    try:
+        return (write_csv if fmt == "csv" else write_json)(trajectory, own_folder(folder))
+    except OutputError:
+        raise
+    except OSError as err:  # a folder that cannot be made or written: one line
+        raise OutputError(f"cannot write the export into {folder} ({err.strerror or err})") from err
 
 
 def main(argv: list[str]) -> int:

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from conftest import run_cli
 
-from lfdkit.errors import ConfigError, DataError
+from lfdkit.errors import ConfigError, DataError, OutputError
 from lfdkit.export import export
 from lfdkit.pipeline import Pipeline
 from lfdkit.report import read
@@ -57,6 +57,8 @@ def test_a_run_without_robot_exports_its_plan_and_bad_input_is_one_line(
         export(run, "xml")
     with pytest.raises(DataError, match="is not an lfdkit run directory"):
         export(tmp_path / "nothing")
+    with pytest.raises(OutputError, match="cannot write the export into /proc/lfdkit"):
+        export(run, out="/proc/lfdkit/export")
     done = run_cli(["export", str(run), "fromat=json"], tmp_path, base=())
     assert done.returncode == 2
     assert done.stderr.strip().splitlines() == [
