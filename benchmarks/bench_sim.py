@@ -93,7 +93,7 @@ def main() -> None:
     )
 
     if args.frames:
-        robot.camera_frames = args.frames
+        robot = robot.replace(camera_frames=args.frames)
         execution = robot.execute(demos[0])
         per_frame = execution.info["render_s"] / args.frames
         print(

@@ -6,14 +6,15 @@ plugin without looking them up; a plugin overrides those it needs.
 
 A plugin's parameters are its config dataclass (:mod:`lfdkit.schema`), registered with it:
 ``Plugin(config)`` or ``Plugin(**params)`` (checked against the dataclass) both work, and the
-plugin reads them from ``self.config``.
+plugin reads them from ``self.config``. The config is frozen: ``plugin.replace(epochs=5)``
+makes a plugin with other values.
 """
 
 from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar, Self
 
 from lfdkit.schema import Config
 
@@ -71,13 +72,33 @@ class Plugin:
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def __setattr__(self, name: str, value: Any) -> None:
-        """Setting a parameter (``robot.feedforward = False``) replaces the config by one with
-        that value, checked like any: the plugin reads its parameters from ``self.config``."""
+        """A parameter is not set as an attribute (``gan.epochs = 5`` raises): the config is
+        frozen and checked as a whole, and a plugin built from it may hold what it derived
+        from the old value. :meth:`replace` makes a plugin with other values. A plugin
+        registered without a config (its constructor's parameters) owns its attributes."""
         config = self.__dict__.get("config")
-        if config is not None and name in _field_names(type(config)):
-            value = dataclasses.replace(config, **{name: value})
-            name = "config"
+        if (
+            config is not None
+            and not type(self).signature_config
+            and name in _field_names(type(config))
+        ):
+            raise AttributeError(
+                f"{type(self).__name__}.{name} is a parameter of its frozen config; make a "
+                f"{self.registry_kind} with another value with .replace({name}=...)"
+            )
         object.__setattr__(self, name, value)
+
+    def replace(self, **changes: Any) -> Self:
+        """A new plugin of this class whose parameters are this one's with ``changes``
+        (``gan.replace(epochs=5)``), checked as any; this one is left as it is, and nothing it
+        fitted or built is carried over."""
+        config = dataclasses.replace(self.config, **changes)
+        if not type(self).signature_config:
+            return type(self)(config)
+        made = type(self)(**config.to_dict())
+        if "config" not in made.__dict__:
+            made.config = config
+        return made
 
     def output_points(self, n_points: int) -> int:
         """How many points the trajectories this plugin passes on have, for inputs of

@@ -74,11 +74,14 @@ def test_a_plugin_takes_its_config_params_or_positional_values() -> None:
         widget(5, width=5)
     with pytest.raises(AttributeError):
         _ = built.no_such_field
-    built.width = 7  # a parameter set as an attribute replaces the config, checked
-    assert built.config == WidgetConfig(width=7, mode="fast")
+    with pytest.raises(AttributeError, match=r"frozen config.*\.replace\(width=\.\.\.\)"):
+        built.width = 7  # a parameter is not set as an attribute: replace() makes a new plugin
+    replaced = built.replace(width=7)
+    assert replaced.config == WidgetConfig(width=7, mode="fast") and type(replaced) is widget
+    assert built.config == WidgetConfig(width=5, mode="fast")  # left as it is
     with pytest.raises(ConfigError, match="width must be odd"):
-        built.width = 8
-    assert built.config.width == 7
+        replaced.replace(width=8)
+    assert replaced.config.width == 7
 
 
 def test_describe_lists_each_field_with_type_default_and_range() -> None:
