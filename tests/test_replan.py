@@ -227,9 +227,14 @@ def test_pipeline_reports_the_online_run(cfg, tmp_path: Path) -> None:
 def test_ur5e_follows_a_jumping_goal() -> None:
     robot = ROBOTS.build(
         "ur5e",
-        {"replan": "affine", **JUMP, "goal_offset": [3.0, 2.0], "camera_frames": 3},
+        {
+            "replan": "affine",
+            **JUMP,
+            "goal_offset": [3.0, 2.0],
+            "camera_frames": 3,
+            "frame_size": [64, 48],
+        },
     )
-    robot.frame_size = (64, 48)
     execution = robot.execute(letter("L", size_mm=20.0))
     info, online_info = execution.info, execution.info["online"]
     assert online_info["final_goal_error_mm"] < 1.0

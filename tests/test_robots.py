@@ -8,7 +8,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 from PIL import Image
 
 from lfdkit import schema
@@ -184,7 +183,9 @@ def test_plot_writes_the_figure_the_frame_strip_and_a_gif(tmp_path: Path) -> Non
 
 @pytest.mark.parametrize("name", ["ur5e", "kinematic"])
 def test_config_file_holds_the_defaults(name: str) -> None:
-    node = yaml.safe_load((ROOT / "conf" / "robot" / f"{name}.yaml").read_text())
+    from lfdkit.config import compose, to_plain
+
+    node = to_plain(compose([f"robot={name}"]).robot)
     assert node.pop("name") == name
     defaults = schema.defaults(ROBOTS.get(name).Config)
     assert set(node) == set(defaults)
@@ -228,11 +229,7 @@ def test_ur5e_tracks_a_short_letter(ur5e) -> None:
 def test_ur5e_feedforward_removes_the_lag(ur5e) -> None:
     demo = letter("L", size_mm=20.0)
     with_feedforward = ur5e.execute(demo).info["tracking_rms_mm"]
-    ur5e.feedforward = False
-    try:
-        without = ur5e.execute(demo).info
-    finally:
-        ur5e.feedforward = True
+    without = ur5e.replace(feedforward=False).execute(demo).info
     assert without["tracking_rms_mm"] > 3.0 * with_feedforward
     assert without["path_deviation_mm"] < 1.0  # it lags along the path but stays on it
 
