@@ -17,7 +17,7 @@ shape and sigma and generates one 200-point trajectory, scored by
 * ``fit s``: wall time of the fit, representation included.
 
 Methods: ``gan`` and ``mean`` are lfdkit's learners on its Bezier representation (their
-``conf/learner/*.yaml`` and ``conf/representation/bezier.yaml`` defaults, the training set with
+config dataclasses' defaults and ``representation=bezier``'s, the training set with
 its augmented copies); ``promp``, ``dmp`` and ``gmr`` get the noisy resampled demos, as their
 libraries expect, with lfdkit's default configs; ``pointwise`` is the pointwise mean of the
 noisy demos. ``--swapped`` adds every learner on the other input (``promp+bezier``, ...,
@@ -83,8 +83,7 @@ def config(group: str, name: str, extra: dict[str, Any] | None = None) -> dict[s
 
     node = OmegaConf.to_container(compose([f"{group}={name}"])[group], resolve=True)
     assert isinstance(node, dict)
-    drop = ("name", "checkpoint", "resume")
-    return {**{k: v for k, v in node.items() if k not in drop}, **(extra or {})}
+    return {**{k: v for k, v in node.items() if k != "name"}, **(extra or {})}
 
 
 def fit(method: str, train: DemoSet, args: argparse.Namespace, seed: int) -> Learner:

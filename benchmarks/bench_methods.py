@@ -46,7 +46,7 @@ from importlib.metadata import PackageNotFoundError, version  # noqa: E402
 import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 
-from lfdkit.config import project_root  # noqa: E402
+from lfdkit.config import option_node  # noqa: E402
 from lfdkit.datasets.lasa import LasaDataset  # noqa: E402
 from lfdkit.discovery import load_plugins  # noqa: E402
 from lfdkit.metrics.trajectory import procrustes  # noqa: E402
@@ -79,9 +79,9 @@ def versions() -> str:
 
 
 def gan_params() -> dict[str, object]:
-    """conf/learner/gan.yaml's parameters with the ``--gan KEY=VALUE`` overrides."""
-    node = yaml.safe_load((project_root() / "conf/learner/gan.yaml").read_text()) or {}
-    params = {k: v for k, v in node.items() if k not in ("name", "plugins", "checkpoint")}
+    """The ``gan`` learner's default parameters with the ``--gan KEY=VALUE`` overrides."""
+    node = option_node("learner", "gan")
+    params = {k: v for k, v in node.items() if k != "name"}
     for item in ARGS.gan:
         key, _, value = item.partition("=")
         params[key] = yaml.safe_load(value)

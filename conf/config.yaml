@@ -5,6 +5,13 @@
 # with sensor noise and spikes -> MAD clipping -> SVD plane -> Bezier -> GAN -> affine map to a
 # new start and goal -> drawn by the simulated UR5e (the kinematic robot without the sim extra).
 # `lfdkit experiment=quick` is the 2D mean-learner run of a few seconds.
+#
+# Where the defaults come from: a plugin's options (learner=gan, robot=ur5e, ...) are made from
+# its config dataclass, the one place its defaults are written, and stored in Hydra's
+# ConfigStore (lfdkit.config.store_plugin_options); `lfdkit plugins NAME` prints every
+# parameter with its default and meaning, and `lfdkit --cfg job` the composed config. The
+# files in conf/<group>/ are presets naming only what differs (learner=gan_paper,
+# generaliser=affine_kept, dataset=handwriting_3d), preprocessing chains and experiments.
 defaults:
   - dataset: handwriting_3d
   - preprocess: auto
@@ -53,6 +60,14 @@ study: null
 plugins: []
 report:
   figures: true
+# A saved model instead of training, or an interrupted training continued (set one at most).
+checkpoint:
+  # A finished run's learner/ folder (or its run dir) loaded instead of training.
+  load: null
+  # Continue an interrupted training: true (the newest interrupted run of this same config
+  # under outputs/), or a run dir / checkpoint .pt file. The resumed run writes its own new
+  # run dir.
+  resume: false
 
 # Run dirs (defined here only): the study, a time stamp and a random run id (lfdkit.run_id), so
 # that runs and multiruns started in the same second never share a directory.

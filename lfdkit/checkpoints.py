@@ -31,7 +31,7 @@ def library_version(distribution: str) -> str:
 
 
 META_FILE = "learner.json"
-RETRAIN = "re-run the training run that wrote it, or train anew without learner.checkpoint"
+RETRAIN = "re-run the training run that wrote it, or train anew without checkpoint.load"
 
 
 def read_meta(
@@ -50,7 +50,7 @@ def read_meta(
     meta_file = path / META_FILE
     if not path.is_dir():
         raise CheckpointError(
-            f"checkpoint folder {path} does not exist; point learner.checkpoint at the "
+            f"checkpoint folder {path} does not exist; point checkpoint.load at the "
             "learner/ folder of a finished run (outputs/<run>/learner)"
         )
     if not meta_file.exists():
@@ -58,7 +58,7 @@ def read_meta(
         hint = (
             f"did you mean {nested.parent}?"
             if nested.is_file()
-            else "point learner.checkpoint at the learner/ folder of a finished run "
+            else "point checkpoint.load at the learner/ folder of a finished run "
             "(outputs/<run>/learner)"
         )
         raise CheckpointError(f"checkpoint file {meta_file} is missing; {hint}")
@@ -76,7 +76,7 @@ def read_meta(
     if meta["learner"] != learner:
         raise CheckpointError(
             f"checkpoint {path} holds learner '{meta['learner']}', not '{learner}'; load it "
-            f"with learner={meta['learner']} {override('learner.checkpoint', path)}"
+            f"with learner={meta['learner']} {override('checkpoint.load', path)}"
         )
     for key, kind in required.items():
         if not isinstance(meta.get(key), kind):
@@ -125,5 +125,5 @@ def check_params(
         raise CheckpointError(
             f"the '{learner}' learner in {path} was trained with other settings: "
             f"{'; '.join(changed)}. Set them to the checkpoint's values (its {META_FILE} lists "
-            "them) or train a new model (drop learner.checkpoint)"
+            "them) or train a new model (drop checkpoint.load)"
         )

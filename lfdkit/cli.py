@@ -94,7 +94,7 @@ def list_plugins(argv: list[str]) -> int:
 
 def _resume_hint(out: Path) -> str:
     """``resume with: lfdkit ...`` for the job in ``out``: the job's own overrides plus
-    ``learner.resume``; a multirun job is resumed in place, so that its sweep folder ends
+    ``checkpoint.resume``; a multirun job is resumed in place, so that its sweep folder ends
     complete. Each word is quoted for the shell, and the run dir for Hydra's grammar too
     (:func:`lfdkit.config.override`: a comma or a space in it would break the pasted command)."""
     from hydra.core.hydra_config import HydraConfig
@@ -104,9 +104,9 @@ def _resume_hint(out: Path) -> str:
     overrides = [
         o
         for o in HydraConfig.get().overrides.task
-        if not o.startswith(("learner.resume=", "hydra.run.dir="))
+        if not o.startswith(("checkpoint.resume=", "hydra.run.dir="))
     ]
-    words = ["lfdkit", *overrides, override("learner.resume", out)]
+    words = ["lfdkit", *overrides, override("checkpoint.resume", out)]
     if _IN_PLACE:
         words.append(override("hydra.run.dir", out))
     return "resume with: " + shlex.join(words)
@@ -296,19 +296,18 @@ def _check_words(argv: list[str]) -> None:
 
 def _check_group_sweep(key: str, values: list[str]) -> None:
     """Every option a sweep over the config group ``key`` names exists (``learner=gan,meen``)."""
-    from lfdkit.config import config_dir
+    from lfdkit.config import PLUGIN_GROUPS, config_dir, group_options, how_to_add
     from lfdkit.names import did_you_mean
 
-    folder = config_dir() / key
-    if not folder.is_dir():
+    if key not in PLUGIN_GROUPS and not (config_dir() / key).is_dir():
         return
-    options = sorted(p.stem for p in folder.glob("*.yaml"))
+    options = group_options(key)
     for value in values:
         if value not in options:
             hint = did_you_mean(value, options)
             raise ConfigError(
                 f"Could not find '{key}/{value}' in the sweep {key}={','.join(values)}.{hint} "
-                f"Available options: {options}"
+                f"Available options: {options}{how_to_add(key, value)}"
             )
 
 
@@ -361,11 +360,12 @@ def _main(argv: list[str]) -> int | None:
             return fail(str(err))
     import hydra
 
-    from lfdkit.config import compose_checked, config_dir
+    from lfdkit.config import compose_checked, config_dir, prepare_options
 
     try:
         folder = config_dir()
         _check_words(argv)
+        prepare_options(argv)  # the plugins' options, which Hydra composes from
         overrides = _first_of_each_sweep(argv)
         if overrides is not None:
             compose_checked(overrides)  # a bad override: one line and exit 2, before Hydra's

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import re
 import secrets
@@ -12,12 +13,12 @@ from typing import Any
 from lfdkit.errors import ConfigError
 from lfdkit.registry import RESERVED_KEYS
 
-#: Config groups whose options are registry names (file name == ``name:`` == registry name).
+#: Config groups whose options are registered plugins (option == ``name:`` == registry name,
+#: made by :func:`store_plugin_options`) and presets of them (``conf/<group>/*.yaml``).
 PLUGIN_GROUPS = ("dataset", "representation", "learner", "generaliser", "robot")
-#: Pipeline-level keys of group nodes, never passed to a plugin's constructor.
-PIPELINE_KEYS = {
-    "learner": ("checkpoint", "resume"),
-}
+#: Keys that moved, by their new spelling (``lfdkit learner.resume=true`` says to give
+#: ``checkpoint.resume=true``).
+MOVED_KEYS = {"learner.checkpoint": "checkpoint.load", "learner.resume": "checkpoint.resume"}
 
 
 #: Values Hydra's override grammar reads as they are: anything else is quoted by :func:`hydra_quote`.
@@ -84,20 +85,118 @@ def config_dir() -> Path:
     return folder
 
 
+def option_node(group: str, name: str) -> dict[str, Any]:
+    """The config node of option ``name`` of the plugin group ``group``: ``name:`` and each
+    field of the plugin's config dataclass with its default (``???``, which must be set, for a
+    field without one). Presets in ``conf/<group>/`` name only what differs from it."""
+    from lfdkit.registry import config_of, registry_of_group
+    from lfdkit.schema import defaults
+
+    fields = defaults(config_of(registry_of_group(group).get(name)))
+    return {
+        "name": name,
+        **{k: "???" if v is dataclasses.MISSING else v for k, v in fields.items()},
+    }
+
+
+def store_plugin_options() -> None:
+    """Every registered plugin of a plugin group (:data:`PLUGIN_GROUPS`) as that group's option
+    in Hydra's ConfigStore (``learner=gan``), made from its config dataclass by
+    :func:`option_node`: the dataclass is the one place a default is written. Idempotent (a
+    stored option is replaced); call it after the plugins are imported, before composing."""
+    from hydra.core.config_store import ConfigStore
+
+    from lfdkit.registry import registry_of_group
+
+    store = ConfigStore.instance()
+    for group in PLUGIN_GROUPS:
+        for name in registry_of_group(group).names():
+            store.store(group=group, name=name, node=option_node(group, name))
+
+
+def override_plugins(overrides: Sequence[str]) -> list[str]:
+    """The entries of a ``plugins=[...]`` (or ``+plugins=``, ``GROUP.plugins=``) override."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
+
+    wanted = [o for o in overrides if o.split("=", 1)[0].lstrip("+~").endswith("plugins")]
+    try:
+        parsed = OverridesParser.create().parse_overrides(wanted)
+    except HydraException:
+        return []  # composing says what is wrong with it
+    entries: list[str] = []
+    for item in parsed:
+        if item.key_or_group.split(".")[-1] != "plugins" or item.is_sweep_override():
+            continue
+        value = item.value()
+        entries += [str(v) for v in value] if isinstance(value, list) else [str(value)]
+    return entries
+
+
+def prepare_options(overrides: Sequence[str] = ()) -> None:
+    """Import the plugins (built-ins, entry points, a ``plugins=[...]`` override) and store
+    their options (:func:`store_plugin_options`): what composing ``overrides`` needs first."""
+    from lfdkit.discovery import load_plugins
+
+    register_resolvers()
+    load_plugins(override_plugins(overrides))
+    store_plugin_options()
+
+
 def compose(overrides: Sequence[str] = (), config_name: str = "config") -> Any:
     """Compose the run config as the CLI would, for the Python API and tests.
 
-    ``compose(["learner=mean", "dataset.shape=A"])`` returns an OmegaConf ``DictConfig``.
+    ``compose(["learner=mean", "dataset.shape=A"])`` returns an OmegaConf ``DictConfig``. The
+    plugins a ``plugins=[...]`` override names are imported first; when an option is not
+    found, so are those the config lists under ``plugins:``, and the config is composed again
+    (``learner=median`` with a ``median`` learner in a file the config lists).
     """
+    from hydra.errors import MissingConfigException
+
+    from lfdkit.discovery import load_plugins
+
+    prepare_options(overrides)
+    try:
+        return _compose(overrides, config_name)
+    except MissingConfigException:
+        listed = _listed_plugins(overrides, config_name)
+        if not listed:
+            raise
+    load_plugins(listed)
+    store_plugin_options()
+    return _compose(overrides, config_name)
+
+
+def _compose(overrides: Sequence[str], config_name: str) -> Any:
     from hydra import compose as hydra_compose
     from hydra import initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
 
-    register_resolvers()
     if GlobalHydra.instance().is_initialized():
         GlobalHydra.instance().clear()
     with initialize_config_dir(str(config_dir()), version_base="1.3"):
         return hydra_compose(config_name, overrides=list(overrides))
+
+
+def _listed_plugins(overrides: Sequence[str], config_name: str) -> list[str]:
+    """The ``plugins:`` entries of the config composed without the overrides that pick a
+    plugin group's option (one of them names a plugin not imported yet)."""
+    picks = tuple(f"{group}=" for group in PLUGIN_GROUPS)
+    rest = [o for o in overrides if not o.lstrip("+~").startswith(picks)]
+    try:
+        return plugin_entries(_compose(rest, config_name))
+    except Exception:  # the rest does not compose either: the first error is the one to show
+        return []
+
+
+def group_options(group: str) -> list[str]:
+    """Every option of config group ``group``: its registered plugins (for a plugin group)
+    and the presets in ``conf/<group>/``; call :func:`prepare_options` first."""
+    from lfdkit.registry import registry_of_group
+
+    presets = {p.stem for p in (config_dir() / group).glob("*.yaml")}
+    names = set(registry_of_group(group).names()) if group in PLUGIN_GROUPS else set()
+    return sorted(presets | names)
 
 
 def compose_checked(overrides: Sequence[str] = (), config_name: str = "config") -> Any:
@@ -114,13 +213,30 @@ def compose_checked(overrides: Sequence[str] = (), config_name: str = "config") 
         options = list(getattr(err, "options", None) or [])
         missing = str(getattr(err, "missing_cfg_file", "") or "").rsplit("/", 1)[-1]
         hint = did_you_mean(missing, options) if missing else ""
-        raise ConfigError(f"{message}.{hint} Available options: {options}") from err
+        group = str(getattr(err, "missing_cfg_file", "") or "").rpartition("/")[0]
+        raise ConfigError(
+            f"{message}.{hint} Available options: {options}{how_to_add(group, missing)}"
+        ) from err
     except (HydraException, OmegaConfBaseException) as err:
         message = " ".join(str(err).split())
         unknown = _unknown_key(message)
         if unknown is not None:
             message = _unknown_key_message(unknown, overrides, config_name)
         raise ConfigError(message) from err
+
+
+def how_to_add(group: str, name: str) -> str:
+    """How to add option ``name`` to the plugin group ``group`` ('' for other groups)."""
+    from lfdkit.registry import registry_of_group
+
+    if group not in PLUGIN_GROUPS or not name:
+        return ""
+    kind = registry_of_group(group).kind
+    return (
+        f". To add '{name}', register a class with @{kind.upper()}S.register('{name}') in a file "
+        f"the config lists under 'plugins:' (or give plugins=[path/to/file.py]), or write a "
+        f"preset conf/{group}/{name}.yaml"
+    )
 
 
 def _unknown_key(message: str) -> str | None:
@@ -137,6 +253,8 @@ def _unknown_key_message(key: str, overrides: Sequence[str], config_name: str) -
 
     from lfdkit.names import did_you_mean
 
+    if key in MOVED_KEYS:
+        return f"{key} is now {MOVED_KEYS[key]}: give {MOVED_KEYS[key]}=..."
     rest = [o for o in overrides if not o.split("=", 1)[0].lstrip("~+").startswith(key)]
     parent_key, _, leaf = key.rpartition(".")
     try:
@@ -176,8 +294,7 @@ def plugin_params(group: str, node: Mapping[str, Any]) -> tuple[str, dict[str, A
     if "name" not in node:
         raise ConfigError(f"config group '{group}' has no 'name:' key naming the plugin")
     name = str(node["name"])
-    skip = set(RESERVED_KEYS) | set(PIPELINE_KEYS.get(group, ()))
-    return name, {k: v for k, v in node.items() if k not in skip}
+    return name, {k: v for k, v in node.items() if k not in RESERVED_KEYS}
 
 
 def plugin_entries(cfg: Any) -> list[str]:

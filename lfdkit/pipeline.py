@@ -144,7 +144,7 @@ class Pipeline:
         state = report.status(run_dir)
         if state != report.COMPLETE:
             hint = (
-                f"; continue its training with {override('learner.resume', run_dir)}"
+                f"; continue its training with {override('checkpoint.resume', run_dir)}"
                 if (run_dir / TRAINING_CHECKPOINT).is_file()
                 else ""
             )
@@ -156,7 +156,7 @@ class Pipeline:
                 "their code. If you trust whoever wrote this run dir, load it with "
                 "Pipeline.from_run_dir(..., trust_plugins=True)"
             )
-        cfg["learner"]["checkpoint"] = str(run_dir / LEARNER_DIR)
+        cfg["checkpoint"] = {**(cfg.get("checkpoint") or {}), "load": str(run_dir / LEARNER_DIR)}
         try:
             pipeline = cls(cfg)
         except ConfigError as err:
@@ -280,7 +280,7 @@ class Pipeline:
         if self.checkpoint:
             path = Path(self.checkpoint)
             if (path / CONFIG_FILE).is_file() and (path / LEARNER_DIR).is_dir():
-                path = path / LEARNER_DIR  # a run dir names its learner, as learner.resume does
+                path = path / LEARNER_DIR  # a run dir names its learner, as checkpoint.resume does
             log.info("learner %s: loading %s", self.cfg["learner"]["name"], path)
             self.learner = self.learner_cls.load(path)
             self._check_loaded(path)
@@ -314,11 +314,11 @@ class Pipeline:
             )
 
     def _resume_learner(self) -> None:
-        """Point the learner at the checkpoint ``learner.resume`` names (or finds)."""
+        """Point the learner at the checkpoint ``checkpoint.resume`` names (or finds)."""
         if not self.model.resumable:
             raise ConfigError(
                 f"learner '{self.cfg['learner']['name']}' fits in one step and cannot resume; "
-                "drop learner.resume"
+                "drop checkpoint.resume"
             )
         if self.resume is True:
             source = self.find_resumable()
@@ -326,7 +326,7 @@ class Pipeline:
             source = Path(str(self.resume))
             if not source.exists():
                 raise ConfigError(
-                    f"learner.resume={self.resume!r}: no such file or folder; give true (the "
+                    f"checkpoint.resume={self.resume!r}: no such file or folder; give true (the "
                     "newest interrupted run of this config under outputs/) or the path of a run "
                     "dir or checkpoint"
                 )

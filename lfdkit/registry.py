@@ -99,15 +99,23 @@ class Registry(Generic[T]):
                 cls.signature_config = False  # type: ignore[attr-defined]
                 if "owner" not in vars(config):
                     config.owner = owner
+                if "key_prefix" not in vars(config):
+                    config.key_prefix = self.key_prefix(name)
                 if "precision" not in vars(config):
                     config.precision = getattr(cls, "precision", "float64")
             elif _own_constructor(cls) or not hasattr(cls, "Config"):
                 cls.Config = from_signature(cls, owner)  # type: ignore[attr-defined]
+                cls.Config.key_prefix = self.key_prefix(name)  # type: ignore[attr-defined]
                 cls.Config.precision = getattr(cls, "precision", "float64")  # type: ignore[attr-defined]
                 cls.signature_config = True  # type: ignore[attr-defined]
             return cls
 
         return decorator
+
+    def key_prefix(self, name: str) -> str:
+        """The prefix of plugin ``name``'s parameters on the command line: ``learner.`` for a
+        group that holds one plugin, ``preprocess.filters.mad.`` for a filter of the chain."""
+        return f"{self.group}.filters.{name}." if self.kind == "filter" else f"{self.group}."
 
     def get(self, name: str) -> type[T]:
         """The class registered as ``name``; an unknown name lists what is available."""
@@ -195,3 +203,16 @@ METRICS: Registry[Metric] = Registry("metric", "metrics")
 ALL: dict[str, Registry[Any]] = {
     r.kind: r for r in (DATASETS, FILTERS, REPRESENTATIONS, LEARNERS, GENERALISERS, ROBOTS, METRICS)
 }
+
+
+def registry_of_group(group: str) -> Registry[Any]:
+    """The registry whose plugins config group ``group`` chooses (``"learner"``: LEARNERS)."""
+    for registry in ALL.values():
+        if registry.group == group:
+            return registry
+    raise PluginError(f"no registry fills config group '{group}'; groups: {groups()}")
+
+
+def groups() -> list[str]:
+    """The config groups of every registry."""
+    return [registry.group for registry in ALL.values()]

@@ -325,7 +325,7 @@ def write_incomplete(out: Path, interrupted: RunInterrupted, metrics: dict[str, 
         "signal": interrupted.signal_name,
         "message": str(interrupted),
         "checkpoint": None if checkpoint is None else str(checkpoint),
-        "resume": None if checkpoint is None else shlex.quote(override("learner.resume", out)),
+        "resume": None if checkpoint is None else shlex.quote(override("checkpoint.resume", out)),
         "at": time.strftime("%Y-%m-%dT%H:%M:%S"),
     }
     write_json_atomic(out / METRICS_FILE, {"status": INCOMPLETE, "interrupted": info, **metrics})

@@ -1,4 +1,4 @@
-"""Finding the interrupted training that ``learner.resume=true`` continues.
+"""Finding the interrupted training that ``checkpoint.resume=true`` continues.
 
 A run is resumable when it has a training checkpoint (``checkpoint/last.pt``), did not finish,
 was not already resumed by a finished run, and its config matches the resuming run's in every
@@ -15,11 +15,11 @@ from lfdkit.errors import ConfigError
 from lfdkit.reading import read_json, read_yaml
 from lfdkit.rundir import CONFIG_FILE, METRICS_FILE, TRAINING_CHECKPOINT
 
-#: The pipeline's own learner keys that may differ between an interrupted run and the run that
-#: resumes it; beside them, the learner's fields marked ``param(..., resumable=True)``
-#: (:func:`may_change`).
+#: The learner keys that may differ between an interrupted run and the run that resumes it:
+#: those a run dir written before ``checkpoint:`` held them has in its learner node; beside
+#: them, the learner's fields marked ``param(..., resumable=True)`` (:func:`may_change`).
 RESUME_MAY_CHANGE = ("resume", "checkpoint")
-#: The config groups that must match for ``learner.resume=true`` to pick a run.
+#: The config groups that must match for ``checkpoint.resume=true`` to pick a run.
 RESUME_MUST_MATCH = ("dataset", "preprocess", "representation", "split", "seed", "learner")
 
 
@@ -79,7 +79,7 @@ def find_resumable(cfg: dict[str, Any], root: Path, exclude: Path | None = None)
     if not found:
         extra = f" ({other} interrupted run(s) of other configs)" if other else ""
         raise ConfigError(
-            f"learner.resume=true found no interrupted run of this config under {root}"
-            f"{extra}; give one: learner.resume=RUN_DIR"
+            f"checkpoint.resume=true found no interrupted run of this config under {root}"
+            f"{extra}; give one: checkpoint.resume=RUN_DIR"
         )
     return max(found)[1]

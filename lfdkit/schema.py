@@ -229,6 +229,9 @@ class Config:
     """
 
     owner: ClassVar[str] = ""
+    #: The prefix of the parameters' keys in the run config (``"dataset."``), for messages;
+    #: the registry sets it.
+    key_prefix: ClassVar[str] = ""
     #: The floating-point type the plugin computes in (the registry copies the plugin
     #: class's ``precision``); float parameters must lie in its range (:func:`precision_problem`).
     precision: ClassVar[str] = "float64"
@@ -302,7 +305,10 @@ class Config:
             and f.name not in params
         ]
         if required:
-            raise ConfigError(f"{owner} needs parameter(s) {required}; set them in the config")
+            where = ", ".join(f"{cls.key_prefix}{key}=..." for key in required)
+            raise ConfigError(
+                f"{owner} needs parameter(s) {required}; set them in the config ({where})"
+            )
         return cls(**params)
 
     def to_dict(self) -> dict[str, Any]:

@@ -44,8 +44,8 @@ class Stages:
     Attributes:
         learner: the learner to fit; ``None`` when ``checkpoint`` names one to load instead
             (with ``learner_cls.load``).
-        checkpoint: ``learner.checkpoint`` (a learner folder to load) or ``None``.
-        resume: ``learner.resume``: ``False``, ``True`` (find the run) or a path.
+        checkpoint: ``checkpoint.load`` (a learner folder to load) or ``None``.
+        resume: ``checkpoint.resume``: ``False``, ``True`` (find the run) or a path.
         task: the ``task:`` node, checked and with its defaults (:mod:`lfdkit.task`).
     """
 
@@ -72,6 +72,43 @@ def int_setting(value: Any, key: str, minimum: int, maximum: int = MAX_INT) -> i
     return value
 
 
+#: The keys of the ``checkpoint:`` node by the learner keys that held them in run dirs written
+#: before they moved there (``checkpoint.load``, ``checkpoint.resume``).
+CHECKPOINT_KEYS = {"load": "checkpoint", "resume": "resume"}
+
+
+def checkpoint_settings(cfg: dict[str, Any]) -> tuple[str | None, bool | str]:
+    """``(checkpoint.load, checkpoint.resume)`` of the plain config ``cfg``, checked. A run
+    dir's config written when they were learner keys has them moved into ``checkpoint:``
+    (``cfg`` is changed), so that it builds as it did."""
+    node = cfg.get("checkpoint") or {}
+    if not isinstance(node, dict) or set(node) - set(CHECKPOINT_KEYS):
+        raise ConfigError(
+            f"checkpoint = {node!r} should be a mapping with the keys {list(CHECKPOINT_KEYS)} "
+            "(checkpoint.load=PATH, checkpoint.resume=true)"
+        )
+    learner = cfg.get("learner")
+    for key, old in CHECKPOINT_KEYS.items():
+        if isinstance(learner, dict) and old in learner:
+            value = learner.pop(old)
+            node = {key: value, **node}
+    cfg["checkpoint"] = node
+    load, resume = node.get("load"), node.get("resume") or False
+    if resume and load:
+        raise ConfigError(
+            "checkpoint.load loads a finished learner and checkpoint.resume continues a "
+            "training: set only one"
+        )
+    if load is not None and not isinstance(load, str):
+        raise ConfigError(f"checkpoint.load = {load!r} should be the path of a learner folder")
+    if not isinstance(resume, (bool, str)):
+        raise ConfigError(
+            f"checkpoint.resume = {resume!r} should be true, false or a path to a run dir "
+            "or a checkpoint file"
+        )
+    return load, resume
+
+
 def build_stages(cfg: dict[str, Any]) -> Stages:
     """Every stage of the run ``cfg`` (a plain, resolved config), after importing the plugins
     it lists."""
@@ -88,20 +125,9 @@ def build_stages(cfg: dict[str, Any]) -> Stages:
     dataset = DATASETS.build(*plugin_params("dataset", c["dataset"]))
     chain = FilterChain.from_config((c.get("preprocess") or {}).get("filters"))
     representation = REPRESENTATIONS.build(*plugin_params("representation", c["representation"]))
+    checkpoint, resume = checkpoint_settings(c)
     learner_name, learner_params = plugin_params("learner", c["learner"])
     learner_cls = LEARNERS.get(learner_name)
-    checkpoint = c["learner"].get("checkpoint")
-    resume = c["learner"].get("resume") or False
-    if resume and checkpoint:
-        raise ConfigError(
-            "learner.checkpoint loads a finished learner and learner.resume continues a "
-            "training: set only one"
-        )
-    if not isinstance(resume, (bool, str)):
-        raise ConfigError(
-            f"learner.resume = {resume!r} should be true, false or a path to a run dir "
-            "or a checkpoint file"
-        )
     learner = None if checkpoint else LEARNERS.build(learner_name, learner_params)
     generaliser = GENERALISERS.build(*plugin_params("generaliser", c["generaliser"]))
     task = task_settings(c.get("task"))

@@ -26,7 +26,6 @@ pytest.importorskip(
 )
 pytest.importorskip("gmr", reason="baselines extra: pip install 'lfdkit[baselines]'")
 
-CONF = Path(__file__).resolve().parents[1] / "conf"
 #: Keys of a config node the pipeline reads itself.
 RESERVED = {"name", "plugins", "checkpoint", "start", "goal", "via_points"}
 
@@ -136,8 +135,10 @@ def test_bad_parameters_are_named(registry, name: str, params: dict, message: st
     ],
 )
 def test_config_files_build(group: str, name: str) -> None:
+    from lfdkit.config import compose
+
     registry = LEARNERS if group == "learner" else GENERALISERS
-    node = OmegaConf.to_container(OmegaConf.load(CONF / group / f"{name}.yaml"))
+    node = OmegaConf.to_container(compose([f"{group}={name}"])[group])
     assert node["name"] == name
     registry.build(name, {k: v for k, v in node.items() if k not in RESERVED})
 

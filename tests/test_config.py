@@ -7,10 +7,10 @@ from pathlib import Path
 import pytest
 import yaml
 
-from lfdkit.config import PLUGIN_GROUPS, config_dir, plugin_params
+from lfdkit.config import PLUGIN_GROUPS, config_dir, group_options, plugin_params
 from lfdkit.discovery import load_plugins
 from lfdkit.filters.chain import FilterChain
-from lfdkit.registry import ALL, FILTERS
+from lfdkit.registry import ALL, FILTERS, LEARNERS
 
 load_plugins()  # the registries are parametrized over when this module is collected
 CONF = config_dir()
@@ -18,7 +18,8 @@ REGISTRY_OF_GROUP = {r.group: r for r in ALL.values()}
 
 
 def options(group: str) -> list[str]:
-    return sorted(p.stem for p in (CONF / group).glob("*.yaml"))
+    """The group's options: its registered plugins and the presets in ``conf/<group>/``."""
+    return group_options(group)
 
 
 def named_plugin(cfg, group: str, option: str) -> str:
@@ -76,26 +77,68 @@ def test_every_experiment_composes(cfg, option: str) -> None:
 @pytest.mark.parametrize(
     "group,name", [(g, n) for g in PLUGIN_GROUPS for n in REGISTRY_OF_GROUP[g].names()]
 )
-def test_plugin_yaml_equals_its_config_dataclass(cfg, group: str, name: str) -> None:
-    """``conf/<group>/<name>.yaml`` lists exactly the fields of the plugin's config dataclass,
-    with its defaults: the two can never drift apart (values the YAML must leave to the user,
-    ``???``, are exempt), and every built-in plugin declares a dataclass with a doc per field."""
+def test_plugin_option_is_its_config_dataclass(cfg, group: str, name: str) -> None:
+    """Option ``<group>=<name>`` composes to exactly the fields of the plugin's config dataclass,
+    with its defaults (a field without one is ``???``, which the user must set), no YAML file
+    restates them, and every built-in plugin declares a dataclass with a doc per field."""
     import dataclasses
 
     from omegaconf import OmegaConf
 
     from lfdkit import schema
 
+    assert not (CONF / group / f"{name}.yaml").exists(), f"conf/{group}/{name}.yaml restates it"
     node = OmegaConf.to_container(cfg(f"{group}={name}")[group], throw_on_missing=False)
-    assert isinstance(node, dict)
-    params = {k: v for k, v in node.items() if k not in ("name", "plugins", "checkpoint", "resume")}
+    assert isinstance(node, dict) and node.pop("name") == name
     cls = REGISTRY_OF_GROUP[group].get(name)
     assert not cls.signature_config, f"{cls.__name__} declares no config dataclass"
     defaults = schema.defaults(cls.Config)
-    assert set(params) == set(defaults), f"conf/{group}/{name}.yaml vs {cls.Config.__name__}"
+    assert set(node) == set(defaults), f"{group}={name} vs {cls.Config.__name__}"
     for key, default in defaults.items():
-        if default is dataclasses.MISSING or params[key] == "???":
-            continue
-        assert params[key] == default, f"{group}.{key}: YAML {params[key]!r}, code {default!r}"
+        expected = "???" if default is dataclasses.MISSING else default
+        assert node[key] == expected, f"{group}.{key}: composed {node[key]!r}, code {default!r}"
     for field in dataclasses.fields(cls.Config):
         assert field.metadata.get("doc"), f"{cls.Config.__name__}.{field.name} has no doc"
+
+
+def test_a_default_is_written_once(cfg) -> None:
+    """A default changed in a config dataclass alone (a temporary subclass, registered under a
+    temporary name) is the composed config's, with no YAML written; a preset that inherits a
+    plugin's option (``learner=gan_paper``) follows the dataclass where it names nothing."""
+    from dataclasses import dataclass
+
+    from hydra.core.config_store import ConfigStore
+
+    from lfdkit.learners.gan.config import GanConfig
+    from lfdkit.learners.mean import MeanConfig, MeanLearner
+    from lfdkit.schema import param
+
+    @dataclass(frozen=True)
+    class LongerMean(MeanConfig):
+        n_points: int | None = param(77, "samples of the learnt mean", ge=2)
+
+    @LEARNERS.register("tmp_longer_mean", LongerMean)
+    class LongerMeanLearner(MeanLearner):
+        config: LongerMean
+
+    try:
+        before = sorted(CONF.rglob("*.yaml"))
+        assert cfg("learner=tmp_longer_mean").learner.n_points == 77
+        assert cfg("learner=mean").learner.n_points is None
+        assert sorted(CONF.rglob("*.yaml")) == before  # nothing written
+    finally:
+        del LEARNERS._entries["tmp_longer_mean"]
+        ConfigStore.instance().repo["learner"].pop("tmp_longer_mean.yaml", None)
+
+    @dataclass(frozen=True)
+    class PatientGan(GanConfig):
+        patience: int = param(33, "epochs of the early-stopping window", ge=1)
+
+    gan = LEARNERS.get("gan")
+    try:
+        gan.Config = PatientGan  # patched in: the built-in option, made from it again
+        assert cfg("learner=gan").learner.patience == 33
+        assert cfg("learner=gan_paper").learner.patience == 33  # gan_paper names no patience
+    finally:
+        gan.Config = GanConfig
+    assert cfg("learner=gan").learner.patience == 20

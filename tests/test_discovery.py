@@ -65,6 +65,61 @@ def test_plugin_file_and_search_path_config(cfg, tmp_path: Path) -> None:
     assert (FILTERS.names(), LEARNERS.names()) == before
 
 
+SHORT_MEAN = textwrap.dedent(
+    """
+    from dataclasses import dataclass
+
+    from lfdkit.learners.mean import MeanConfig, MeanLearner
+    from lfdkit.registry import LEARNERS
+    from lfdkit.schema import param
+
+    @dataclass(frozen=True)
+    class ShortConfig(MeanConfig):
+        n_points: int | None = param(50, "samples of the learnt mean", ge=2)
+
+    @LEARNERS.register("{name}", ShortConfig)
+    class Short(MeanLearner):
+        config: ShortConfig
+    """
+)
+
+
+def test_a_registered_learner_is_selected_by_name_without_yaml(tmp_path: Path, monkeypatch) -> None:
+    """``learner=NAME`` for a learner in a plugin file: named by a ``plugins=`` override, or
+    listed under the config's ``plugins:`` (found when the option is not), with no YAML; an
+    unknown name gets one line naming the options and what to add."""
+    import shutil
+
+    from lfdkit.config import compose, compose_checked, config_dir
+    from lfdkit.errors import ConfigError
+
+    named = tmp_path / "named.py"
+    named.write_text(SHORT_MEAN.format(name="tmp_named"))
+    config = compose(["experiment=quick", f"plugins=['{named}']", "learner=tmp_named"])
+    assert dict(config.learner) == {"name": "tmp_named", "n_points": 50}
+    result = Pipeline.from_config(config).run()
+    assert result.trajectories["generated"].shape[0] == 50
+
+    listed = tmp_path / "listed.py"
+    listed.write_text(SHORT_MEAN.format(name="tmp_listed"))
+    conf = tmp_path / "conf"
+    shutil.copytree(config_dir(), conf)
+    main = (conf / "config.yaml").read_text()
+    assert "\nplugins: []\n" in main
+    (conf / "config.yaml").write_text(main.replace("\nplugins: []\n", f"\nplugins: ['{listed}']\n"))
+    monkeypatch.setenv("LFDKIT_CONFIG_DIR", str(conf))
+    assert "tmp_listed" not in LEARNERS
+    config = compose(["experiment=quick", "learner=tmp_listed", "learner.n_points=60"])
+    assert dict(config.learner) == {"name": "tmp_listed", "n_points": 60}
+
+    with pytest.raises(ConfigError) as caught:
+        compose_checked(["experiment=quick", "learner=tmp_nowhere"])
+    message = str(caught.value)
+    assert "\n" not in message and "Could not find 'learner/tmp_nowhere'" in message
+    assert "'tmp_listed'" in message and "'mean'" in message  # the registered options
+    assert "@LEARNERS.register('tmp_nowhere')" in message and "plugins=[" in message
+
+
 def test_broken_plugin_is_reported_by_name(tmp_path: Path) -> None:
     broken = tmp_path / "broken.py"
     broken.write_text("import not_a_module_anywhere\n")

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 import yaml
 
-from lfdkit.config import PIPELINE_KEYS, config_dir
+from lfdkit.config import compose, config_dir, to_plain
 from lfdkit.errors import CheckpointError, ConfigError, DataError
 from lfdkit.learners.gan import GanLearner, training
 from lfdkit.learners.gan.config import GanConfig
@@ -42,8 +42,8 @@ def fitted(sevens: DemoSet) -> GanLearner:
 
 
 def test_config_file_lists_every_parameter() -> None:
-    node = yaml.safe_load((config_dir() / "learner" / "gan.yaml").read_text())
-    node.pop("name"), node.pop("checkpoint"), node.pop("resume")
+    node = to_plain(compose(["learner=gan"]).learner)
+    node.pop("name")
     learner = LEARNERS.build("gan", node)
     assert learner.params == node
 
@@ -218,8 +218,7 @@ def test_gan_paper_composes_to_the_papers_hyper_parameters(cfg) -> None:
     }  # fmt: skip
     assert {key: learner[key] for key in expected} == expected
     assert learner.name == "gan" and learner.alpha_jerk > 0
-    skip = {"name", *PIPELINE_KEYS["learner"]}
-    built = LEARNERS.build("gan", {k: v for k, v in learner.items() if k not in skip})
+    built = LEARNERS.build("gan", {k: v for k, v in learner.items() if k != "name"})
     assert built.config.steps_per_epoch == 5  # the one named fix to the schedule
 
 
@@ -300,16 +299,16 @@ def test_pipeline_logs_plots_saves_and_reloads(cfg, tmp_path: Path) -> None:
 
     again_dir = tmp_path / "again"
     reloaded = Pipeline.from_config(
-        cfg("experiment=gan_fast", "metrics=[dtw]", f"learner.checkpoint={run_dir / 'learner'}"),
+        cfg("experiment=gan_fast", "metrics=[dtw]", f"checkpoint.load={run_dir / 'learner'}"),
         again_dir,
     ).run()
     np.testing.assert_array_equal(
         reloaded.trajectories["generated"], result.trajectories["generated"]
     )
     assert not (again_dir / "gan_training.csv").exists()  # loaded, not trained
-    # The run dir itself names its learner (as learner.resume=RUN_DIR does).
+    # The run dir itself names its learner (as checkpoint.resume=RUN_DIR does).
     from_run = Pipeline.from_config(
-        cfg("experiment=gan_fast", "metrics=[dtw]", f"learner.checkpoint={run_dir}"),
+        cfg("experiment=gan_fast", "metrics=[dtw]", f"checkpoint.load={run_dir}"),
         tmp_path / "from_run",
     ).run()
     np.testing.assert_array_equal(

@@ -50,7 +50,7 @@ def test_run_dir_rebuilds_the_pipeline_without_data(cfg, tmp_path: Path) -> None
 def test_checkpoint_skips_training(cfg, tmp_path: Path) -> None:
     first = Pipeline.from_config(cfg("dataset.shape=A"), tmp_path / "a").run()
     loaded = Pipeline.from_config(
-        cfg("dataset.shape=A", f"learner.checkpoint={tmp_path / 'a' / 'learner'}"), tmp_path / "b"
+        cfg("dataset.shape=A", f"checkpoint.load={tmp_path / 'a' / 'learner'}"), tmp_path / "b"
     ).run()
     np.testing.assert_allclose(loaded.trajectories["generated"], first.trajectories["generated"])
 

@@ -1,7 +1,7 @@
 """Fault: GAN checkpoints that are truncated, garbage, or from another config.
 
-Both kinds: the finished learner (``<run>/learner/``, loaded with ``learner.checkpoint=``) and
-the training checkpoint (``<run>/checkpoint/last.pt``, continued with ``learner.resume=``).
+Both kinds: the finished learner (``<run>/learner/``, loaded with ``checkpoint.load=``) and
+the training checkpoint (``<run>/checkpoint/last.pt``, continued with ``checkpoint.resume=``).
 Each must stop with a CheckpointError that names the file and what differs.
 """
 
@@ -44,11 +44,11 @@ def _truncate(path: Path, keep: float = 0.5) -> None:
 
 
 def _resume(run_dir: Path, *overrides: str) -> None:
-    Pipeline.from_config(compose([*BASE, *overrides, f"learner.resume={run_dir}"])).fit()
+    Pipeline.from_config(compose([*BASE, *overrides, f"checkpoint.resume={run_dir}"])).fit()
 
 
 def _load(learner_dir: Path, *overrides: str) -> None:
-    Pipeline.from_config(compose([*BASE, *overrides, f"learner.checkpoint={learner_dir}"])).fit()
+    Pipeline.from_config(compose([*BASE, *overrides, f"checkpoint.load={learner_dir}"])).fit()
 
 
 @pytest.mark.parametrize("damage", ["truncated", "empty", "text"])

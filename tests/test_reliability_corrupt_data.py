@@ -369,7 +369,7 @@ CHECKPOINT_FAULTS = {
     "arrays missing": (lambda d, f: (d / f).unlink(), r"{arrays} is missing; the folder is"),
     "learner.json missing": (
         lambda d, f: (d / "learner.json").unlink(),
-        r"{meta} is missing; point learner.checkpoint",
+        r"{meta} is missing; point checkpoint.load",
     ),
     "an array missing": (
         lambda d, f: drop_first_array(d / f),
@@ -428,7 +428,7 @@ def test_a_checkpoint_of_other_dimensions_is_refused_by_the_pipeline(cfg, tmp_pa
     trained = Pipeline.from_config(cfg(*quick)).fit()
     trained.model.save(tmp_path / "learner")
     in_3d = cfg(
-        *quick, "dataset.as_3d=true", "preprocess=none", f"learner.checkpoint={tmp_path}/learner"
+        *quick, "dataset.as_3d=true", "preprocess=none", f"checkpoint.load={tmp_path}/learner"
     )
     with pytest.raises(CheckpointError, match=r"2-D .* 3-D") as info:
         Pipeline.from_config(in_3d).fit()

@@ -70,7 +70,7 @@ def test_sigterm_saves_checkpoint_and_partial_report_then_resume_matches(
     _, stderr = job.communicate(timeout=120)
     assert job.returncode == 128 + signal.SIGTERM, stderr
     assert "lfdkit: interrupted: GAN training interrupted by SIGTERM" in stderr
-    assert "resume with: lfdkit " in stderr and "learner.resume=" in stderr
+    assert "resume with: lfdkit " in stderr and "checkpoint.resume=" in stderr
 
     run_dir = checkpoint.parent.parent
     metrics = json.loads((run_dir / "metrics.json").read_text())
@@ -83,11 +83,11 @@ def test_sigterm_saves_checkpoint_and_partial_report_then_resume_matches(
     assert not (run_dir / "trajectories.npz").exists()  # nothing presented as a result
     with pytest.raises(DataError, match="was interrupted"):
         report.read(run_dir)
-    with pytest.raises(CheckpointError, match="learner.resume="):
+    with pytest.raises(CheckpointError, match="checkpoint.resume="):
         Pipeline.from_run_dir(run_dir)
 
-    # learner.resume=true finds that run (the newest interrupted one of this config).
-    resumed = start_cli([*OVERRIDES, "learner.resume=true"], tmp_path)
+    # checkpoint.resume=true finds that run (the newest interrupted one of this config).
+    resumed = start_cli([*OVERRIDES, "checkpoint.resume=true"], tmp_path)
     _, stderr = resumed.communicate(timeout=300)
     assert resumed.returncode == 0, stderr
     (new_dir,) = [
@@ -99,8 +99,8 @@ def test_sigterm_saves_checkpoint_and_partial_report_then_resume_matches(
     assert new_metrics["learner"]["epochs"] == 300
     np.testing.assert_allclose(trajectories["generated"], uninterrupted["generated"], atol=1e-6)
 
-    # That run has been resumed: learner.resume=true does not pick it again.
-    again = start_cli([*OVERRIDES, "learner.resume=true"], tmp_path)
+    # That run has been resumed: checkpoint.resume=true does not pick it again.
+    again = start_cli([*OVERRIDES, "checkpoint.resume=true"], tmp_path)
     _, stderr = again.communicate(timeout=300)
     assert again.returncode == 2 and "found no interrupted run of this config" in stderr
 
@@ -131,19 +131,19 @@ def test_ctrl_c_in_process_then_resume_from_checkpoint_path(
     assert report.status(out) == "incomplete"
     assert signal.getsignal(signal.SIGINT) is handler_before  # handler restored
 
-    resumed = Pipeline.from_config(compose([*OVERRIDES, f"learner.resume={checkpoint}"]))
+    resumed = Pipeline.from_config(compose([*OVERRIDES, f"checkpoint.resume={checkpoint}"]))
     result = resumed.run(tmp_path / "resumed")
     np.testing.assert_allclose(
         result.trajectories["generated"], uninterrupted["generated"], atol=1e-6
     )
     # A finished checkpoint resumed again trains nothing and ends at the same place.
-    again = Pipeline.from_config(compose([*OVERRIDES, f"learner.resume={tmp_path / 'resumed'}"]))
+    again = Pipeline.from_config(compose([*OVERRIDES, f"checkpoint.resume={tmp_path / 'resumed'}"]))
     np.testing.assert_allclose(
         again.run().trajectories["generated"], uninterrupted["generated"], atol=1e-6
     )
     # A field marked resumable may change (it exited 2 on temperature when the allow-lists
     # were written twice and disagreed); another may not.
-    finished = f"learner.resume={tmp_path / 'resumed'}"
+    finished = f"checkpoint.resume={tmp_path / 'resumed'}"
     Pipeline.from_config(compose([*OVERRIDES, "learner.temperature=0.5", finished])).run()
     with pytest.raises(CheckpointError, match="other learner settings"):
         Pipeline.from_config(compose([*OVERRIDES, "learner.lr=0.01", finished])).run()
@@ -190,7 +190,9 @@ def test_sigkill_leaves_only_whole_files_and_resume_completes(
     assert all(1 <= epoch < 300 for epoch in epochs_seen)
 
     last = tmp_path / "kill-2" / checkpoint.relative_to(tmp_path / "kills" / "outputs")
-    resumed = Pipeline.from_config(compose([*OVERRIDES, f"learner.resume={last.parent}/killed.pt"]))
+    resumed = Pipeline.from_config(
+        compose([*OVERRIDES, f"checkpoint.resume={last.parent}/killed.pt"])
+    )
     result = resumed.run(tmp_path / "resumed")
     assert result.metrics["learner"]["resumed"]["epoch"] == epochs_seen[1]
     np.testing.assert_allclose(
@@ -223,13 +225,13 @@ def test_a_crash_while_writing_keeps_the_previous_checkpoint(
 def test_resume_finds_nothing_or_the_wrong_learner(tmp_path: Path, monkeypatch) -> None:
     monkeypatch.chdir(tmp_path)
     with pytest.raises(ConfigError, match="found no interrupted run of this config"):
-        Pipeline.from_config(compose([*OVERRIDES, "learner.resume=true"])).run()
+        Pipeline.from_config(compose([*OVERRIDES, "checkpoint.resume=true"])).run()
     with pytest.raises(ConfigError, match="cannot resume"):
-        Pipeline.from_config(compose(["+learner.resume=true"])).run()
+        Pipeline.from_config(compose(["checkpoint.resume=true"])).run()
     with pytest.raises(ConfigError, match="set only one"):
-        Pipeline.from_config(compose([*OVERRIDES, "learner.resume=true", "learner.checkpoint=x"]))
+        Pipeline.from_config(compose([*OVERRIDES, "checkpoint.resume=true", "checkpoint.load=x"]))
     with pytest.raises(CheckpointError, match="no GAN training checkpoint at"):
-        Pipeline.from_config(compose([*OVERRIDES, f"learner.resume={tmp_path}"])).run()
+        Pipeline.from_config(compose([*OVERRIDES, f"checkpoint.resume={tmp_path}"])).run()
 
 
 def test_summary_lists_an_interrupted_job_as_failed(tmp_path: Path) -> None:
@@ -352,7 +354,7 @@ def test_the_printed_resume_command_survives_the_shell(monkeypatch: pytest.Monke
 
     from lfdkit import cli
 
-    task = ["dataset.shape=[7,A]", "dataset.units=my mm", "learner.resume=old"]
+    task = ["dataset.shape=[7,A]", "dataset.units=my mm", "checkpoint.resume=old"]
     monkeypatch.setattr(
         HydraConfig, "get", lambda: SimpleNamespace(overrides=SimpleNamespace(task=task))
     )
@@ -364,7 +366,7 @@ def test_the_printed_resume_command_survives_the_shell(monkeypatch: pytest.Monke
     assert words[:3] == ["lfdkit", "dataset.shape=[7,A]", "dataset.units=my mm"]
     # the run dir is quoted for Hydra's grammar too: its comma makes no sweep, its quote no error
     parser = OverridesParser.create()
-    for word, key in zip(words[3:], ["learner.resume", "hydra.run.dir"], strict=True):
+    for word, key in zip(words[3:], ["checkpoint.resume", "hydra.run.dir"], strict=True):
         parsed = parser.parse_override(word)
         assert parsed.get_key_element() == key and not parsed.is_sweep_override()
         assert parsed.value() == str(out)

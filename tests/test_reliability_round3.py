@@ -1012,7 +1012,7 @@ def test_a_printed_resume_command_reads_back_as_its_run_dir(run_dir: str) -> Non
 
     from lfdkit.config import override
 
-    words = shlex.split(shlex.join(["lfdkit", override("learner.resume", run_dir)]))
+    words = shlex.split(shlex.join(["lfdkit", override("checkpoint.resume", run_dir)]))
     parsed = OverridesParser.create().parse_override(words[1])
     assert not parsed.is_sweep_override()
     value = OmegaConf.to_container(OmegaConf.create({"v": parsed.value()}), resolve=True)["v"]

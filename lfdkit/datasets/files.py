@@ -435,7 +435,7 @@ def _same_files(files: list[Path]) -> list[tuple[Path, str]]:
 
 @dataclass(frozen=True)
 class FilesConfig(Config):
-    path: str = param("", "the folder of demonstration files (searched recursively)")
+    path: str = param(doc="the folder of demonstration files (searched recursively)")
     units: str = param("unit", "unit of the positions, carried into the report")
     rate_hz: float = param(100.0, "sample rate of files without time stamps", gt=0)
     label: str | None = param(None, "label of files that give none")

@@ -232,7 +232,8 @@ def vary(
 class HandwritingConfig(Config):
     shape: str | int | list[str | int] = param(
         "7",
-        "a character ('7', 'A'), a class drawn in several styles ('A_two_styles'), or a list "
+        "a character (digits 0-9, letters A C G L N S X Z, A_from_right), a class drawn in "
+        "several styles ('A_two_styles': an A begun at either foot, alternating), or a list "
         "of them (several classes)",
     )
     n_demos: int = param(7, "demonstrations per character", ge=1)
@@ -240,7 +241,11 @@ class HandwritingConfig(Config):
     size_mm: float = param(40.0, "character height", ge=1e-6, le=1e9, expected="in [1e-6, 1e9]")
     duration_s: float = param(2.0, "mean duration of one demonstration", gt=0)
     variation: float = param(1.0, "scale of the human-like variation (0: identical copies)", ge=0)
-    as_3d: bool = param(False, "3D recordings in a tilted plane, with sensor noise and spikes")
+    as_3d: bool = param(
+        False,
+        "3D recordings in a tilted plane, with sensor noise and spikes (clean them with "
+        "preprocess=robot3d; dataset=handwriting_3d is the preset)",
+    )
     plane_tilt_deg: list[float] = param(
         (25.0, -15.0), "rotation of the drawing plane about x and about y"
     )

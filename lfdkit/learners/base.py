@@ -97,7 +97,7 @@ class Learner(Plugin, ABC):
         """
         raise ConfigError(
             f"learner '{self.registry_name}' fits in one step and cannot resume; drop "
-            "learner.resume"
+            "checkpoint.resume"
         )
 
     def check_compatible(self, params: dict[str, Any], path: Path) -> None:

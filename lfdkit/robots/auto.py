@@ -2,7 +2,7 @@
 
 The default run uses it, so ``lfdkit`` works on a machine without the ``sim`` extra and says
 in one log line which robot ran. It takes the ``ur5e`` robot's parameters
-(``conf/robot/auto.yaml`` includes ``ur5e.yaml``); the kinematic robot uses those it shares.
+(its ``AutoConfig`` is ``Ur5eConfig``); the kinematic robot uses those it shares.
 """
 
 from __future__ import annotations

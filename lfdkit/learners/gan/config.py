@@ -1,5 +1,5 @@
-"""The ``gan`` learner's parameters (``conf/learner/gan.yaml``): one field per parameter, with
-its default, type, range and meaning. Training and the learner read them from here."""
+"""The ``gan`` learner's parameters: one field per parameter, with its default, type, range and
+meaning. The ``learner=gan`` option is made from it; training and the learner read them here."""
 
 from __future__ import annotations
 
@@ -34,7 +34,10 @@ class GanConfig(Config):
         5, "batches per epoch (null: training-set size / batch_size)", ge=1
     )
     lr: float = param(
-        1e-3, "Adam learning rate of the generator (and of the discriminator by default)", gt=0
+        1e-3,
+        "Adam learning rate of the generator (and of the discriminator by default; the paper: "
+        "1e-4, learner=gan_paper)",
+        gt=0,
     )
     alpha_adversarial: float = param(
         1.0, "weight a1 of the adversarial term of the generator's loss", ge=0
@@ -43,7 +46,7 @@ class GanConfig(Config):
     alpha_jerk: float = param(
         1e-8,
         "weight a3 of the mean squared jerk (third derivative in normalised time, positions "
-        "in the learner's normalised units)",
+        "in the learner's normalised units; about 1e5 for a smooth letter)",
         ge=0,
     )
     alpha_reconstruction: float = param(

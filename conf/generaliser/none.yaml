@@ -1,2 +1,0 @@
-# No generalisation stage.
-name: none

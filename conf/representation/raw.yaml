@@ -1,2 +1,0 @@
-# Demonstrations passed to the learner as they are (no augmentation).
-name: raw

@@ -1,2 +1,0 @@
-# No robot: nothing is executed.
-name: none
