@@ -55,6 +55,24 @@ def test_checkpoint_skips_training(cfg, tmp_path: Path) -> None:
     np.testing.assert_allclose(loaded.trajectories["generated"], first.trajectories["generated"])
 
 
+def test_a_run_dir_from_before_the_checkpoint_node_loads(cfg, tmp_path: Path) -> None:
+    """A run dir written when ``checkpoint`` and ``resume`` were learner keys loads as it did:
+    they move into the ``checkpoint:`` node, and the learner is not given them."""
+    import yaml
+
+    first = Pipeline.from_config(cfg("dataset.shape=A"), tmp_path).run()
+    config_file = tmp_path / "config.yaml"
+    written = yaml.safe_load(config_file.read_text())
+    assert written.pop("checkpoint") == {"load": None, "resume": False}
+    written["learner"].update(checkpoint=None, resume=False)
+    config_file.write_text(yaml.safe_dump(written, sort_keys=False))
+    again = Pipeline.from_run_dir(tmp_path)
+    assert again.checkpoint == str(tmp_path / "learner") and again.resume is False
+    assert again.cfg["learner"] == {"name": "mean", "n_points": None}
+    generated = again.generate("A").positions
+    np.testing.assert_allclose(generated, first.trajectories["generated"], atol=1e-9)
+
+
 def test_held_out_split_and_multi_class(cfg) -> None:
     result = Pipeline.from_config(
         cfg("dataset=lasa", "dataset.shape=[Angle,GShape]", "split.n_test=2", "label=GShape")
