@@ -10,7 +10,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from lfdkit.errors import ConfigError
+from lfdkit.errors import ConfigError, PluginError, one_line
 from lfdkit.registry import RESERVED_KEYS
 
 #: Config groups whose options are registered plugins (option == ``name:`` == registry name,
@@ -110,8 +110,17 @@ def store_plugin_options() -> None:
 
     store = ConfigStore.instance()
     for group in PLUGIN_GROUPS:
-        for name in registry_of_group(group).names():
-            store.store(group=group, name=name, node=option_node(group, name))
+        registry = registry_of_group(group)
+        for name in registry.names():
+            node = option_node(group, name)
+            try:
+                store.store(group=group, name=name, node=node)
+            except Exception as err:  # a default OmegaConf cannot hold (a Path, an object)
+                raise PluginError(
+                    f"{registry.kind} '{name}': its defaults {node} cannot make the config "
+                    f"option {group}={name} ({type(err).__name__}: {one_line(err)}); give its "
+                    "config fields YAML values (numbers, strings, booleans, lists, null)"
+                ) from err
 
 
 def override_plugins(overrides: Sequence[str]) -> list[str]:

@@ -142,3 +142,28 @@ def test_a_default_is_written_once(cfg) -> None:
     finally:
         gan.Config = GanConfig
     assert cfg("learner=gan").learner.patience == 20
+
+
+def test_a_default_no_config_can_hold_names_the_plugin(cfg) -> None:
+    """A default OmegaConf cannot hold (an object) stops composing with one line naming the
+    plugin and the option, not a traceback from Hydra."""
+    from dataclasses import dataclass
+
+    from lfdkit.errors import PluginError
+    from lfdkit.learners.mean import MeanLearner
+    from lfdkit.schema import Config, param
+
+    @dataclass(frozen=True)
+    class ObjectConfig(Config):
+        thing: object = param(object(), "an object, which no YAML holds")
+
+    @LEARNERS.register("tmp_object_default", ObjectConfig)
+    class ObjectLearner(MeanLearner):
+        config: ObjectConfig
+
+    try:
+        with pytest.raises(PluginError, match=r"learner 'tmp_object_default'.*learner=tmp_object"):
+            cfg()
+    finally:
+        del LEARNERS._entries["tmp_object_default"]
+    assert cfg().learner.name == "mean"
