@@ -156,7 +156,7 @@ class Pipeline:
                 "their code. If you trust whoever wrote this run dir, load it with "
                 "Pipeline.from_run_dir(..., trust_plugins=True)"
             )
-        cfg["checkpoint"] = {**(cfg.get("checkpoint") or {}), "load": str(run_dir / LEARNER_DIR)}
+        cfg["checkpoint"] = {"load": str(run_dir / LEARNER_DIR), "resume": False}
         try:
             pipeline = cls(cfg)
         except ConfigError as err:
