@@ -65,6 +65,7 @@ def test_two_job_multirun(tmp_path: Path) -> None:
         (["generaliser=none", "task.start=[0,0]", "task.goal=[1,1]"], "generaliser=none ignores"),
         (["timing_repeats=abc"], "timing_repeats = 'abc' should be an integer in [1, 10000]"),
         (["dataset=files"], "Missing mandatory value: path"),
+        (["learner.resume=true"], "learner.resume is now checkpoint.resume"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(tmp_path: Path, args: list[str], match: str) -> None:

@@ -167,3 +167,15 @@ def test_a_default_no_config_can_hold_names_the_plugin(cfg) -> None:
     finally:
         del LEARNERS._entries["tmp_object_default"]
     assert cfg().learner.name == "mean"
+
+
+@pytest.mark.parametrize(
+    "old,new", [("learner.checkpoint", "checkpoint.load"), ("learner.resume", "checkpoint.resume")]
+)
+def test_the_moved_checkpoint_keys_name_their_new_spelling(old: str, new: str) -> None:
+    from lfdkit.config import compose, compose_checked
+    from lfdkit.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=rf"^{old} is now {new}: give {new}=\.\.\.$"):
+        compose_checked(["experiment=quick", f"{old}=x"])
+    assert compose(["experiment=quick", f"{new}=x"]).checkpoint[new.split(".")[1]] == "x"
