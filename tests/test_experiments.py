@@ -65,15 +65,17 @@ def test_table1_pipeline_trains_on_noise_and_scores_on_clean_test_demos(cfg) -> 
 
 @pytest.mark.parametrize("experiment", ["table1", "table2"])
 def test_experiment_sweeps_name_existing_options(experiment: str) -> None:
+    from lfdkit.config import group_options, prepare_options
+
     conf = Path(__file__).resolve().parents[1] / "conf"
     node = yaml.safe_load((conf / "experiment" / f"{experiment}.yaml").read_text())
     params = node["hydra"]["sweeper"]["params"]
     group = "learner" if experiment == "table1" else "generaliser"
     options = params[group].split(",")
     assert {"dmp", "promp"} <= set(options)
-    for option in options:
-        if option != "gan":  # the GAN's config arrives with its learner
-            assert (conf / group / f"{option}.yaml").is_file(), option
+    prepare_options()
+    for option in options:  # a registered plugin or a preset in conf/<group>/
+        assert option in group_options(group), option
     assert "summary" in node  # the default hydra/callbacks=lfdkit writes it
 
 
