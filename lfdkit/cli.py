@@ -290,6 +290,31 @@ _VALUE_FLAGS = (
 )
 
 
+#: Hydra's flags that choose what it does, of which one at most may be given.
+_MODES = {
+    "-m": "--multirun",
+    "--multirun": "--multirun",
+    "-c": "--cfg",
+    "--cfg": "--cfg",
+    "-i": "--info",
+    "--info": "--info",
+    "-r": "--run",
+    "--run": "--run",
+    "-sc": "--shell-completion",
+    "--shell-completion": "--shell-completion",
+}
+
+
+def _check_modes(argv: list[str]) -> None:
+    """At most one of Hydra's mode flags (Hydra would raise with a traceback)."""
+    given = list(dict.fromkeys(_MODES[word] for word in argv if word in _MODES))
+    if len(given) > 1:
+        raise ConfigError(
+            f"give one of {', '.join(given)} at a time (e.g. lfdkit --cfg job OVERRIDES shows "
+            "the config of a run; lfdkit -m OVERRIDES runs the sweep)"
+        )
+
+
 def _check_words(argv: list[str]) -> None:
     """A word that is neither a sub-command, an override, a flag nor a flag's value is a typo
     (Hydra would answer with its override grammar)."""
@@ -379,6 +404,7 @@ def _main(argv: list[str]) -> int | None:
 
     try:
         folder = config_dir()
+        _check_modes(argv)
         _check_words(argv)
         prepare_options(argv)  # the plugins' options, which Hydra composes from
         overrides = _first_of_each_sweep(argv)

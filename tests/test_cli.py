@@ -128,3 +128,28 @@ def test_the_last_line_names_the_re_planning_numbers() -> None:
     line = headline(metrics)
     assert "re-planning (affine) final_goal_error_mm=0.25 replan_ms_p99=0.5" in line
     assert "re-planning" not in headline({**metrics, "robot": {"tracking_rms_mm": 0.1}})
+
+
+def test_two_hydra_modes_are_one_line(tmp_path: Path) -> None:
+    done = run_cli(["-m", "--cfg", "job"], tmp_path)
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [
+        "lfdkit: error: give one of --multirun, --cfg at a time (e.g. lfdkit --cfg job "
+        "OVERRIDES shows the config of a run; lfdkit -m OVERRIDES runs the sweep)"
+    ]
+
+
+def test_one_progress_override_holds_for_a_sweep_over_every_learner() -> None:
+    """``lfdkit -m experiment=table1 learner.progress=false`` composes for every learner the
+    sweep names (the per-class learners once had no such parameter)."""
+    import yaml
+
+    from lfdkit import compose
+    from lfdkit.config import config_dir
+
+    table1 = yaml.safe_load((config_dir() / "experiment" / "table1.yaml").read_text())
+    learners = table1["hydra"]["sweeper"]["params"]["learner"].split(",")
+    assert {"gan", "mean", "dmp", "promp", "gmr"} <= set(learners)
+    for learner in learners:
+        cfg = compose(["experiment=table1", f"learner={learner}", "learner.progress=false"])
+        assert cfg.learner.progress is False, learner

@@ -138,7 +138,8 @@ def test_ctrl_c_in_process_then_resume_from_checkpoint_path(
     )
     # The resumed run dir loads like any finished one (its config names what it resumed).
     loaded = Pipeline.from_run_dir(tmp_path / "resumed")
-    assert loaded.resume is False and loaded.checkpoint == str(tmp_path / "resumed" / "learner")
+    assert loaded.stages.resume is False
+    assert loaded.stages.checkpoint == str(tmp_path / "resumed" / "learner")
     # A finished checkpoint resumed again trains nothing and ends at the same place.
     again = Pipeline.from_config(compose([*OVERRIDES, f"checkpoint.resume={tmp_path / 'resumed'}"]))
     np.testing.assert_allclose(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -10,7 +11,21 @@ import numpy as np
 
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.plugin import Plugin
+from lfdkit.schema import Config, param
 from lfdkit.types import Demonstration, DemoSet
+
+
+@dataclass(frozen=True)
+class LearnerConfig(Config):
+    """What every built-in learner takes, so that one override holds for a sweep over
+    learners (``lfdkit -m experiment=table1 learner.progress=false``)."""
+
+    progress: bool = param(
+        True,
+        "show a progress bar while fitting (the GAN's epochs, a per-class learner's classes), "
+        "on a terminal once fitting has taken 2 s",
+        resumable=True,
+    )
 
 
 class Learner(Plugin, ABC):

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from lfdkit.learners.base import LearnerConfig
 from lfdkit.learners.per_label import PerLabelLearner
 from lfdkit.primitives import LIBRARY, DmpConfig, dmp_rollout, dmp_weights
 from lfdkit.registry import LEARNERS
@@ -19,7 +20,7 @@ from lfdkit.types import DemoSet
 
 
 @dataclass(frozen=True)
-class DmpLearnerConfig(DmpConfig):
+class DmpLearnerConfig(DmpConfig, LearnerConfig):
     pass
 
 

@@ -18,9 +18,10 @@ from typing import Any
 import numpy as np
 
 from lfdkit.errors import ConfigError
+from lfdkit.learners.base import LearnerConfig
 from lfdkit.learners.per_label import PerLabelLearner
 from lfdkit.registry import LEARNERS
-from lfdkit.schema import Config, param
+from lfdkit.schema import param
 from lfdkit.types import DemoSet
 
 
@@ -33,7 +34,7 @@ def _gmm_class() -> Any:
 
 
 @dataclass(frozen=True)
-class GmrConfig(Config):
+class GmrConfig(LearnerConfig):
     n_components: int = param(15, "Gaussians in the mixture", ge=1)
     max_samples_per_demo: int = param(
         250,

@@ -14,9 +14,10 @@ import numpy as np
 
 from lfdkit.budget import check_memory, trajectory_bytes
 from lfdkit.filters.resample import resample_demo
+from lfdkit.learners.base import LearnerConfig
 from lfdkit.learners.per_label import PerLabelLearner
 from lfdkit.registry import LEARNERS
-from lfdkit.schema import Config, param
+from lfdkit.schema import param
 from lfdkit.types import DemoSet
 
 
@@ -39,7 +40,7 @@ def linear_weights(
 
 
 @dataclass(frozen=True)
-class MeanConfig(Config):
+class MeanConfig(LearnerConfig):
     n_points: int | None = param(
         None, "samples of the learnt mean (null: those of each class's first demo)", ge=2
     )

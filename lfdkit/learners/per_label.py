@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from lfdkit.atomic import atomic_path, write_text
+from lfdkit.budget import progress
 from lfdkit.checkpoints import (
     META_FILE,
     RETRAIN,
@@ -68,7 +69,10 @@ class PerLabelLearner(Learner):
 
     def fit(self, demos: DemoSet) -> PerLabelLearner:
         states = {}
-        for label in demos.labels:
+        labels: Any = demos.labels
+        if getattr(self.config, "progress", False) and len(labels) > 1:
+            labels = progress(labels, len(labels), self.registry_name, "class")
+        for label in labels:
             chosen = demos.with_label(label)
             state = self._fit_label(chosen)
             state["duration"] = np.mean([d.times[-1] - d.times[0] for d in chosen])

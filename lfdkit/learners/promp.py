@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from lfdkit.errors import DataError
+from lfdkit.learners.base import LearnerConfig
 from lfdkit.learners.per_label import PerLabelLearner
 from lfdkit.primitives import (
     LIBRARY,
@@ -27,7 +28,7 @@ from lfdkit.types import DemoSet
 
 
 @dataclass(frozen=True)
-class PrompLearnerConfig(PrompConfig):
+class PrompLearnerConfig(PrompConfig, LearnerConfig):
     pass
 
 

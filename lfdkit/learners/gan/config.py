@@ -7,11 +7,12 @@ from dataclasses import dataclass
 from typing import Literal
 
 from lfdkit.budget import check_memory, gan_training_bytes
-from lfdkit.schema import Config, param
+from lfdkit.learners.base import LearnerConfig
+from lfdkit.schema import param
 
 
 @dataclass(frozen=True)
-class GanConfig(Config):
+class GanConfig(LearnerConfig):
     n_points: int = param(
         32,
         "samples of the trajectories the networks see and produce (the demonstrations are "
