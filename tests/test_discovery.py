@@ -96,7 +96,7 @@ def test_a_registered_learner_is_selected_by_name_without_yaml(tmp_path: Path, m
     named = tmp_path / "named.py"
     named.write_text(SHORT_MEAN.format(name="tmp_named"))
     config = compose(["experiment=quick", f"plugins=['{named}']", "learner=tmp_named"])
-    assert dict(config.learner) == {"name": "tmp_named", "n_points": 50}
+    assert dict(config.learner) == {"name": "tmp_named", "progress": True, "n_points": 50}
     result = Pipeline.from_config(config).run()
     assert result.trajectories["generated"].shape[0] == 50
 
@@ -110,7 +110,7 @@ def test_a_registered_learner_is_selected_by_name_without_yaml(tmp_path: Path, m
     monkeypatch.setenv("LFDKIT_CONFIG_DIR", str(conf))
     assert "tmp_listed" not in LEARNERS
     config = compose(["experiment=quick", "learner=tmp_listed", "learner.n_points=60"])
-    assert dict(config.learner) == {"name": "tmp_listed", "n_points": 60}
+    assert dict(config.learner) == {"name": "tmp_listed", "progress": True, "n_points": 60}
 
     with pytest.raises(ConfigError) as caught:
         compose_checked(["experiment=quick", "learner=tmp_nowhere"])

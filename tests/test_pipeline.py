@@ -68,7 +68,7 @@ def test_a_run_dir_from_before_the_checkpoint_node_loads(cfg, tmp_path: Path) ->
     config_file.write_text(yaml.safe_dump(written, sort_keys=False))
     again = Pipeline.from_run_dir(tmp_path)
     assert again.stages.checkpoint == str(tmp_path / "learner") and again.stages.resume is False
-    assert again.cfg["learner"] == {"name": "mean", "n_points": None}
+    assert again.cfg["learner"] == {"name": "mean", "progress": True, "n_points": None}
     generated = again.generate("A").positions
     np.testing.assert_allclose(generated, first.trajectories["generated"], atol=1e-9)
 
