@@ -13,7 +13,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Generic, TypeVar
+from typing import Any
 
 import numpy as np
 
@@ -29,7 +29,7 @@ from lfdkit.generalisers.base import Generaliser
 from lfdkit.interrupt import RunInterrupted
 from lfdkit.learners.base import Learner
 from lfdkit.metrics.base import Metric
-from lfdkit.plugin import Plugin
+from lfdkit.plugin import Forward, Plugin
 from lfdkit.reading import read_yaml
 from lfdkit.registry import METRICS
 from lfdkit.representations.base import Representation
@@ -46,7 +46,6 @@ from lfdkit.task import Task, resolve_task
 from lfdkit.types import Demonstration, DemoSet
 
 log = logging.getLogger(__name__)
-T = TypeVar("T")
 
 
 #: Samples of a learner that draws them (``Learner.draws_samples``) kept in the report
@@ -144,21 +143,6 @@ def read_run_config(run_dir: Path) -> dict[str, Any]:
     return cfg
 
 
-class _Stage(Generic[T]):
-    """A :class:`~lfdkit.stages.Stages` field read through the pipeline that holds them."""
-
-    def __set_name__(self, owner: type, name: str) -> None:
-        self.name = name
-
-    def __get__(self, pipeline: Any, owner: type | None = None) -> T:
-        if pipeline is None:  # read on the class (help(), documentation tools)
-            return self  # type: ignore[return-value]
-        return getattr(pipeline.stages, self.name)
-
-    def __set__(self, pipeline: Any, value: T) -> None:
-        setattr(pipeline.stages, self.name, value)
-
-
 class Pipeline:
     """A configured run. ``cfg`` is the composed config (DictConfig or plain dict)."""
 
@@ -183,15 +167,15 @@ class Pipeline:
 
     # The stages, read (and the learner set) through the pipeline: ``pipeline.chain`` is
     # ``pipeline.stages.chain``.
-    dataset: _Stage[Dataset] = _Stage()
-    chain: _Stage[FilterChain] = _Stage()
-    representation: _Stage[Representation] = _Stage()
-    learner_cls: _Stage[type[Learner]] = _Stage()
+    dataset: Forward[Dataset] = Forward("stages", settable=True)
+    chain: Forward[FilterChain] = Forward("stages", settable=True)
+    representation: Forward[Representation] = Forward("stages", settable=True)
+    learner_cls: Forward[type[Learner]] = Forward("stages", settable=True)
     #: The learner: built from the config, or loaded by :meth:`fit` / :meth:`from_run_dir`.
-    learner: _Stage[Learner | None] = _Stage()
-    generaliser: _Stage[Generaliser] = _Stage()
-    robot: _Stage[Robot] = _Stage()
-    metrics: _Stage[dict[str, Metric]] = _Stage()
+    learner: Forward[Learner | None] = Forward("stages", settable=True)
+    generaliser: Forward[Generaliser] = Forward("stages", settable=True)
+    robot: Forward[Robot] = Forward("stages", settable=True)
+    metrics: Forward[dict[str, Metric]] = Forward("stages", settable=True)
 
     @classmethod
     def from_config(cls, cfg: Any, output_dir: Path | str | None = None) -> Pipeline:

@@ -14,12 +14,42 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, ClassVar, Self
+from typing import TYPE_CHECKING, Any, ClassVar, Generic, Self, TypeVar
 
 from lfdkit.schema import Config
 
 if TYPE_CHECKING:
     from lfdkit.pipeline import RunResult
+
+
+T = TypeVar("T")
+
+
+class Forward(Generic[T]):
+    """An attribute of an object the owner holds, read as the owner's own and typed:
+    ``max_speed: Forward[float] = Forward()`` reads ``self.config.max_speed`` (a plugin's
+    parameter its code uses often; change it with :meth:`Plugin.replace`), and
+    ``Forward("stages", settable=True)`` reads and writes ``self.stages.<name>`` (the
+    pipeline's stages)."""
+
+    def __init__(self, holder: str = "config", settable: bool = False) -> None:
+        self.holder, self.settable = holder, settable
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, obj: Any, owner: type | None = None) -> T:
+        if obj is None:  # read on the class (help(), documentation tools)
+            return self  # type: ignore[return-value]
+        return getattr(getattr(obj, self.holder), self.name)
+
+    def __set__(self, obj: Any, value: T) -> None:
+        if not self.settable:
+            raise AttributeError(
+                f"{type(obj).__name__}.{self.name} is a parameter: make a plugin with another "
+                f"value with .replace({self.name}=...)"
+            )
+        setattr(getattr(obj, self.holder), self.name, value)
 
 
 class Plugin:

@@ -145,19 +145,8 @@ def build_stages(cfg: dict[str, Any]) -> Stages:
     if not isinstance(c.get("objective") or "", str):
         raise ConfigError(f"objective = {c['objective']!r} should be a dotted metric name")
     figure_mode(c)  # report.figures: a bad value stops the run before anything loads
-    return Stages(
-        dataset=dataset,
-        chain=chain,
-        representation=representation,
-        learner_cls=learner_cls,
-        learner=learner,
-        generaliser=generaliser,
-        robot=robot,
-        metrics={name: METRICS.build(name) for name in metric_names},
-        seed=seed,
-        n_test=n_test,
-        timing_repeats=timing_repeats,
-        checkpoint=checkpoint,
-        resume=resume,
-        task=task,
+    metrics = {name: METRICS.build(name) for name in metric_names}
+    return Stages(  # in the order of its fields
+        *(dataset, chain, representation, learner_cls, learner, generaliser, robot, metrics),
+        *(seed, n_test, timing_repeats, checkpoint, resume, task),
     )

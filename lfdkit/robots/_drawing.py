@@ -24,6 +24,7 @@ import numpy as np
 
 from lfdkit.budget import check_simulated_time
 from lfdkit.errors import DataError
+from lfdkit.plugin import Forward
 from lfdkit.robots.base import Execution, Robot
 from lfdkit.schema import Config, param
 from lfdkit.timing import Timing, arc_length, interpolate, time_path
@@ -266,21 +267,10 @@ class DrawingRobot(Robot):
         c = self.config
         self.plane = DrawingPlane.from_config(c.origin, c.orientation_deg, c.scale)
 
-    @property
-    def max_speed(self) -> float:
-        return self.config.max_speed
-
-    @property
-    def max_acceleration(self) -> float:
-        return self.config.max_acceleration
-
-    @property
-    def timing(self) -> Timing:
-        return self.config.timing
-
-    @property
-    def control_freq(self) -> int:
-        return self.config.control_freq
+    max_speed: Forward[float] = Forward()
+    max_acceleration: Forward[float] = Forward()
+    timing: Forward[Timing] = Forward()
+    control_freq: Forward[int] = Forward()
 
     def in_dataset_units(self, world: np.ndarray) -> np.ndarray:
         """World positions ``(n, 3)`` m in plane coordinates, dataset units."""

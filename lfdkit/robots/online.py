@@ -27,6 +27,7 @@ from lfdkit.generalisers.replan import (
     Replanner,
     SimilarityReplanner,
 )
+from lfdkit.plugin import Forward
 from lfdkit.robots._drawing import DrawingConfig, DrawingRobot, compare_paths
 from lfdkit.robots.base import Execution
 from lfdkit.schema import param
@@ -285,18 +286,10 @@ class ReplanningRobot(DrawingRobot):
         super().__init__(*args, **params)
         self._goal_source: GoalSource | None = None
 
-    @property
-    def replan(self) -> Method:
-        return self.config.replan  # type: ignore[return-value]
-
-    @property
-    def predict_goal(self) -> bool:
-        return self.config.predict_goal
-
-    @property
-    def motion(self) -> GoalMotion:
-        """The scripted goal motion of the ``goal_*`` parameters."""
-        return self.config.motion
+    replan: Forward[Method] = Forward()
+    predict_goal: Forward[bool] = Forward()
+    #: The scripted goal motion of the ``goal_*`` parameters.
+    motion: Forward[GoalMotion] = Forward()
 
     def set_goal_source(self, source: GoalSource | None) -> None:
         """Follow ``source`` (``time_s -> (3,)`` world metres, or None to keep the goal) in
