@@ -594,6 +594,10 @@ class Pipeline:
                 "test": 0 if self.test is None else len(self.test),
             },
             "reproduction": score(self.metrics, generated.positions, references),
+            "metric_units": {
+                name: metric.unit_of(generated.units) if hasattr(metric, "unit_of") else ""
+                for name, metric in self.metrics.items()
+            },
             "generation_ms": generation_ms,
             "fit_seconds": self.fit_seconds,
             "preprocess": self.chain.report(),

@@ -288,3 +288,12 @@ def test_a_far_lasa_task_is_placed_where_the_arm_reaches_it(cfg, tmp_path: Path)
         fixed.validate()
     near = Pipeline.from_config(cfg("dataset=lasa", "generaliser=affine", "robot=kinematic"))
     assert near.validate().placement == {}  # a drawing that fits is left as configured
+
+
+def test_every_score_names_its_unit(cfg) -> None:
+    """``metric_units`` beside the scores: jerk's 1e8 is a mean squared third derivative."""
+    metrics = Pipeline.from_config(cfg()).run().metrics
+    units = metrics["metric_units"]
+    assert set(units) == set(metrics["reproduction"])
+    assert units["mse"] == "mm^2" and units["dtw"] == "mm" and units["dca"] == ""
+    assert units["jerk"].startswith("mm^2 per normalised time^6")

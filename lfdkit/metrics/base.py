@@ -13,6 +13,12 @@ class Metric(ABC):
     registry_name: str = ""
     #: True when the metric only looks at the candidate (jerk).
     candidate_only: bool = False
+    #: The score's unit, ``{u}`` standing for the data's (``"{u}^2"``; ``""``: none).
+    unit: str = "{u}"
+
+    def unit_of(self, units: str) -> str:
+        """The score's unit for data in ``units`` (``mm^2``; ``""`` for a ratio)."""
+        return self.unit.format(u=units or "unit")
 
     @abstractmethod
     def __call__(self, candidate: np.ndarray, reference: np.ndarray) -> float: ...

@@ -250,6 +250,15 @@ FUNCTIONS = {
 }
 
 
+#: Each metric's unit (``{u}``: the data's), reported beside the scores (``metric_units``).
+UNITS = {
+    "mse": "{u}^2",
+    "dca": "",
+    "procrustes": "",
+    "jerk": "{u}^2 per normalised time^6 (mean squared third derivative, time from 0 to 1)",
+}
+
+
 def _register(name: str, function, candidate_only: bool = False) -> None:
     doc = f"The ``{name}`` metric; see :mod:`lfdkit.metrics.trajectory`."
     cls = type(
@@ -263,6 +272,7 @@ def _register(name: str, function, candidate_only: bool = False) -> None:
             "__doc__": doc,
             "__module__": __name__,
             "candidate_only": candidate_only,
+            "unit": UNITS.get(name, "{u}"),
         },
     )
     METRICS.register(name)(cls)
