@@ -85,7 +85,7 @@ def main() -> None:
         f"# {date.today()}, {platform.machine()}, {os.cpu_count()} cores, Python "
         f"{platform.python_version()}; whole processes, nothing else busy\n"
     )
-    print("| command | seconds | the docs said |")
+    print("| command | seconds | what the docs said before |")
     print("|---|---|---|")
     with tempfile.TemporaryDirectory() as scratch:
         for name, command, claim, _ in rows:
