@@ -129,3 +129,21 @@ def test_robot_png_draws_the_path_in_the_overviews_frame(cfg, tmp_path: Path, ke
         return next(line for line in ax.get_lines() if line.get_label() == "executed").get_xydata()
 
     np.testing.assert_allclose(executed(robot_ax), executed(overview_ax), atol=1e-9)
+
+
+def test_summary_grid_draws_a_robot_runs_executed_path_and_moving_goal(tmp_path: Path) -> None:
+    """moving_goal's grid once showed the same learned '7' in every panel: a job of a robot
+    run adds its executed path and the goal it followed, ending at the final goal."""
+    from lfdkit.experiments.summary import Job, _draw_job
+
+    plt = plotting.pyplot()
+    fig, ax = plt.subplots()
+    goals = np.column_stack([np.linspace(0.0, 4.0, 20), np.linspace(0.0, -2.0, 20)])
+    saved = {"executed_in_units": np.ones((30, 2)), "goals_in_units": goals}
+    job = Job(tmp_path, {}, {"robot": {"name": "kinematic"}}, None)
+    _draw_job(ax, saved, job, 0, several=False)
+    labels = _labels(ax)
+    assert "executed" in labels and "moving goal" in labels
+    final = [line for line in ax.get_lines() if line.get_marker() == "X"]
+    np.testing.assert_allclose(final[0].get_xydata()[0], [4.0, -2.0])
+    plt.close(fig)
