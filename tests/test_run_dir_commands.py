@@ -15,7 +15,7 @@ from lfdkit.report import flatten
 @pytest.fixture(scope="module")
 def mean_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A finished quick run (mean learner, 2D handwriting '7')."""
-    from tests.conftest import compose
+    from conftest import compose
 
     run_dir = tmp_path_factory.mktemp("runs") / "quick"
     Pipeline.from_config(compose(["metrics=[dtw,mse]"]), run_dir).run()
