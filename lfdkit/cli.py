@@ -142,6 +142,8 @@ def _write_error(out: Path, err: BaseException) -> None:
     hide ``err`` itself."""
     from lfdkit.atomic import write_text
 
+    if out.is_symlink():  # lfdkit never writes through a link (the run said so)
+        return
     try:
         write_text(out / ERROR_FILE, f"{type(err).__name__}: {' '.join(str(err).split())}\n")
     except (LfdError, OSError) as failed:
@@ -172,7 +174,10 @@ def run_job(cfg: Any) -> float | None:
     from lfdkit.report import DirectoryInUse, claim, figure_mode
 
     escape_logs()
-    if cfg.get("print_config"):
+    shown = cfg.get("print_config", False)
+    if not isinstance(shown, bool):
+        sys.exit(fail(f"print_config = {shown!r} should be true or false"))
+    if shown:
         from lfdkit.config_tree import print_config
 
         print_config(cfg)

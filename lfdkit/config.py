@@ -309,9 +309,13 @@ def plugin_params(group: str, node: Mapping[str, Any]) -> tuple[str, dict[str, A
 def plugin_entries(cfg: Any) -> list[str]:
     """Every ``plugins:`` entry of the config: top level and inside each group node."""
     plain = to_plain(cfg)
-    entries = list(plain.get("plugins") or [])
+
+    def listed(value: Any) -> list[Any]:  # plugins=my_file.py: one entry, not its letters
+        return [value] if isinstance(value, str) else list(value or [])
+
+    entries = listed(plain.get("plugins"))
     for group in (*PLUGIN_GROUPS, "preprocess"):
         node = plain.get(group) or {}
         if isinstance(node, dict):
-            entries += list(node.get("plugins") or [])
+            entries += listed(node.get("plugins"))
     return [str(e) for e in entries]

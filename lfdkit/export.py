@@ -27,9 +27,9 @@ from typing import Any
 
 import numpy as np
 
-from lfdkit.atomic import atomic_path, own_folder
+from lfdkit.atomic import atomic_path, own_folder, remove_own
 from lfdkit.errors import ConfigError, DataError, OutputError
-from lfdkit.rundir import CONFIG_FILE
+from lfdkit.rundir import CONFIG_FILE, EXPORT_DIR, TRAJECTORIES_FILE
 
 #: The document format of ``trajectory.json``.
 FORMAT = "lfdkit-trajectory/1"
@@ -37,12 +37,36 @@ FORMATS = ("csv", "json")
 #: The keys ``lfdkit export`` takes after the run dir.
 KEYS = ("format", "out")
 AXES = ("x", "y", "z")
+#: Every file an export writes (one of them may be missing: no joints, the other format).
+EXPORTED = ("cartesian.csv", "joints.csv", "trajectory.json")
 
 
 def _velocities(positions: np.ndarray, times: np.ndarray) -> np.ndarray:
     if len(times) < 2:
         return np.zeros_like(positions)
     return np.gradient(positions, times, axis=0)
+
+
+def _check_path(
+    run_dir: Path, times: np.ndarray, plan: np.ndarray, executed: np.ndarray | None
+) -> None:
+    """What goes to a real arm must be sound: time stamps strictly increasing, as many as the
+    positions, every number finite; :class:`DataError` naming the file otherwise."""
+    where = run_dir / TRAJECTORIES_FILE
+    if plan.ndim != 2 or len(times) != len(plan) or len(plan) < 2:
+        raise DataError(f"{where}: {len(times)} time stamps for {len(plan)} positions; re-run it")
+    if executed is not None and executed.shape != plan.shape:
+        raise DataError(
+            f"{where}: the executed path {executed.shape} does not match the commanded one "
+            f"{plan.shape}; re-run the run that wrote it"
+        )
+    arrays = [times, plan] + ([] if executed is None else [executed])
+    if not all(np.isfinite(a).all() for a in arrays):
+        raise DataError(
+            f"{where} holds NaN or inf positions or times; re-run the run that wrote it"
+        )
+    if not np.all(np.diff(times) > 0):
+        raise DataError(f"{where}: the time stamps do not strictly increase; re-run it")
 
 
 def trajectory_of(run_dir: Path) -> dict[str, Any]:
@@ -55,6 +79,13 @@ def trajectory_of(run_dir: Path) -> dict[str, Any]:
     if not (run_dir / CONFIG_FILE).is_file():
         raise DataError(f"{run_dir} is not an lfdkit run directory (it has no {CONFIG_FILE})")
     metrics, saved = report.read(run_dir)
+    needed = ("executed_times", "commanded") if "executed" in saved else ("generated_times",)
+    lacking = [key for key in (*needed, "generated") if key not in saved]
+    if lacking:
+        raise DataError(
+            f"{run_dir / TRAJECTORIES_FILE} has no {', '.join(lacking)}: it was written by an "
+            "older lfdkit or damaged; re-run the run that wrote it"
+        )
     if "executed" in saved and len(saved["executed"]):
         times = np.asarray(saved["executed_times"], dtype=float)
         plan = np.asarray(saved["commanded"], dtype=float)
@@ -76,8 +107,14 @@ def trajectory_of(run_dir: Path) -> dict[str, Any]:
             "units": str(metrics.get("units") or ""),
             "executed": None,
         }
+    _check_path(run_dir, times, plan, trajectory["executed"])
     times = times - times[0]
     joints = saved.get("executed_joints")
+    if joints is not None and (np.shape(joints)[0] != len(times) or not np.isfinite(joints).all()):
+        raise DataError(
+            f"{run_dir / TRAJECTORIES_FILE}: executed_joints do not match the executed samples "
+            "(or hold NaN); re-run the run that wrote it"
+        )
     names = saved.get("joint_names")
     trajectory.update(
         time_s=times,
@@ -166,9 +203,14 @@ def export(run_dir: Path | str, fmt: str = "csv", out: Path | str | None = None)
         raise ConfigError(f"format={fmt!r}: use one of {', '.join(FORMATS)}")
     run_dir = Path(run_dir)
     trajectory = trajectory_of(run_dir)
-    folder = Path(out) if out is not None else run_dir / "export"
+    if out is not None and not str(out).strip():
+        raise ConfigError("out= is empty: give the folder to write the export into")
+    folder = Path(out) if out is not None else run_dir / EXPORT_DIR
     try:
-        return (write_csv if fmt == "csv" else write_json)(trajectory, own_folder(folder))
+        own_folder(folder)
+        for old in EXPORTED:  # an earlier export's files would mix with this one's
+            remove_own(folder / old)
+        return (write_csv if fmt == "csv" else write_json)(trajectory, folder)
     except OutputError:
         raise
     except OSError as err:  # a folder that cannot be made or written: one line
@@ -180,7 +222,8 @@ def main(argv: list[str]) -> int:
     from lfdkit.names import did_you_mean
 
     usage = "usage: lfdkit export RUN_DIR [format=csv|json] [out=DIR]"
-    if not argv or "=" in argv[0] or argv[0].startswith("-"):
+    named = bool(argv) and Path(argv[0]).is_dir()  # a job folder may hold '=' in its name
+    if not argv or argv[0].startswith("-") or ("=" in argv[0] and not named):
         raise ConfigError(f"{usage} (the run dir first)")
     settings: dict[str, str] = {}
     for word in argv[1:]:

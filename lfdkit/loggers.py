@@ -36,7 +36,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from lfdkit.atomic import atomic_path, own_folder
-from lfdkit.errors import ConfigError
+from lfdkit.errors import ConfigError, OutputError
 
 if TYPE_CHECKING:
     from lfdkit.pipeline import Pipeline
@@ -157,10 +157,22 @@ class MlflowLogger(RunLogger):
         self.tracking_uri = uri
         if uri.startswith("file:"):  # MLflow >= 3.8 refuses its file store without this
             os.environ.setdefault("MLFLOW_ALLOW_FILE_STORE", "true")
+        if uri.startswith(("http:", "https:")):  # a server that is down: fail in seconds
+            os.environ.setdefault("MLFLOW_HTTP_REQUEST_MAX_RETRIES", "1")
+            os.environ.setdefault("MLFLOW_HTTP_REQUEST_TIMEOUT", "10")
         self._client = MlflowClient(tracking_uri=uri)
-        found = self._client.get_experiment_by_name(experiment)
-        experiment_id = found.experiment_id if found else self._client.create_experiment(experiment)
-        run = self._client.create_run(experiment_id, run_name=Path(run_dir).name)
+        try:
+            found = self._client.get_experiment_by_name(experiment)
+            experiment_id = (
+                found.experiment_id if found else self._client.create_experiment(experiment)
+            )
+            run = self._client.create_run(experiment_id, run_name=Path(run_dir).name)
+        except OSError:
+            raise
+        except Exception as err:  # MLflow's own errors (a server down, a bad store)
+            raise OutputError(
+                f"logger=mlflow: cannot start a run in {uri} ({' '.join(str(err).split())[:200]})"
+            ) from err
         self.run_id = run.info.run_id
         self._client.set_tag(self.run_id, "lfdkit.run_dir", str(run_dir))
 
@@ -202,11 +214,19 @@ def build(cfg: Mapping[str, Any], run_dir: Path) -> list[RunLogger]:
     loggers: list[RunLogger] = [CsvLogger(run_dir)]
     if name == "csv":
         return loggers
-    if name == "tensorboard":
-        loggers.append(TensorBoardLogger(run_dir, str(node.get("folder") or "tensorboard")))
-    elif name == "mlflow":
-        experiment = node.get("experiment") or cfg.get("study") or "lfdkit"
-        loggers.append(MlflowLogger(run_dir, node.get("tracking_uri"), str(experiment)))
+    if name in ("tensorboard", "mlflow"):
+        try:
+            if name == "tensorboard":
+                folder = str(node.get("folder") or "tensorboard")
+                loggers.append(TensorBoardLogger(run_dir, folder))
+            else:
+                experiment = node.get("experiment") or cfg.get("study") or "lfdkit"
+                loggers.append(MlflowLogger(run_dir, node.get("tracking_uri"), str(experiment)))
+        except OSError as err:  # a folder or store that cannot be made: one line
+            where = node.get("folder") if name == "tensorboard" else node.get("tracking_uri")
+            raise OutputError(
+                f"logger={name}: cannot write to {where or run_dir} ({err.strerror or err})"
+            ) from err
     else:
         from lfdkit.names import did_you_mean
 

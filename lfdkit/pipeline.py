@@ -460,6 +460,12 @@ class Pipeline:
         Without ``start`` and ``goal``, the config's ``task:`` (given or derived from the
         demonstrations, :mod:`lfdkit.task`) is used.
         """
+        if not self.generaliser.active:
+            raise ConfigError(
+                f"generaliser={self.cfg['generaliser']['name']} adapts nothing, so the start, "
+                "goal and via-points would be ignored; build the pipeline with "
+                "generaliser=affine (or dmp, promp)"
+            )
         trajectory = trajectory if trajectory is not None else self.generate()
         task = self.task(trajectory.n_dims, start, goal, via_points)
         return self.generaliser.generalise(trajectory, task, demos=self._demos_in_units())
@@ -582,7 +588,12 @@ class Pipeline:
         generation_ms, _ = median_ms(lambda: self.model.generate(label), self.stages.timing_repeats)
         n_points = generated.n_points
         train, clean_train = self.train, self.clean_train
-        assert train is not None and clean_train is not None  # set by fit()
+        if train is None or clean_train is None:  # rebuilt by from_run_dir: no data to score
+            raise ConfigError(
+                "a pipeline rebuilt from a run dir holds no demonstrations to score against: "
+                "use its generate() and generalise(), or run the run's config again "
+                "(Pipeline.from_config)"
+            )
         reference_set = self.test if self.test is not None else clean_train
         references = self._in_units(reference_set.with_label(label), n_points)
         metrics: dict[str, Any] = {

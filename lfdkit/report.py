@@ -52,6 +52,7 @@ from lfdkit.errors import ConfigError, DataError
 from lfdkit.reading import read_json
 from lfdkit.rundir import (
     CONFIG_FILE,
+    EXPORT_DIR,
     FIGURES_DIR,
     LEARNER_DIR,
     METRICS_FILE,
@@ -301,13 +302,29 @@ def draws_figures(cfg: Any) -> bool:
     return figure_mode(cfg) != "none"
 
 
+#: What :func:`begin` removes of an earlier report in ``figures/`` and ``export/``: the files
+#: lfdkit writes there (nothing else a user may have put in them).
+STALE_SUFFIXES = (".png", ".gif", ".csv", ".json")
+
+
 def begin(out: Path, cfg: dict[str, Any]) -> None:
     """Start a report in ``out``: ``config.yaml`` written (what an interrupted or failed run
-    leaves, and what resuming matches) and an old ``metrics.json`` removed (not final yet)."""
+    leaves, and what resuming matches); an earlier report's ``metrics.json`` (not final yet),
+    trajectories, preprocessing state, figures and export removed, so that nothing of it is
+    read as this run's."""
     import yaml
 
     own_folder(out)
     remove_own(out / METRICS_FILE)
+    # An earlier run's report in the same dir (a fixed hydra.run.dir): its figures and its
+    # export would sit beside this run's metrics and contradict them.
+    for stale in (TRAJECTORIES_FILE, PREPROCESS_STATE):
+        remove_own(out / stale)
+    for folder in (FIGURES_DIR, EXPORT_DIR):
+        if (out / folder).is_dir() and not (out / folder).is_symlink():
+            for made in (out / folder).iterdir():
+                if made.suffix in STALE_SUFFIXES and made.is_file() and not made.is_symlink():
+                    made.unlink()
     write_text_atomic(out / CONFIG_FILE, yaml.safe_dump(cfg, sort_keys=False))
 
 

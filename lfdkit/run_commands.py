@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from lfdkit.errors import CheckpointError, ConfigError, DataError
+from lfdkit.errors import CheckpointError, ConfigError, DataError, OutputError
 from lfdkit.reading import read_yaml
 from lfdkit.rundir import (
     CONFIG_FILE,
@@ -40,8 +40,9 @@ EVAL_NEEDS = (CONFIG_FILE, METRICS_FILE, PREPROCESS_STATE, LEARNER_DIR)
 
 def _run_dir(argv: list[str], usage: str) -> tuple[Path, list[str]]:
     """The run dir named first in ``argv`` (and the rest), checked to be one."""
-    words = [a for a in argv if "=" not in a]
-    if len(words) != 1 or "=" in argv[0]:
+    named = bool(argv) and Path(argv[0]).is_dir()  # a job folder may hold '=' in its name
+    words = [a for a in argv[1:] if "=" not in a]
+    if not argv or words or ("=" in argv[0] and not named):
         raise ConfigError(f"usage: {usage}")
     run_dir = Path(argv[0])
     if not run_dir.is_dir():
@@ -174,19 +175,22 @@ def eval_config(run_cfg: dict[str, Any], overrides: list[str]) -> dict[str, Any]
                 f"{', '.join(EVAL_KEYS)} (and out=FILE), not '{key}'"
             )
         pairs.append((key, value))
-    for key, value in pairs:
-        if key == "dataset":  # a group choice: that option's node, as the run would compose it
-            cfg["dataset"] = to_plain(compose([f"dataset={value}"])["dataset"])
+    chosen = [value for key, value in pairs if key == "dataset"]
+    if chosen:  # a group choice: that option's node, as the run would compose it
+        keys = [f"{key}={value}" for key, value in pairs if key.startswith("dataset.")]
+        cfg["dataset"] = to_plain(compose([f"dataset={chosen[-1]}", *keys])["dataset"])
     node = OmegaConf.create(cfg)
     for key, value in pairs:
-        if key != "dataset":
+        if key != "dataset" and not (chosen and key.startswith("dataset.")):
             OmegaConf.update(node, key, yaml.safe_load(value), merge=False, force_add=True)
     result = to_plain(node)
     assert isinstance(result, dict)
     return result
 
 
-def _references(pipeline: Any, cfg: dict[str, Any], label: str | None, n_points: int) -> np.ndarray:
+def _references(
+    pipeline: Any, cfg: dict[str, Any], label: str | None, n_points: int, n_dims: int
+) -> np.ndarray:
     """The demonstrations ``cfg`` names, of class ``label`` (of their only class when they
     have no such class), held out by ``split.n_test`` when it is set, through the run's
     fitted preprocessing and back to dataset units, resampled to ``n_points``."""
@@ -196,6 +200,11 @@ def _references(pipeline: Any, cfg: dict[str, Any], label: str | None, n_points:
     from lfdkit.registry import DATASETS
 
     demos = DATASETS.build(*plugin_params("dataset", cfg["dataset"])).load()
+    if demos.n_dims != n_dims:
+        raise DataError(
+            f"the data scored against is {demos.n_dims}-D but the run learnt {n_dims}-D "
+            "trajectories (its dataset's); give data of the run's dimensions"
+        )
     n_test = int((cfg.get("split") or {}).get("n_test") or 0)
     _, test = split_demos(demos, n_test)
     chosen = test if test is not None else demos
@@ -239,7 +248,7 @@ def evaluate(run_dir: Path, overrides: list[str]) -> dict[str, Any]:
     wanted = cfg.get("label")
     label = pipeline.label if wanted is None else str(wanted)
     generated = pipeline.generate(label)
-    references = _references(pipeline, cfg, label, generated.n_points)
+    references = _references(pipeline, cfg, label, generated.n_points, generated.n_dims)
     names = cfg.get("metrics") or []
     if not isinstance(names, list) or not names:
         raise ConfigError(f"metrics = {names!r} should be a list of metric names")
@@ -275,6 +284,17 @@ def eval_main(argv: list[str]) -> int:
     for name, value in result["scores"].items():
         print(f"  {name:<12} {value:.6g}")
     if out:
-        write_json_atomic(Path(out[-1]), result)
-        print(f"written to {out[-1]}")
+        target = Path(out[-1])
+        if not out[-1] or target.exists() or target.is_symlink():
+            raise OutputError(
+                f"out={out[-1]!r}: give the path of a new file (lfdkit eval never writes over "
+                "anything)"
+            )
+        try:
+            write_json_atomic(target, result)
+        except OutputError:
+            raise
+        except OSError as err:
+            raise OutputError(f"cannot write {target} ({err.strerror or err})") from err
+        print(f"written to {target}")
     return 0

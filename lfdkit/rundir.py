@@ -11,6 +11,7 @@ layout is defined here and nowhere else::
       learner/                the learner's checkpoint folder
       checkpoint/last.pt      the GAN's training checkpoint (to resume an interrupted training)
       figures/                overview.png, learned.png, ...
+      export/                 what lfdkit export wrote (cartesian.csv, joints.csv, trajectory.json)
       error.txt               the one-line error of a run that stopped on bad input
 """
 
@@ -26,6 +27,8 @@ LEARNER_DIR = "learner"
 #: The training checkpoint, relative to the run dir.
 TRAINING_CHECKPOINT = Path("checkpoint") / "last.pt"
 FIGURES_DIR = "figures"
+#: Where ``lfdkit export RUN_DIR`` writes by default.
+EXPORT_DIR = "export"
 ERROR_FILE = "error.txt"
 #: Where Hydra keeps a job's composed config and overrides inside its run dir.
 HYDRA_DIR = ".hydra"

@@ -84,3 +84,28 @@ def test_the_ur5es_joint_trajectory_is_exported(cfg, tmp_path: Path) -> None:
     points = json.loads(document.read_text())["joint_trajectory"]["points"]
     assert len(points) == len(joints) and points[-1]["time_from_start"] > 1.0
     assert len(points[0]["positions"]) == len(points[0]["velocities"]) == 6
+
+
+def test_an_export_never_mixes_runs_nor_sends_bad_numbers(cfg, tmp_path: Path) -> None:
+    """An earlier export's files go before a new one is written; a trajectories file with NaN,
+    time stamps that do not increase, or an older layout is refused, naming it."""
+    run = tmp_path / "run"
+    Pipeline.from_config(cfg(), run).run()
+    (run / "export").mkdir()
+    (run / "export" / "joints.csv").write_text("time_s\n0\n")  # left by an earlier UR5e run
+    export(run)
+    assert sorted(p.name for p in (run / "export").iterdir()) == ["cartesian.csv"]
+    with pytest.raises(ConfigError, match="out= is empty"):
+        export(run, out="")
+    saved = dict(np.load(run / "trajectories.npz"))
+    for name, damage in {
+        "nan": lambda s: s["generated"].__setitem__((3, 0), np.nan),
+        "times": lambda s: s.__setitem__("generated_times", s["generated_times"][::-1].copy()),
+        "older": lambda s: s.pop("generated_times"),
+    }.items():
+        copy = {key: value.copy() for key, value in saved.items()}
+        damage(copy)
+        np.savez(run / "trajectories.npz", **copy)
+        with pytest.raises(DataError, match="trajectories.npz"):
+            export(run)
+        assert name
