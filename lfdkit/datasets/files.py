@@ -14,6 +14,15 @@ Formats (one demonstration per file; files sorted by name):
   ``data/demo_<i>``, whose positions are ``obs/robot0_eef_pos`` ``(T, 3)`` in metres (give
   ``units=m``) at the file's control rate; this one file holds many demonstrations. Needs
   h5py (``lfdkit[sim]``).
+* ``.bag`` (ROS 1) and ROS 2 bag folders (``metadata.yaml`` with ``.db3`` or ``.mcap``): one
+  demonstration per bag, the ``topic``'s PoseStamped positions or TF translations (of the child
+  frame ``frame``) in metres, or JointState positions in radians
+  (:mod:`lfdkit.datasets.rosbag_io`; needs rosbags, ``lfdkit[robotdata]``).
+* LeRobot dataset folders (``meta/info.json``, ``data/chunk-*/episode_*.parquet``): one
+  demonstration per episode, its ``observation.state`` (or the ``columns`` of it) over
+  ``timestamp`` (:mod:`lfdkit.datasets.lerobot_io`; needs pyarrow, ``lfdkit[robotdata]``).
+
+``path`` may also be one ROS 2 bag or LeRobot dataset folder itself.
 
 Files and folders whose names start with ``.`` are ignored (editor backups, macOS ``._``
 files, ``.ipynb_checkpoints``). Every demonstration needs at least 2 samples, finite values and
@@ -46,6 +55,8 @@ import numpy as np
 
 from lfdkit.archive import NUMPY_READ_ERRORS, ArrayTooLarge, files_of, load_npy, load_npz
 from lfdkit.datasets.base import Dataset
+from lfdkit.datasets.lerobot_io import is_lerobot, read_lerobot
+from lfdkit.datasets.rosbag_io import is_ros2_bag, read_bag
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.reading import NotRegularFile, read_bytes
 from lfdkit.registry import DATASETS
@@ -54,8 +65,10 @@ from lfdkit.types import Demonstration, DemoSet, magnitude_problem
 
 log = logging.getLogger(__name__)
 
-SUFFIXES = (".csv", ".npy", ".npz", ".hdf5", ".h5")
+SUFFIXES = (".csv", ".npy", ".npz", ".hdf5", ".h5", ".bag")
 HDF5_SUFFIXES = (".hdf5", ".h5")
+#: What a folder of the kind reads as (a folder of no kind is searched).
+FOLDER_KINDS: dict[str, Callable[[Path], bool]] = {"rosbag2": is_ros2_bag, "lerobot": is_lerobot}
 TIME_COLUMNS = ("t", "time", "times")
 POSITION_COLUMNS = ("x", "y", "z")
 HEADER_HINT = "a header row such as 'x,y' or 't,x,y,z'"
@@ -350,7 +363,14 @@ def _read_npz(path: Path, rate_hz: float) -> tuple[np.ndarray, np.ndarray, str |
     return positions, times, str(value)
 
 
+def _folder_kind(folder: Path) -> str | None:
+    """``"rosbag2"`` or ``"lerobot"`` if ``folder`` is read as one recording, else ``None``."""
+    return next((kind for kind, test in FOLDER_KINDS.items() if test(folder)), None)
+
+
 def _label_from_name(path: Path, root: Path) -> str | None:
+    if path == root:
+        return None
     if path.parent != root:
         return path.parent.name
     stem, sep, _ = path.stem.rpartition("_")
@@ -370,7 +390,8 @@ def _walk(
     folders. Each folder is searched once: ``searched`` maps the real path of every folder
     searched (or to be searched as itself, not through a link) to where; a sub-folder that
     cannot be listed, that links back to one of ``lineage`` (the real folders above it) or to
-    a folder searched elsewhere goes to ``problems`` with the reason."""
+    a folder searched elsewhere goes to ``problems`` with the reason. A ROS 2 bag or LeRobot
+    dataset folder goes to ``files``, unsearched."""
     try:
         entries = sorted(os.scandir(folder), key=lambda entry: entry.name)
     except OSError as err:
@@ -386,7 +407,7 @@ def _walk(
             if path.suffix.lower() in SUFFIXES:
                 hidden.append(path)
             continue
-        if not is_folder:
+        if not is_folder or _folder_kind(path):
             files.append(path)
             continue
         real = path.resolve()
@@ -436,9 +457,20 @@ def _same_files(files: list[Path]) -> list[tuple[Path, str]]:
 @dataclass(frozen=True)
 class FilesConfig(Config):
     path: str = param(doc="the folder of demonstration files (searched recursively)")
-    units: str = param("unit", "unit of the positions, carried into the report")
+    units: str = param(
+        "unit",
+        "unit of the positions, carried into the report (ROS bags: left as 'unit', m for "
+        "poses and TF, rad for joints)",
+    )
     rate_hz: float = param(100.0, "sample rate of files without time stamps", gt=0)
     label: str | None = param(None, "label of files that give none")
+    topic: str | None = param(
+        None, "the ROS bags' topic to read (null: the bag's one PoseStamped topic)"
+    )
+    frame: str | None = param(None, "the TF child frame to follow, for a tf2_msgs topic")
+    columns: list[int] | None = param(
+        None, "indices of LeRobot's observation.state to keep (null: all)", ge=0, each=True
+    )
     on_error: Literal["raise", "skip"] = param(
         "raise",
         "raise: a file that cannot be used stops the load naming it; skip: such files (and "
@@ -475,12 +507,14 @@ class FilesDataset(Dataset):
                 f"dataset 'files': {root} is a file; dataset.path must be the folder holding "
                 "the demonstration files"
             )
+        if _folder_kind(root):
+            return [root], []
         everything: list[Path] = []
         hidden: list[Path] = []
         folders: list[tuple[Path, str]] = []
         _walk(root, everything, hidden, folders, _real_folders(root), frozenset({root.resolve()}))
         everything.sort()
-        files = [p for p in everything if p.suffix.lower() in SUFFIXES]
+        files = [p for p in everything if p.suffix.lower() in SUFFIXES or p.is_dir()]
         duplicates = _same_files(files)
         folders += duplicates
         files = [p for p in files if p not in {path for path, _ in duplicates}]
@@ -493,8 +527,9 @@ class FilesDataset(Dataset):
                 else ""
             )
             raise DataError(
-                f"dataset 'files': no .csv, .npy or .npz files in {root} (nor .hdf5; searched "
-                f"recursively){found}{ignored}; see the README, 'Your own demonstrations'"
+                f"dataset 'files': no .csv, .npy or .npz files in {root} (nor .hdf5, ROS "
+                f"bags or LeRobot datasets; searched recursively){found}{ignored}; see the "
+                "README, 'Your own demonstrations'"
             )
         return files, sorted(folders)
 
@@ -571,6 +606,16 @@ class FilesDataset(Dataset):
     def _read(self, path: Path, root: Path) -> list[Demonstration]:
         label = _label_from_name(path, root) or self.config.label
         suffix = path.suffix.lower()
+        kind = _folder_kind(path) if path.is_dir() else None
+        if kind == "lerobot":
+            return [
+                self._demo(Path(episode.source), episode.positions, episode.times, label, "frame")
+                for episode in read_lerobot(path, self.config.columns)
+            ]
+        if kind == "rosbag2" or suffix == ".bag":
+            positions, times, unit = read_bag(path, self.config.topic, self.config.frame)
+            units = unit if self.config.units == "unit" else self.config.units
+            return [self._demo(path, positions, times, label, "message", units)]
         if suffix in HDF5_SUFFIXES:
             from lfdkit.manipulation.robomimic_io import read_demonstrations
 
@@ -583,3 +628,17 @@ class FilesDataset(Dataset):
             positions, times, stored = _read_npz(path, self.config.rate_hz)
             label = stored if stored is not None else label
         return [Demonstration(positions, times, label, self.config.units, source=str(path))]
+
+    def _demo(
+        self,
+        path: Path,
+        positions: np.ndarray,
+        times: np.ndarray,
+        label: str | None,
+        sample: str,
+        units: str | None = None,
+    ) -> Demonstration:
+        """The demonstration of arrays read from ``path`` (:func:`_check_samples`; ``sample``
+        names a sample in its errors: ``"frame"`` gives ``frame 0``, ...)."""
+        _check_samples(path, positions, times, where=lambda i: f"{sample} {i}")
+        return Demonstration(positions, times, label, units or self.config.units, str(path))
