@@ -4,6 +4,7 @@ in its documented layout with pyarrow, read by ``dataset=files`` and learned."""
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -240,4 +241,15 @@ def test_a_damaged_lerobot_file_is_named(tmp_path: Path) -> None:
         _load(root)
     (root / "meta" / "info.json").write_text(json.dumps({"features": {"action": {}}}))
     with pytest.raises(DataError, match="has no feature 'observation.state'"):
+        _load(root)
+
+
+def test_a_missing_package_names_the_extra(tmp_path: Path, monkeypatch) -> None:
+    write_bag(tmp_path / "a.bag", _path(0.0), ros=1, joints=False, tf=False)
+    monkeypatch.setitem(sys.modules, "rosbags.highlevel", None)
+    with pytest.raises(DataError, match=r"needs rosbags: pip install lfdkit\[robotdata\]"):
+        _load(tmp_path)
+    root = write_lerobot(tmp_path / "lr", [_path(0.0)])
+    monkeypatch.setitem(sys.modules, "pyarrow.parquet", None)
+    with pytest.raises(DataError, match=r"needs pyarrow: pip install lfdkit\[robotdata\]"):
         _load(root)
