@@ -20,6 +20,7 @@ pa = pytest.importorskip("pyarrow", reason="pyarrow comes with lfdkit[robotdata]
 pq = pytest.importorskip("pyarrow.parquet")
 
 from rosbags.rosbag1 import Writer as Writer1  # noqa: E402
+from rosbags.rosbag2 import StoragePlugin  # noqa: E402
 from rosbags.rosbag2 import Writer as Writer2  # noqa: E402
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore  # noqa: E402
 
@@ -74,8 +75,11 @@ def _tf(store, t: float, position: np.ndarray):
     return types["tf2_msgs/msg/TFMessage"]([transform])
 
 
-def write_bag(path: Path, positions: np.ndarray, ros: int = 2, **topics: bool) -> Path:
-    """A bag at ``path`` (ROS 1 ``.bag`` file or ROS 2 folder) with ``/pose`` PoseStamped
+def write_bag(
+    path: Path, positions: np.ndarray, ros: int = 2, mcap: bool = False, **topics: bool
+) -> Path:
+    """A bag at ``path`` (ROS 1 ``.bag`` file, or ROS 2 folder of a ``.db3`` or with ``mcap``
+    an ``.mcap`` file) with ``/pose`` PoseStamped
     and, unless turned off, ``/joint_states`` JointState (angles ``positions / 2``) and
     ``/tf`` (``tool0`` at ``positions``) topics."""
     store = get_typestore(Stores.ROS1_NOETIC if ros == 1 else Stores.ROS2_HUMBLE)
@@ -83,19 +87,21 @@ def write_bag(path: Path, positions: np.ndarray, ros: int = 2, **topics: bool) -
         tf = "geometry_msgs/TransformStamped[] transforms"
         store.register(get_types_from_msg(tf, "tf2_msgs/msg/TFMessage"))
     serialize = store.serialize_ros1 if ros == 1 else store.serialize_cdr
-    writer = Writer1(path) if ros == 1 else Writer2(path, version=9)
+    storage = StoragePlugin.MCAP if mcap else StoragePlugin.SQLITE3
+    writer = Writer1(path) if ros == 1 else Writer2(path, version=9, storage_plugin=storage)
     makers = {"pose": ("/pose", _pose), "joints": ("/joint_states", _joints), "tf": ("/tf", _tf)}
     with writer:
         connections = {}
         for key, (topic, make) in makers.items():
             if topics.get(key, True):
-                kind = make(store, TIMES[0], positions[0]).__msgtype__
+                kind = make(store, TIMES[0], np.zeros(3)).__msgtype__
                 connections[key] = (writer.add_connection(topic, kind, typestore=store), make)
-        for t, position in zip(TIMES, positions, strict=True):
+        for t, position in zip(TIMES[: len(positions)], positions, strict=True):
             for key, (connection, make) in connections.items():
                 values = position / 2 if key == "joints" else position
                 message = make(store, t, values)
-                writer.write(connection, int(t * 1e9), serialize(message, message.__msgtype__))
+                record = int(2 * t * 1e9)  # the bag clock runs apart from the header stamps
+                writer.write(connection, record, serialize(message, message.__msgtype__))
     return path
 
 
@@ -148,10 +154,14 @@ def _load(path: Path, **params):
     return dataset.load(), dataset
 
 
-@pytest.mark.parametrize("ros", [1, 2])
-def test_bag_pose_topic_is_read_in_metres_from_its_header_stamps(tmp_path: Path, ros) -> None:
+@pytest.mark.parametrize("ros,mcap", [(1, False), (2, False), (2, True)])
+def test_bag_pose_topic_is_read_in_metres_from_its_header_stamps(tmp_path: Path, ros, mcap) -> None:
     name = "demo_0.bag" if ros == 1 else "demo_0"
-    write_bag(tmp_path / name, _path(0.0), ros=ros)
+    bag = write_bag(tmp_path / name, _path(0.0), ros=ros, mcap=mcap)
+    assert ros == 1 or [file.suffix for file in bag.glob("*.*")] == [
+        ".mcap" if mcap else ".db3",
+        ".yaml",
+    ]
     demos, _ = _load(tmp_path)
     (demo,) = demos.demos
     np.testing.assert_allclose(demo.positions, _path(0.0))
@@ -213,6 +223,9 @@ def test_a_bag_without_the_topic_names_the_file_and_its_topics(tmp_path: Path) -
     assert "/tf (tf2_msgs/msg/TFMessage)" in message
     with pytest.raises(DataError, match=r"has no topic '/odom'; its topics: /joint_states"):
         _load(tmp_path, topic="/odom")
+    empty = write_bag(tmp_path / "empty", _path(0.0)[:0], ros=2, joints=False, tf=False)
+    with pytest.raises(DataError, match=f"{empty}: topic /pose has no messages"):
+        _load(empty)
 
 
 def test_damaged_bags_get_one_line_naming_them_and_can_be_skipped(tmp_path: Path) -> None:
@@ -253,3 +266,12 @@ def test_a_missing_package_names_the_extra(tmp_path: Path, monkeypatch) -> None:
     monkeypatch.setitem(sys.modules, "pyarrow.parquet", None)
     with pytest.raises(DataError, match=r"needs pyarrow: pip install lfdkit\[robotdata\]"):
         _load(root)
+
+
+def test_several_pose_topics_need_dataset_topic(tmp_path: Path) -> None:
+    from lfdkit.datasets.rosbag_io import POSE, _topic
+
+    topics = {"/left": POSE, "/right": POSE}
+    with pytest.raises(DataError, match="has 2 PoseStamped topics; set dataset.topic"):
+        _topic(tmp_path / "two.bag", topics, None)
+    assert _topic(tmp_path / "two.bag", topics, "/right") == "/right"

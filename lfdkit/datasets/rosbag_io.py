@@ -20,6 +20,7 @@ file and listing its topics and their types.
 
 from __future__ import annotations
 
+import struct
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -71,6 +72,7 @@ def _opened(path: Path) -> Iterator[Any]:
     """An open rosbags ``AnyReader`` of ``path``; what rosbags raises while the block reads
     becomes one DataError naming it."""
     try:
+        from apsw import Error as SqliteError
         from rosbags.highlevel import AnyReader, AnyReaderError
         from rosbags.rosbag1 import ReaderError as Ros1Error
         from rosbags.rosbag2 import ReaderError as Ros2Error
@@ -78,12 +80,17 @@ def _opened(path: Path) -> Iterator[Any]:
         from rosbags.typesys import Stores, get_typestore
     except ImportError as err:
         raise DataError(f"reading the ROS bag {path} needs rosbags: {EXTRA_HINT}") from err
-    errors = (AnyReaderError, Ros1Error, Ros2Error, SerdeError, OSError, AssertionError)
+    # What rosbags (and sqlite under it) raises for a damaged bag: its own errors, and a
+    # garbled name or length read as text (ValueError), a key (KeyError) or an offset.
+    errors = (AnyReaderError, Ros1Error, Ros2Error, SerdeError, SqliteError, OSError)
+    damaged = (ValueError, KeyError, IndexError, struct.error, AssertionError)
     try:
         # ROS 2 bags written without type definitions are read with Humble's message types.
         with AnyReader([path], default_typestore=get_typestore(Stores.ROS2_HUMBLE)) as reader:
             yield reader
-    except errors as err:
+    except DataError:
+        raise
+    except (*errors, *damaged) as err:
         raise DataError(
             f"{path} cannot be read as a ROS bag ({one_line(err) or type(err).__name__}): it is "
             "truncated, corrupt or not a bag; record it again"
@@ -158,6 +165,8 @@ def read_bag(
             f"{path}: topic {name} has no transform to the child frame {frame!r}; check "
             "dataset.frame"
         )
+    if not positions:
+        raise DataError(f"{path}: topic {name} has no messages; a demonstration needs 2 or more")
     widths = {len(position) for position in positions}
     if len(widths) > 1:
         raise DataError(
@@ -165,5 +174,4 @@ def read_bag(
             "message needs the same joints"
         )
     nanoseconds = np.array(stamps if any(stamps) else bag_times, dtype=np.int64)
-    times = (nanoseconds - (nanoseconds[0] if len(nanoseconds) else 0)) / 1e9
-    return np.array(positions, dtype=float).reshape(len(positions), -1), times, UNITS[kind]
+    return np.array(positions, dtype=float), (nanoseconds - nanoseconds[0]) / 1e9, UNITS[kind]
