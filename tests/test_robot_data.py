@@ -4,6 +4,7 @@ in its documented layout with pyarrow, read by ``dataset=files`` and learned."""
 from __future__ import annotations
 
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -239,11 +240,16 @@ def test_damaged_bags_get_one_line_naming_them_and_can_be_skipped(tmp_path: Path
         _load(tmp_path)
     message = str(caught.value)
     assert "\n" not in message and f"{tmp_path / 'broken_0'} cannot be read as a ROS bag" in message
+    os.mkfifo(tmp_path / "pipe_0.bag")
     demos, dataset = _load(tmp_path, on_error="skip")
     assert [demo.source for demo in demos.demos] == [str(good)]
     skipped = dataset.report()["skipped_files"]
-    assert [entry["file"] for entry in skipped] == ["broken_0", "cut_0.bag"]
-    assert all("cannot be read as a ROS bag" in entry["reason"] for entry in skipped)
+    assert [entry["file"] for entry in skipped] == ["broken_0", "cut_0.bag", "pipe_0.bag"]
+    reasons = [entry["reason"] for entry in skipped]
+    assert all("cannot be read as a ROS bag" in reason for reason in reasons[:2])
+    assert (
+        reasons[2] == f"{tmp_path / 'pipe_0.bag'} is not a regular file; put the bag itself there"
+    )
 
 
 def test_a_damaged_lerobot_file_is_named(tmp_path: Path) -> None:

@@ -456,7 +456,10 @@ def _same_files(files: list[Path]) -> list[tuple[Path, str]]:
 
 @dataclass(frozen=True)
 class FilesConfig(Config):
-    path: str = param(doc="the folder of demonstration files (searched recursively)")
+    path: str = param(
+        doc="the folder of demonstration files (searched recursively), or one ROS 2 bag or "
+        "LeRobot dataset folder"
+    )
     units: str = param(
         "unit",
         "unit of the positions, carried into the report (ROS bags: left as 'unit', m for "

@@ -141,6 +141,8 @@ def read_bag(
     """The positions ``(n_points, n_dims)``, times ``(n_points,)`` in seconds from the first
     sample, and unit (``"m"`` or ``"rad"``) of ``topic`` in the bag at ``path`` (module
     docstring); ``frame`` is the TF child frame to follow."""
+    if not (path.is_file() or path.is_dir()):  # a FIFO or device would block the reader
+        raise DataError(f"{path} is not a regular file; put the bag itself there")
     with _opened(path) as reader:
         topics = _topics(reader)
         name = _topic(path, topics, topic)
