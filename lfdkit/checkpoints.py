@@ -22,6 +22,21 @@ from lfdkit.errors import CheckpointError
 from lfdkit.reading import read_json
 
 
+def _plugins_of_run(run_dir: Path) -> str:
+    """`` 'plugins=[a.py,b.py]'`` for a run dir whose config lists plugins (a plugin learner's
+    checkpoint is loaded only once its plugin is), else ``""``."""
+    import shlex
+
+    from lfdkit.config import plugin_entries
+    from lfdkit.reading import read_yaml
+
+    try:
+        entries = plugin_entries(read_yaml(run_dir / "config.yaml"))
+    except Exception:  # no run dir around the learner folder, or not a config: no hint
+        return ""
+    return f" {shlex.quote('plugins=[' + ','.join(entries) + ']')}" if entries else ""
+
+
 def library_version(distribution: str) -> str:
     """``"<distribution> <version>"`` of an installed package, e.g. ``"gmr 2.0.3"``."""
     try:
@@ -77,6 +92,7 @@ def read_meta(
         raise CheckpointError(
             f"checkpoint {path} holds learner '{meta['learner']}', not '{learner}'; load it "
             f"with learner={meta['learner']} {override('checkpoint.load', path)}"
+            f"{_plugins_of_run(path.parent)}"
         )
     for key, kind in required.items():
         if not isinstance(meta.get(key), kind):

@@ -277,6 +277,10 @@ def main(argv: list[str] | None = None) -> int | None:
 _RUN_FLAGS = ("-m", "--multirun")
 
 
+#: Hydra's flags that show the config (with the next word), whose overrides the pre-check
+#: composes as a run's.
+_SHOW_FLAGS = ("-c", "--cfg", "-p", "--package")
+
 #: Hydra's flags that take a value (the next word).
 _VALUE_FLAGS = (
     "-c",
@@ -360,8 +364,17 @@ def _first_of_each_sweep(argv: list[str]) -> list[str] | None:
     """The overrides of ``argv`` with each sweep (``a=1,2``, ``range(..)``) cut to its first
     value, to check them all in one composition before Hydra starts; None when ``argv`` has
     other Hydra flags (``--help``, ``--cfg``) that Hydra must see as they are."""
-    if any(arg.startswith("-") and arg not in _RUN_FLAGS for arg in argv):
+    words, skip = [], False
+    for arg in argv:  # --cfg job / --package X only show the config: check its overrides too
+        if skip:
+            skip = False
+        elif arg in _SHOW_FLAGS:
+            skip = True
+        elif arg != "--resolve":
+            words.append(arg)
+    if any(arg.startswith("-") and arg not in _RUN_FLAGS for arg in words):
         return None
+    argv = words
     overrides = [arg for arg in argv if arg not in _RUN_FLAGS]
     if len(overrides) == len(argv):
         return overrides

@@ -23,6 +23,7 @@ from lfdkit.errors import CheckpointError, ConfigError, DataError, OutputError
 from lfdkit.reading import read_yaml
 from lfdkit.rundir import (
     CONFIG_FILE,
+    ERROR_FILE,
     FIGURES_DIR,
     HYDRA_DIR,
     LEARNER_DIR,
@@ -47,10 +48,10 @@ def _run_dir(argv: list[str], usage: str) -> tuple[Path, list[str]]:
     run_dir = Path(argv[0])
     if not run_dir.is_dir():
         raise ConfigError(f"{run_dir}: no such run dir (give the folder a run wrote)")
-    if not (run_dir / CONFIG_FILE).is_file() and not (run_dir / METRICS_FILE).is_file():
+    if not any((run_dir / name).is_file() for name in (CONFIG_FILE, METRICS_FILE, ERROR_FILE)):
         raise ConfigError(
-            f"{run_dir} is not an lfdkit run dir: it holds neither {CONFIG_FILE} nor "
-            f"{METRICS_FILE} (a multirun's jobs are its numbered subfolders)"
+            f"{run_dir} is not an lfdkit run dir: it holds none of {CONFIG_FILE}, "
+            f"{METRICS_FILE}, {ERROR_FILE} (a multirun's jobs are its subfolders)"
         )
     return run_dir, argv[1:]
 
@@ -107,6 +108,9 @@ def describe(run_dir: Path) -> list[str]:
     metrics, state = read_metrics(run_dir)
     status = state if state == COMPLETE else f"{state}: {NOT_FINISHED.get(state, state)}"
     lines = [f"run       {run_dir} ({status})"]
+    error = run_dir / ERROR_FILE
+    if error.is_file() and not error.is_symlink():  # why the run stopped, in its own words
+        lines.append(f"error     {error.read_text(errors='replace').strip()[:300]}")
     choices = _choices(run_dir)
     if choices:
         lines.append("config    " + " ".join(f"{k}={v}" for k, v in choices.items()))

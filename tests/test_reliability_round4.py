@@ -79,3 +79,31 @@ def test_plugins_given_as_one_path_and_print_config_as_a_word(tmp_path: Path) ->
     done = run_cli(["print_config=off"], tmp_path)
     assert done.returncode == 2
     assert done.stderr.strip().endswith("print_config = 'off' should be true or false")
+
+
+def test_cfg_job_checks_its_overrides_and_show_prints_why_a_run_stopped(tmp_path: Path) -> None:
+    done = run_cli(["--cfg", "job", "experiment=quick", "learner=nope"], tmp_path, base=())
+    assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1
+    assert "Could not find 'learner/nope'" in done.stderr
+    failed = run_cli(["dataset=lasa", "dataset.shape=Nope", "hydra.run.dir=failed"], tmp_path)
+    assert failed.returncode == 2
+    shown = run_cli(["show", "failed"], tmp_path, base=())
+    assert shown.returncode == 0
+    error = next(line for line in shown.stdout.splitlines() if line.startswith("error"))
+    assert "Nope" in error
+
+
+def test_loading_a_plugin_learners_checkpoint_names_its_plugin(cfg, tmp_path: Path) -> None:
+    from lfdkit.errors import CheckpointError
+
+    plugin = tmp_path / "short.py"
+    plugin.write_text(
+        "from lfdkit.learners.mean import MeanLearner\n"
+        "from lfdkit.registry import LEARNERS\n\n\n"
+        "@LEARNERS.register('round4_short')\n"
+        "class Short(MeanLearner):\n    pass\n"
+    )
+    run = tmp_path / "run"
+    Pipeline.from_config(cfg(f"plugins=[{plugin}]", "learner=round4_short"), run).run()
+    with pytest.raises(CheckpointError, match=rf"learner=round4_short .*'plugins=\[{plugin}\]'"):
+        Pipeline.from_config(cfg(f"checkpoint.load={run}")).fit()
