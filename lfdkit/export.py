@@ -29,7 +29,7 @@ import numpy as np
 
 from lfdkit.atomic import atomic_path, own_folder, remove_own
 from lfdkit.errors import ConfigError, DataError, OutputError
-from lfdkit.rundir import CONFIG_FILE, EXPORT_DIR, TRAJECTORIES_FILE
+from lfdkit.rundir import CONFIG_FILE, EXPORT_DIR, TRAJECTORIES_FILE, names_a_folder
 
 #: The document format of ``trajectory.json``.
 FORMAT = "lfdkit-trajectory/1"
@@ -222,8 +222,7 @@ def main(argv: list[str]) -> int:
     from lfdkit.names import did_you_mean
 
     usage = "usage: lfdkit export RUN_DIR [format=csv|json] [out=DIR]"
-    named = bool(argv) and Path(argv[0]).is_dir()  # a job folder may hold '=' in its name
-    if not argv or argv[0].startswith("-") or ("=" in argv[0] and not named):
+    if not argv or not names_a_folder(argv[0]):
         raise ConfigError(f"{usage} (the run dir first)")
     settings: dict[str, str] = {}
     for word in argv[1:]:

@@ -29,6 +29,7 @@ from lfdkit.rundir import (
     LEARNER_DIR,
     METRICS_FILE,
     PREPROCESS_STATE,
+    names_a_folder,
 )
 
 #: The config groups ``show`` names the choice of, in pipeline order.
@@ -41,9 +42,8 @@ EVAL_NEEDS = (CONFIG_FILE, METRICS_FILE, PREPROCESS_STATE, LEARNER_DIR)
 
 def _run_dir(argv: list[str], usage: str) -> tuple[Path, list[str]]:
     """The run dir named first in ``argv`` (and the rest), checked to be one."""
-    named = bool(argv) and Path(argv[0]).is_dir()  # a job folder may hold '=' in its name
     words = [a for a in argv[1:] if "=" not in a]
-    if not argv or words or ("=" in argv[0] and not named):
+    if not argv or words or not names_a_folder(argv[0]):
         raise ConfigError(f"usage: {usage}")
     run_dir = Path(argv[0])
     if not run_dir.is_dir():

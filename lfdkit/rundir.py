@@ -38,3 +38,10 @@ def outputs_root() -> Path:
     """The folder every run and multirun dir goes under: ``outputs/`` in the working
     directory (``hydra.run.dir`` and ``hydra.sweep.dir`` in ``conf/config.yaml``)."""
     return Path.cwd() / "outputs"
+
+
+def names_a_folder(word: str) -> bool:
+    """Whether the command-line ``word`` names a run dir rather than a ``KEY=VALUE`` or a
+    flag: no ``=`` in it, or a folder that exists (a multirun's job folder may be named
+    ``dataset.shape=A``)."""
+    return not word.startswith("-") and ("=" not in word or Path(word).is_dir())
