@@ -70,6 +70,8 @@ VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
     "mean": ("mean", {}),
     "promp": ("promp", {}),
 }
+#: A variant's change with this prefix goes to the Bézier representation, not the learner.
+REPRESENTATION = "representation."
 #: The default's other estimates, scored from the same fit (reproduction only).
 ESTIMATES = ("mode", "zero")
 SAMPLE_METRICS = ("coverage", "precision", "mmd", "spread", "ratio", "jerk")
@@ -80,6 +82,7 @@ def build(variant: str, seed: int) -> Learner:
     from lfdkit.registry import LEARNERS
 
     learner, changes = VARIANTS[variant]
+    changes = {k: v for k, v in changes.items() if not k.startswith(REPRESENTATION)}
     extra = {"progress": False, "seed": seed, **changes} if learner.startswith("gan") else {}
     name = "gan" if learner.startswith("gan") else learner
     return LEARNERS.build(name, config("learner", learner, extra))
@@ -91,7 +94,14 @@ def training_set(variant: str, train: Any, seed: int) -> Any:
 
     if VARIANTS[variant][0] == "promp":
         return train
-    representation = REPRESENTATIONS.build("bezier", config("representation", "bezier"))
+    changes = {
+        key[len(REPRESENTATION) :]: value
+        for key, value in VARIANTS[variant][1].items()
+        if key.startswith(REPRESENTATION)
+    }
+    representation = REPRESENTATIONS.build(
+        "bezier", config("representation", "bezier", changes)
+    )
     return representation.fit(train).training_set(np.random.default_rng(seed))
 
 
@@ -269,7 +279,9 @@ def main(argv: list[str]) -> int:
         nargs="*",
         default=[],
         metavar="NAME:KEY=VALUE,...",
-        help="more variants of the default GAN, e.g. 'beta05:beta=0.5' (scored with the rest)",
+        help="more variants of the default GAN, e.g. 'beta05:beta=0.5' (scored with the rest); "
+        "a key 'representation.KEY' changes the Bezier training set, e.g. "
+        "'noaug:representation.n_augment=0'",
     )
     parser.add_argument("--samples", type=int, default=50)
     parser.add_argument("--jobs", type=int, default=2, help="worker processes (1 thread each)")
