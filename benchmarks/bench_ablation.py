@@ -99,9 +99,7 @@ def training_set(variant: str, train: Any, seed: int) -> Any:
         for key, value in VARIANTS[variant][1].items()
         if key.startswith(REPRESENTATION)
     }
-    representation = REPRESENTATIONS.build(
-        "bezier", config("representation", "bezier", changes)
-    )
+    representation = REPRESENTATIONS.build("bezier", config("representation", "bezier", changes))
     return representation.fit(train).training_set(np.random.default_rng(seed))
 
 

@@ -150,7 +150,9 @@ def test_nearest_pairing_and_a_gaussian_latent_are_options() -> None:
     demos = two_arcs()
     positions = [d.positions for d in demos]
     radius = spread(positions)
-    nearest = small_gan(pairing="nearest", latent="mixture").fit(demos).sample("arc", 40, 50, seed=0)
+    nearest = (
+        small_gan(pairing="nearest", latent="mixture").fit(demos).sample("arc", 40, 50, seed=0)
+    )
     assert coverage(list(nearest), positions, radius) == 1.0
     assert precision(list(nearest), positions, radius) >= 0.9
     gaussian = small_gan(latent="gaussian").fit(demos).sample("arc", 40, 50, seed=0)
