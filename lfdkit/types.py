@@ -2,12 +2,16 @@
 
 A :class:`Demonstration` is one recorded motion: positions ``(n_points, n_dims)`` in the
 dataset's units (``units``), time stamps ``(n_points,)`` in seconds, and an optional label (the
-class of the motion: a digit, a letter, a LASA shape name). A :class:`DemoSet` is the collection a
-stage consumes and produces, with free-form metadata (dataset name, units, provenance).
+class of the motion: a digit, a letter, a LASA shape name). Beside the positions it may carry
+three optional channels, one row per sample: ``orientations`` (unit quaternions, **xyzw**: scipy's,
+ROS's and robosuite's order), ``gripper`` (0 open .. 1 closed) and ``joints`` (the arm's joint
+angles). A :class:`DemoSet` is the collection a stage consumes and produces, with free-form
+metadata (dataset name, units, provenance).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
@@ -16,6 +20,11 @@ from typing import Any
 import numpy as np
 
 from lfdkit.errors import DataError
+
+#: The optional per-sample channels of a :class:`Demonstration`, beside its positions.
+CHANNELS = ("orientations", "gripper", "joints")
+#: A quaternion shorter than this cannot be normalised into a rotation.
+MIN_QUATERNION_NORM = 1e-6
 
 #: Bounds of the magnitude of positions: their squared distances must stay normal float64s,
 #: else every metric would overflow to inf or underflow to a perfect-looking 0.
@@ -46,6 +55,17 @@ def _range_problem(highest: float, lowest: float, name: str) -> str | None:
     return None
 
 
+def continuous_quaternions(quats: np.ndarray) -> np.ndarray:
+    """``(n, 4)`` quaternions with each one's sign chosen nearer the one before (``q`` and
+    ``-q`` are the same rotation): the same rotations without sign flips along the sequence."""
+    quats = np.array(quats, dtype=float)
+    if len(quats) > 1:
+        flips = np.einsum("ij,ij->i", quats[1:], quats[:-1]) < 0
+        signs = np.cumprod(np.where(flips, -1.0, 1.0))
+        quats[1:] *= signs[:, None]
+    return quats
+
+
 def positions_usable(positions: np.ndarray) -> bool:
     """Whether a float64 ``(n_points, n_dims)`` array passes :class:`Demonstration`'s position
     checks (finite, magnitudes in range): two passes, for code that then builds the
@@ -65,6 +85,15 @@ class Demonstration:
         label: class of the motion (``"7"``, ``"A"``, ``"Sshape"``) or ``None``.
         units: unit of ``positions`` (``"mm"``, ``"m"``, ``"lasa"``).
         source: where it came from (a file path, ``"handwriting:7#3"``), for error messages.
+        orientations: ``(n_points, 4)`` unit quaternions **xyzw** (scipy's ``Rotation.as_quat``
+            order), or ``None``. Normalised on load, and made sign-continuous (``q`` and ``-q``
+            are one rotation: each sample takes the sign nearer the one before).
+        gripper: ``(n_points,)`` in ``[0, 1]``, 0 open .. 1 closed, or ``None``.
+        joints: ``(n_points, n_joints)`` joint angles (rad), or ``None``.
+        joint_names: the ``n_joints`` names of ``joints``' columns, or ``None``.
+
+    The channels are optional and independent; :mod:`lfdkit.channels` turns them into feature
+    columns for the learners and back.
     """
 
     positions: np.ndarray
@@ -72,6 +101,10 @@ class Demonstration:
     label: str | None = None
     units: str = "unit"
     source: str = ""
+    orientations: np.ndarray | None = None
+    gripper: np.ndarray | None = None
+    joints: np.ndarray | None = None
+    joint_names: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         # Each check is one pass over the array (a generated trajectory is built on a robot's
@@ -109,6 +142,68 @@ class Demonstration:
         object.__setattr__(self, "times", times)
         if self.label is not None:
             object.__setattr__(self, "label", str(self.label))
+        if self.orientations is not None or self.gripper is not None or self.joints is not None:
+            self._check_channels()
+
+    def _check_channels(self) -> None:
+        """Shapes, finiteness and ranges of the optional channels; quaternions normalised and
+        made sign-continuous."""
+        n_points = self.n_points
+        if self.orientations is not None:
+            quats = self._channel("orientations", self.orientations, (n_points, 4))
+            norms = np.linalg.norm(quats, axis=1)
+            if norms.min() < MIN_QUATERNION_NORM:
+                bad = int(np.argmin(norms))
+                raise DataError(
+                    f"demonstration{self._where} has an orientation of norm {norms[bad]:.3g} at "
+                    f"sample {bad}, not a rotation; give unit quaternions (x, y, z, w)"
+                )
+            object.__setattr__(self, "orientations", continuous_quaternions(quats / norms[:, None]))
+        if self.gripper is not None:
+            gripper = self._channel("gripper", self.gripper, (n_points,))
+            if gripper.min() < 0.0 or gripper.max() > 1.0:
+                bad = int(np.argmax((gripper < 0.0) | (gripper > 1.0)))
+                raise DataError(
+                    f"demonstration{self._where} has gripper {gripper[bad]:.3g} at sample {bad}; "
+                    "the gripper channel runs from 0 (open) to 1 (closed): rescale it"
+                )
+            object.__setattr__(self, "gripper", gripper)
+        if self.joints is not None:
+            joints = np.asarray(self.joints, dtype=float)
+            if joints.ndim == 1:
+                joints = joints[:, None]
+            width = joints.shape[1] if joints.ndim == 2 and joints.shape[1] else 1
+            joints = self._channel("joints", joints, (n_points, width))
+            object.__setattr__(self, "joints", joints)
+            if self.joint_names is not None:
+                names = tuple(str(name) for name in self.joint_names)
+                if len(names) != joints.shape[1]:
+                    raise DataError(
+                        f"demonstration{self._where} names {len(names)} joints for "
+                        f"{joints.shape[1]} joint columns; give one name per column"
+                    )
+                object.__setattr__(self, "joint_names", names)
+        elif self.joint_names is not None:
+            raise DataError(f"demonstration{self._where} names joints but has no joint angles")
+
+    def _channel(self, name: str, values: Any, shape: tuple[int, ...]) -> np.ndarray:
+        """``values`` as a finite float array of ``shape``, else one DataError line."""
+        try:
+            array = np.asarray(values, dtype=float)
+        except (TypeError, ValueError) as err:
+            raise DataError(f"demonstration{self._where} has {name} that are not numbers") from err
+        if array.shape != shape:
+            raise DataError(
+                f"demonstration{self._where} has {name} of shape {array.shape}; expected "
+                f"{shape}: one row per point"
+            )
+        finite = np.isfinite(array.reshape(len(array), -1)).all(axis=1)
+        if not finite.all():
+            raise DataError(
+                f"demonstration{self._where} has NaN or inf in {name} at sample "
+                f"{int(np.argmin(finite))}; remove or interpolate missing samples before loading"
+            )
+        return array
 
     @property
     def _where(self) -> str:
@@ -135,6 +230,10 @@ class Demonstration:
             ("label", None if label is None else str(label)),
             ("units", units),
             ("source", source),
+            ("orientations", None),
+            ("gripper", None),
+            ("joints", None),
+            ("joint_names", None),
         ):
             object.__setattr__(demonstration, name, value)
         return demonstration
@@ -164,12 +263,40 @@ class Demonstration:
     def goal(self) -> np.ndarray:
         return self.positions[-1]
 
+    @property
+    def channels(self) -> dict[str, np.ndarray]:
+        """The optional channels this demonstration carries, by name (:data:`CHANNELS`)."""
+        present = {name: getattr(self, name) for name in CHANNELS}
+        return {name: value for name, value in present.items() if value is not None}
+
     def with_positions(
         self, positions: np.ndarray, times: np.ndarray | None = None
     ) -> Demonstration:
-        """A copy with new positions (and, if given, new time stamps), checked like any."""
-        times = self.times if times is None else times
-        return type(self)(positions, times, self.label, self.units, self.source)
+        """A copy with new positions (and, if given, new time stamps), checked like any.
+
+        The channels are carried through: index-aligned without new ``times``, else
+        interpolated at them (:func:`lfdkit.channels.at_times`: slerp for orientations, linear
+        for the gripper and joints)."""
+        if not self.channels:
+            times = self.times if times is None else times
+            return type(self)(positions, times, self.label, self.units, self.source)
+        if times is None:
+            return self.replace(positions=positions)
+        from lfdkit.channels import at_times
+
+        return self.replace(positions=positions, times=times, **at_times(self, times))
+
+    def replace(self, **changes: Any) -> Demonstration:
+        """A copy with some fields changed (``positions=...``, ``orientations=None``), checked
+        like any."""
+        return dataclasses.replace(self, **changes)
+
+    def take(self, indices: np.ndarray) -> Demonstration:
+        """The samples at ``indices`` (increasing), with their channels."""
+        channels = {name: value[indices] for name, value in self.channels.items()}
+        return self.replace(
+            positions=self.positions[indices], times=self.times[indices], **channels
+        )
 
 
 @dataclass(frozen=True)
@@ -191,6 +318,22 @@ class DemoSet:
                 f"dataset '{self.name}' mixes dimensions ({detail}); "
                 "every demonstration must have the same number of coordinates"
             )
+        for name in CHANNELS:
+            carrying = [getattr(d, name) is not None for d in demos]
+            if any(carrying) and not all(carrying):
+                with_it, without = carrying.index(True), carrying.index(False)
+                raise DataError(
+                    f"dataset '{self.name}' mixes demonstrations with and without {name} "
+                    f"({demos[with_it].source or with_it} has them, "
+                    f"{demos[without].source or without} not); every demonstration must carry "
+                    "the same channels"
+                )
+        widths = {d.joints.shape[1] for d in demos if d.joints is not None}
+        if len(widths) > 1:
+            raise DataError(
+                f"dataset '{self.name}' mixes demonstrations of {sorted(widths)} joints; every "
+                "demonstration must have the same joints"
+            )
         object.__setattr__(self, "demos", demos)
 
     def __len__(self) -> int:
@@ -209,6 +352,11 @@ class DemoSet:
     @property
     def units(self) -> str:
         return self.demos[0].units
+
+    @property
+    def channels(self) -> list[str]:
+        """The optional channels every demonstration carries (:data:`CHANNELS` order)."""
+        return list(self.demos[0].channels)
 
     @property
     def labels(self) -> list[str | None]:

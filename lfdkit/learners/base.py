@@ -1,14 +1,28 @@
-"""Learner interface: learn from demonstrations, generate trajectories."""
+"""Learner interface: learn from demonstrations, generate trajectories.
+
+Channels (orientations, gripper, joints: :mod:`lfdkit.channels`) are handled here, once for
+every learner: :meth:`Learner.fit` of a set that carries them gives the learner's own ``fit``
+the positions with the channels stacked as extra columns (:class:`ChannelLayout`), and
+``generate`` splits what it made back into positions and channels (unit quaternions, gripper in
+``[0, 1]``); ``sample`` returns the positions. A checkpoint keeps the layout in
+``channels.npz``. A learner's code therefore only ever sees positions of some number of columns.
+"""
 
 from __future__ import annotations
 
+import functools
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from lfdkit.archive import read_npz
+from lfdkit.atomic import atomic_path
+from lfdkit.channels import ChannelLayout
+from lfdkit.checkpoints import RETRAIN
 from lfdkit.errors import ConfigError, DataError
 from lfdkit.plugin import Plugin
 from lfdkit.schema import Config, param
@@ -38,6 +52,25 @@ class Learner(Plugin, ABC):
 
     #: Whether :meth:`resume_from` can continue an interrupted training (the GAN's).
     resumable: bool = False
+    #: How the fitted set's channels were stacked (``None``: positions only).
+    channel_layout: ChannelLayout | None = None
+    #: Depth of the learner's own calls inside a channel-handling wrapper (a subclass calling
+    #: ``super().fit``): only the outermost stacks and splits.
+    _channel_calls: int = 0
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        """Wraps the subclass's own ``fit``, ``generate``, ``sample``, ``save`` and ``load``
+        with the channel handling of the module docstring."""
+        super().__init_subclass__(**kwargs)
+        for name, wrap in WRAPPERS.items():
+            own = cls.__dict__.get(name)
+            if own is None:
+                continue
+            if isinstance(own, classmethod):
+                wrapped: Any = classmethod(wrap(own.__func__))
+            else:
+                wrapped = wrap(own)
+            setattr(cls, name, wrapped)
 
     @abstractmethod
     def fit(self, demos: DemoSet) -> Learner:
@@ -124,3 +157,90 @@ class Learner(Plugin, ABC):
     def report(self) -> dict[str, Any]:
         """Scalars for ``metrics.json`` under ``learner`` (training time, epochs, ...)."""
         return {}
+
+
+CHANNELS_FILE = "channels.npz"
+
+
+def _outermost(method: Callable[..., Any], self: Learner, *args: Any, **kwargs: Any) -> Any:
+    """``method`` called with the wrapper depth raised: calls inside it pass through."""
+    self._channel_calls += 1
+    try:
+        return method(self, *args, **kwargs)
+    finally:
+        self._channel_calls -= 1
+
+
+def _fit(method: Callable[..., Any]) -> Callable[..., Any]:
+    @functools.wraps(method)
+    def fit(self: Learner, demos: DemoSet, *args: Any, **kwargs: Any) -> Any:
+        if self._channel_calls:
+            return method(self, demos, *args, **kwargs)
+        layout = ChannelLayout.of(demos)
+        self.channel_layout = layout
+        stacked = demos if layout is None else layout.stack_set(demos)
+        return _outermost(method, self, stacked, *args, **kwargs)
+
+    return fit
+
+
+def _generate(method: Callable[..., Any]) -> Callable[..., Any]:
+    @functools.wraps(method)
+    def generate(self: Learner, *args: Any, **kwargs: Any) -> Any:
+        layout = self.channel_layout
+        if layout is None or self._channel_calls:
+            return method(self, *args, **kwargs)
+        return layout.split(_outermost(method, self, *args, **kwargs))
+
+    return generate
+
+
+def _sample(method: Callable[..., Any]) -> Callable[..., Any]:
+    @functools.wraps(method)
+    def sample(self: Learner, *args: Any, **kwargs: Any) -> Any:
+        layout = self.channel_layout
+        if layout is None or self._channel_calls:
+            return method(self, *args, **kwargs)
+        return _outermost(method, self, *args, **kwargs)[..., : layout.n_dims]
+
+    return sample
+
+
+def _save(method: Callable[..., Any]) -> Callable[..., Any]:
+    @functools.wraps(method)
+    def save(self: Learner, path: Path, *args: Any, **kwargs: Any) -> Any:
+        if self._channel_calls:
+            return method(self, path, *args, **kwargs)
+        result = _outermost(method, self, path, *args, **kwargs)
+        channels = Path(path) / CHANNELS_FILE
+        if self.channel_layout is not None:
+            with atomic_path(channels) as tmp:
+                np.savez(tmp, **self.channel_layout.arrays())
+        elif channels.is_file():
+            channels.unlink()
+        return result
+
+    return save
+
+
+def _load(method: Callable[..., Any]) -> Callable[..., Any]:
+    @functools.wraps(method)
+    def load(cls: type[Learner], path: Path, *args: Any, **kwargs: Any) -> Any:
+        learner = method(cls, path, *args, **kwargs)
+        channels = Path(path) / CHANNELS_FILE
+        if isinstance(learner, Learner) and channels.is_file():
+            arrays = read_npz(channels, "channel layout", "the checkpoint is incomplete", RETRAIN)
+            learner.channel_layout = ChannelLayout.from_arrays(arrays, str(channels))
+        return learner
+
+    return load
+
+
+#: The channel handling of each wrapped method (:meth:`Learner.__init_subclass__`).
+WRAPPERS: dict[str, Callable[[Callable[..., Any]], Callable[..., Any]]] = {
+    "fit": _fit,
+    "generate": _generate,
+    "sample": _sample,
+    "save": _save,
+    "load": _load,
+}
