@@ -50,6 +50,8 @@ BUILTIN_MODULES: tuple[str, ...] = (
     "lfdkit.generalisers.dmp",
     "lfdkit.generalisers.promp",
     "lfdkit.filters.noise",
+    "lfdkit.filters.quat_outliers",
+    "lfdkit.metrics.channels",
 )
 
 ENTRY_POINT_GROUP = "lfdkit.plugins"

@@ -1,4 +1,8 @@
-"""Resample every demonstration to a fixed number of points, by time or by arc length."""
+"""Resample every demonstration to a fixed number of points, by time or by arc length.
+
+Arc length is that of the positions; the channels (orientations, gripper, joints) are
+interpolated at the new samples' times (slerp for orientations, linearly for the others).
+"""
 
 from __future__ import annotations
 
@@ -15,7 +19,8 @@ from lfdkit.types import Demonstration, DemoSet
 
 
 def resample_demo(demo: Demonstration, n_points: int, by: str = "time") -> Demonstration:
-    """``demo`` linearly interpolated at ``n_points`` samples uniform in time or arc length."""
+    """``demo`` linearly interpolated at ``n_points`` samples uniform in time or arc length
+    (its channels at the same samples' times)."""
     if by == "time":
         times = np.linspace(demo.times[0], demo.times[-1], n_points)
         source, target = demo.times, times
@@ -28,9 +33,7 @@ def resample_demo(demo: Demonstration, n_points: int, by: str = "time") -> Demon
         source = arc[keep]
         target = np.linspace(0.0, source[-1], n_points)
         times = np.interp(target, source, demo.times[keep])
-        demo = Demonstration(
-            demo.positions[keep], demo.times[keep], demo.label, demo.units, demo.source
-        )
+        demo = demo.take(np.flatnonzero(keep))
     positions = np.stack(
         [np.interp(target, source, demo.positions[:, k]) for k in range(demo.n_dims)], axis=1
     )

@@ -23,6 +23,12 @@ come in antithetic pairs (warp amplitudes ``+a``/``-a``, mixing weights ``w``/``
 ``+e``/``-e``) and mixing partners go round the class, so the augmented copies' mean control
 points are the demonstrations' and their mean warp is the identity: augmentation adds variety
 without moving the class's mean shape or timing.
+
+Channels (orientations, gripper, joints) are fitted the same way in their feature columns
+(:class:`~lfdkit.channels.ChannelLayout`, unscaled: orientations by the log map about the set's
+mean orientation), with the penalty chosen for the positions of their class; the copies warp
+and mix them with the positions (jitter moves the positions only), and sampling maps them
+back (unit quaternions, gripper in ``[0, 1]``).
 """
 
 from __future__ import annotations
@@ -33,6 +39,7 @@ from typing import Any, Literal
 import numpy as np
 
 from lfdkit.budget import FLOAT64, check_memory
+from lfdkit.channels import ChannelLayout
 from lfdkit.errors import DataError
 from lfdkit.registry import REPRESENTATIONS
 from lfdkit.representations.base import Representation
@@ -135,6 +142,9 @@ class BezierRepresentation(Representation):
     def __init__(self, *args: Any, **params: Any) -> None:
         super().__init__(*args, **params)
         self.controls: list[np.ndarray] = []  # per demo: (n_controls, n_dims)
+        #: Per demo, the control points of its channel columns (none without channels).
+        self.channel_controls: list[np.ndarray] = []
+        self.layout: ChannelLayout | None = None
         self.demos: DemoSet | None = None
         self.fit_rmse: list[float] = []
         #: The relative penalty used for each class (``str(label)``).
@@ -155,7 +165,9 @@ class BezierRepresentation(Representation):
 
     def fit(self, demos: DemoSet) -> BezierRepresentation:
         self.demos, self.penalties = demos, {}
+        self.layout = ChannelLayout.of(demos, scaled=False)
         controls: list[np.ndarray | None] = [None] * len(demos)
+        channel_controls: list[np.ndarray | None] = [None] * len(demos)
         for label in demos.labels:
             members = [i for i, d in enumerate(demos) if d.label == label]
             systems = [self._system(demos[i]) for i in members]
@@ -163,7 +175,11 @@ class BezierRepresentation(Representation):
             self.penalties[str(label)] = penalty
             for i, system in zip(members, systems, strict=True):
                 controls[i] = system.solve(penalty)
+                if self.layout is not None:
+                    features = self.layout.features(demos[i])
+                    channel_controls[i] = system.with_values(features).solve(penalty)
         self.controls = [c for c in controls if c is not None]
+        self.channel_controls = [c for c in channel_controls if c is not None]
         self.fit_rmse = []
         for demo, fitted in zip(demos, self.controls, strict=True):
             residual = self.basis(self._parameter(demo)) @ fitted - demo.positions
@@ -229,14 +245,24 @@ class BezierRepresentation(Representation):
         return float(GCV_GRID[int(np.nanargmin(scores))]) if np.any(np.isfinite(scores)) else 0.0
 
     def _sample(
-        self, index: int, t: np.ndarray, controls: np.ndarray | None = None
+        self,
+        index: int,
+        t: np.ndarray,
+        controls: np.ndarray | None = None,
+        channel_controls: np.ndarray | None = None,
     ) -> Demonstration:
         assert self.demos is not None
         demo = self.demos[index]
         controls = self.controls[index] if controls is None else controls
         # Samples are evenly spaced in time; a warped ``t`` changes the pace, not the duration.
         times = np.linspace(demo.times[0], demo.times[-1], len(t))
-        return demo.with_positions(self.basis(t) @ controls, times)
+        basis = self.basis(t)
+        if self.layout is None:
+            return demo.with_positions(basis @ controls, times)
+        if channel_controls is None:
+            channel_controls = self.channel_controls[index]
+        channels = self.layout.channels(basis @ channel_controls)
+        return demo.replace(positions=basis @ controls, times=times, **channels)
 
     def reconstruct(self, n_points: int | None = None) -> DemoSet:
         if self.demos is None:
@@ -267,7 +293,8 @@ class BezierRepresentation(Representation):
             peers = [j for j, label in enumerate(labels) if label == demo.label]
             rank = peers.index(i)
             for pair in range((self.config.n_augment + 1) // 2):
-                partner = self.controls[peers[(rank + 1 + pair) % len(peers)]]
+                partner_index = peers[(rank + 1 + pair) % len(peers)]
+                partner = self.controls[partner_index]
                 whole = (
                     2 * pair + 1 < self.config.n_augment
                 )  # the last copy of an odd count is alone
@@ -276,13 +303,16 @@ class BezierRepresentation(Representation):
                 noise = self.config.jitter * rng.standard_normal(partner.shape) * whole
                 for sign in (1.0, -1.0)[: 1 + whole]:
                     controls = self.controls[i]
+                    channel_controls = self.channel_controls[i] if self.layout else None
                     if self.config.mix:
                         w = weight if sign > 0 else 1.0 - weight
                         controls = w * controls + (1.0 - w) * partner
+                        if channel_controls is not None:
+                            partner_channels = self.channel_controls[partner_index]
+                            channel_controls = w * channel_controls + (1 - w) * partner_channels
                     controls = controls + sign * noise
-                    out.append(
-                        self._sample(i, self.warp(sign * amplitudes, demo.n_points), controls)
-                    )
+                    t = self.warp(sign * amplitudes, demo.n_points)
+                    out.append(self._sample(i, t, controls, channel_controls))
         return base.replace(out, augmented=len(out) - len(base))
 
     def report(self) -> dict[str, Any]:
@@ -312,6 +342,7 @@ class _PenalisedFit:
         self, basis: np.ndarray, roughness: np.ndarray, free: np.ndarray, positions: np.ndarray
     ) -> None:
         penalty = roughness.T @ roughness
+        self.roughness_rows = roughness
         self.centre = positions.mean(axis=0)
         self.basis, self.free, self.positions = basis, free, positions - self.centre
         self.gram = basis.T @ basis
@@ -323,6 +354,10 @@ class _PenalisedFit:
         #: Observed coordinates and fitted parameters, over all dims.
         self.n_observations = positions.size
         self.n_parameters = basis.shape[1] * positions.shape[1]
+
+    def with_values(self, values: np.ndarray) -> _PenalisedFit:
+        """The same fit (basis, penalty) of other values ``(n_points, k)`` at the samples."""
+        return _PenalisedFit(self.basis, self.roughness_rows, self.free, values)
 
     def solve(self, lam: float) -> np.ndarray:
         """Control points ``(n_controls, n_dims)`` for the relative penalty ``lam``, from the
