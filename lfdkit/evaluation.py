@@ -14,8 +14,10 @@ from typing import Any, TypeVar
 
 import numpy as np
 
+from lfdkit.metrics.channels import ChannelMetric
 from lfdkit.registry import METRICS
 from lfdkit.task import Task
+from lfdkit.types import Demonstration
 
 T = TypeVar("T")
 
@@ -36,11 +38,41 @@ def score(
     candidate: np.ndarray,
     references: Sequence[np.ndarray] | np.ndarray,
 ) -> dict[str, float]:
-    """Each metric's mean over ``references`` ``(k, n, d)`` of ``candidate`` ``(m, d)``."""
+    """Each metric's mean over ``references`` ``(k, n, d)`` of ``candidate`` ``(m, d)``
+    (the position metrics: channel metrics are scored by :func:`score_channels`)."""
     return {
         name: float(np.mean([metric(candidate, reference) for reference in references]))
         for name, metric in metrics.items()
+        if not isinstance(metric, ChannelMetric)
     }
+
+
+def channel_metrics(
+    metrics: Mapping[str, Callable[[np.ndarray, np.ndarray], float]],
+) -> dict[str, ChannelMetric]:
+    """The channel metrics (:mod:`lfdkit.metrics.channels`): those of ``metrics``, and every
+    registered one besides."""
+    chosen = {name: m for name, m in metrics.items() if isinstance(m, ChannelMetric)}
+    for name in METRICS.names():
+        if name not in chosen and isinstance(metric := METRICS.build(name), ChannelMetric):
+            chosen[name] = metric
+    return chosen
+
+
+def score_channels(
+    metrics: Mapping[str, Callable[[np.ndarray, np.ndarray], float]],
+    candidate: Demonstration,
+    references: Sequence[Demonstration],
+) -> dict[str, float]:
+    """Each channel metric's mean over ``references`` of ``candidate``, for the channels that
+    ``candidate`` and every reference carry (:func:`channel_metrics`)."""
+    scores = {}
+    for name, metric in channel_metrics(metrics).items():
+        sides = [candidate, *references]
+        if references and all(getattr(d, metric.channel) is not None for d in sides):
+            made = metric.of(candidate)
+            scores[name] = float(np.mean([metric(made, metric.of(r)) for r in references]))
+    return scores
 
 
 def score_generalisation(generalised: np.ndarray, base: np.ndarray, task: Task) -> dict[str, Any]:

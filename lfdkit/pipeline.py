@@ -22,7 +22,7 @@ from lfdkit.config import PLUGIN_GROUPS, override, plugin_entries, plugin_params
 from lfdkit.datasets.base import Dataset
 from lfdkit.discovery import untrusted
 from lfdkit.errors import CheckpointError, ConfigError, DataError
-from lfdkit.evaluation import median_ms, score, score_generalisation
+from lfdkit.evaluation import median_ms, score, score_channels, score_generalisation
 from lfdkit.filters.chain import FilterChain
 from lfdkit.filters.resample import resample_demo
 from lfdkit.generalisers.base import Generaliser
@@ -100,6 +100,15 @@ def expected_drawing(demos: DemoSet, task: Task | None) -> np.ndarray:
     return np.concatenate(
         [moved, task.start[None], task.goal[None], *(v[None] for v in task.via_points)]
     )
+
+
+def channel_arrays(name: str, trajectory: Demonstration) -> dict[str, np.ndarray]:
+    """``trajectory``'s channels for ``trajectories.npz``: ``<name>_orientations`` (xyzw),
+    ``<name>_gripper``, ``<name>_joints`` (and ``<name>_joint_names``), those it carries."""
+    arrays = {f"{name}_{channel}": value for channel, value in trajectory.channels.items()}
+    if trajectory.joint_names is not None:
+        arrays[f"{name}_joint_names"] = np.array(trajectory.joint_names, dtype=str)
+    return arrays
 
 
 def split_demos(demos: DemoSet, n_test: int) -> tuple[DemoSet, DemoSet | None]:
@@ -446,6 +455,8 @@ class Pipeline:
         made = self.model.generate(label if label is not None else self.label, n_points)
         positions = self.chain.inverse(made.positions)
         units = self.raw.units if self.raw is not None else made.units
+        if made.channels:
+            return made.replace(positions=positions, units=units, source="generated")
         return Demonstration(positions, made.times, made.label, units, "generated")
 
     def generalise(
@@ -615,12 +626,20 @@ class Pipeline:
             "representation": self.representation.report() if not self.stages.checkpoint else {},
             "learner": {"name": self.model.registry_name, **self.model.report()},
         }
+        if generated.channels:
+            shown = self._in_dataset_units(reference_set.with_label(label))
+            channel_scores = score_channels(self.metrics, generated, list(shown))
+            metrics["reproduction"].update(channel_scores)
+            metrics["metric_units"].update(
+                {name: METRICS.get(name).unit for name in channel_scores}
+            )
         trajectories = {
             "demos": self._in_units(train, n_points),
             "demo_labels": np.array([str(d.label) for d in train]),
             "reference": references,
             "generated": generated.positions,
             "generated_times": generated.times,
+            **channel_arrays("generated", generated),
         }
         if self.model.draws_samples:
             drawn = self.model.sample(label, SAMPLES_SHOWN, n_points, seed=0)
@@ -700,4 +719,5 @@ class Pipeline:
             "task": task.report(),
         }
         trajectories["generalised"] = generalised.positions
+        trajectories.update(channel_arrays("generalised", generalised))
         return generalised

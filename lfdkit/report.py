@@ -8,6 +8,8 @@
 * ``trajectories.npz``: ``demos`` ``(n_demos, n_points, n_dims)``, ``generated``
   ``(n_points, n_dims)`` and, when those stages ran, ``generalised``, ``commanded`` and
   ``executed``; all in the dataset's own units after inverse transforms (robot paths in metres).
+  Trajectories that carry channels add ``generated_orientations`` (xyzw), ``generated_gripper``,
+  ``generated_joints`` (and ``generalised_*``; :func:`lfdkit.pipeline.channel_arrays`).
 * ``figures/*.png``: demonstrations with the learned trajectory; for 3D input the raw points,
   clipped outliers and fitted plane; the generalised trajectory; the robot's paths.
 * ``config.yaml``, ``preprocess_state.npz`` and ``learner/``: what
