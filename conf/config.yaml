@@ -50,6 +50,10 @@ task:
   turn_deg: 30.0
   stretch: 1.5
   shift: [0.3, -0.3]
+  # Orientations [x, y, z, w] at the start and at the goal (both or neither), for data that
+  # carry orientations; null: orientations turn with the positions' map (docs/channels.md).
+  start_orientation: null
+  goal_orientation: null
 # Metrics of the learned trajectory against each reference demonstration.
 metrics: [mse, rmse, dtw, frechet, dca, jerk, start_error, goal_error]
 # Calls of generate() timed for `generation_ms` (the median is reported).

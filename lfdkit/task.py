@@ -6,6 +6,12 @@ task that differs from what was shown (:func:`derive_task`): the demonstrations'
 start-goal chord is turned by ``turn_deg`` about its midpoint (in the demonstrations' plane for
 3D data), stretched by ``stretch`` and moved by ``shift`` chord lengths along and across
 itself. Via-points (``task.via_points``) are always given explicitly.
+
+A task may also give the orientation at the start and at the goal, ``task.start_orientation``
+and ``task.goal_orientation``: unit quaternions ``[x, y, z, w]`` (both or neither), for
+demonstrations that carry orientations. The generaliser then turns the trajectory's
+orientations so that they begin and end there (:meth:`lfdkit.generalisers.base.Generaliser.
+generalise`); positions are generalised as without them.
 """
 
 from __future__ import annotations
@@ -31,6 +37,8 @@ DEFAULTS: dict[str, Any] = {
     "turn_deg": 30.0,
     "stretch": 1.5,
     "shift": [0.3, -0.3],
+    "start_orientation": None,
+    "goal_orientation": None,
 }
 
 
@@ -42,21 +50,43 @@ class Task:
         start, goal: ``(n_dims,)`` points.
         via_points: ``(n_dims,)`` points visited in order.
         derived: True when start and goal were derived from the demonstrations.
+        start_orientation, goal_orientation: ``(4,)`` unit quaternions xyzw at the start and
+            the goal, or ``None`` (both or neither).
     """
 
     start: np.ndarray
     goal: np.ndarray
     via_points: list[np.ndarray] = field(default_factory=list)
     derived: bool = False
+    start_orientation: np.ndarray | None = None
+    goal_orientation: np.ndarray | None = None
 
     def report(self) -> dict[str, Any]:
         """The task as plain lists, for ``metrics.json``."""
-        return {
+        report: dict[str, Any] = {
             "start": self.start.tolist(),
             "goal": self.goal.tolist(),
             "via_points": [v.tolist() for v in self.via_points],
             "derived": self.derived,
         }
+        if self.start_orientation is not None and self.goal_orientation is not None:
+            report["start_orientation"] = self.start_orientation.tolist()
+            report["goal_orientation"] = self.goal_orientation.tolist()
+        return report
+
+
+def quaternion(value: Any, key: str) -> np.ndarray:
+    """``value`` as a ``(4,)`` unit quaternion xyzw; ConfigError naming ``key`` otherwise."""
+    try:
+        quat = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError) as err:
+        raise ConfigError(f"{key} = {value!r} is not a list of numbers") from err
+    norm = float(np.linalg.norm(quat)) if quat.shape == (4,) else 0.0
+    if quat.shape != (4,) or not np.isfinite(norm) or norm < 1e-6:
+        raise ConfigError(
+            f"{key} = {value!r} should be a unit quaternion [x, y, z, w] (scipy's order)"
+        )
+    return quat / norm
 
 
 def _point(value: Any, key: str, n_dims: int) -> np.ndarray:
@@ -99,6 +129,11 @@ def task_settings(node: Any) -> dict[str, Any]:
         raise ConfigError(
             "give both task.start and task.goal, or neither (then both are derived from the "
             "demonstrations by task.turn_deg, task.stretch and task.shift)"
+        )
+    if (settings["start_orientation"] is None) != (settings["goal_orientation"] is None):
+        raise ConfigError(
+            "give both task.start_orientation and task.goal_orientation ([x, y, z, w]), or "
+            "neither (then orientations turn with the positions' map)"
         )
     for key in ("turn_deg", "stretch"):
         value = settings[key]
@@ -248,4 +283,8 @@ def resolve_task(node: Any, n_dims: int, demos: DemoSet | None) -> Task:
     vias = [
         _point(v, f"task.via_points[{i}]", n_dims) for i, v in enumerate(settings["via_points"])
     ]
-    return Task(start, goal, vias, derived)
+    turns = [
+        None if settings[key] is None else quaternion(settings[key], f"task.{key}")
+        for key in ("start_orientation", "goal_orientation")
+    ]
+    return Task(start, goal, vias, derived, *turns)

@@ -51,7 +51,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -62,6 +62,9 @@ from lfdkit.registry import GENERALISERS
 from lfdkit.schema import Config, param
 from lfdkit.task import Task
 from lfdkit.types import Demonstration, DemoSet, positions_usable
+
+if TYPE_CHECKING:
+    from scipy.spatial.transform import Rotation
 
 #: Relative size (of the trajectory's extent) under which a length counts as zero.
 _TOLERANCE = 1e-9
@@ -314,6 +317,8 @@ class AffineGeneraliser(Generaliser):
         super().__init__(*args, **params)
         #: The last call's maps, one per piece between start, via-points and goal.
         self.maps: list[AffineMap] = []
+        #: The last call's pieces: ``(first, last)`` sample of each map in :attr:`maps`.
+        self.pieces: list[tuple[int, int]] = []
 
     def adapt(
         self, trajectory: Demonstration, task: Task, demos: DemoSet | None = None
@@ -341,11 +346,11 @@ class AffineGeneraliser(Generaliser):
             # of their own; the curve moved to the start only places the via-points on it.
             whole = AffineMap(np.eye(n_dims), positions[0], start, -2, 1.0)
         generalised = whole.apply(positions)
-        maps = [whole]
+        maps, pieces = [whole], [(0, len(positions) - 1)]
         if via:
             bounds = [0, *via_point_indices(generalised, via).tolist(), len(positions) - 1]
             anchors = [start, *via, goal]
-            maps = []
+            maps, pieces = [], []
             for j in range(len(anchors) - 1):
                 piece = positions[bounds[j] : bounds[j + 1] + 1]
                 piece_map = fit_affine(
@@ -353,13 +358,27 @@ class AffineGeneraliser(Generaliser):
                 )
                 generalised[bounds[j] : bounds[j + 1] + 1] = piece_map.apply(piece)
                 maps.append(piece_map)
-        self.maps = maps
+                pieces.append((bounds[j], bounds[j + 1]))
+        self.maps, self.pieces = maps, pieces
         if not positions_usable(generalised):  # the full checks, and their error
             return trajectory.with_positions(generalised)
         # float64 positions in range and the trajectory's own (checked) time stamps
         return Demonstration.trusted(
             generalised, trajectory.times, trajectory.label, trajectory.units, trajectory.source
         )
+
+    def turns(self, n_points: int) -> Rotation | None:
+        """The rotation part of each piece's linear map (polar decomposition, the nearest
+        rotation to it) at its samples, for 3D trajectories; the identity (``None``) in 2D."""
+        if not self.maps or self.maps[0].linear.shape != (3, 3):
+            return None
+        from scipy.linalg import polar
+        from scipy.spatial.transform import Rotation
+
+        matrices = np.empty((n_points, 3, 3))
+        for piece_map, (first, last) in zip(self.maps, self.pieces, strict=True):
+            matrices[first : last + 1] = polar(piece_map.linear)[0]
+        return Rotation.from_matrix(matrices)
 
     def report(self) -> dict[str, Any]:
         """The last call's pieces, first third-point index, virtual points and smallest det."""
