@@ -486,6 +486,29 @@ class FilesConfig(Config):
             raise ConfigError("dataset 'files' needs dataset.path=FOLDER")
 
 
+def common_channels(demos: list[Demonstration]) -> tuple[list[Demonstration], list[str]]:
+    """``demos`` with only the channels (orientations, gripper, joints) that every one of them
+    carries, and the names of those dropped (logged): files of several formats (a bag's poses
+    and a table's positions) are learnt together on what they share."""
+    if not demos:
+        return demos, []
+    shared = set.intersection(*(set(d.channels) for d in demos))
+    if len({d.joints.shape[1] for d in demos if d.joints is not None}) > 1:
+        shared.discard("joints")
+    dropped = sorted(set().union(*(set(d.channels) for d in demos)) - shared)
+    if not dropped:
+        return demos, []
+    log.warning(
+        "dataset 'files': not every file carries %s; learnt from the positions%s only",
+        ", ".join(dropped),
+        "".join(f", {name}" for name in sorted(shared)),
+    )
+    cleared: dict[str, Any] = {name: None for name in dropped}
+    if "joints" in dropped:
+        cleared["joint_names"] = None
+    return [d.replace(**cleared) if set(d.channels) & set(dropped) else d for d in demos], dropped
+
+
 @DATASETS.register("files", FilesConfig)
 class FilesDataset(Dataset):
     """Demonstrations read from ``path`` (see the module docstring for the formats); parameters:
@@ -555,6 +578,7 @@ class FilesDataset(Dataset):
                     raise
                 skipped.append(self._skip(path, str(err)))
         demos = self._same_dims(demos, skipped)
+        demos, dropped = common_channels(demos)
         skipped.sort(key=lambda entry: entry["file"])
         if not demos:
             raise DataError(
@@ -567,12 +591,14 @@ class FilesDataset(Dataset):
             "files": len(demos),
             "skipped": len(skipped),
             "skipped_files": skipped,
+            **({"dropped_channels": dropped} if dropped else {}),
         }
         return DemoSet(tuple(demos), root.name, {"dataset": "files", "path": str(root)})
 
     def report(self) -> dict[str, Any]:
         """After :meth:`load`: ``files`` loaded, ``skipped`` count and ``skipped_files``
-        (``[{"file": path relative to the folder, "reason": the error}]``)."""
+        (``[{"file": path relative to the folder, "reason": the error}]``), and
+        ``dropped_channels`` where some files carried channels that others lack."""
         return dict(self._report)
 
     def _skip(self, path: Path, reason: str) -> dict[str, str]:
@@ -616,9 +642,9 @@ class FilesDataset(Dataset):
                 for episode in read_lerobot(path, self.config.columns)
             ]
         if kind == "rosbag2" or suffix == ".bag":
-            positions, times, unit = read_bag(path, self.config.topic, self.config.frame)
+            positions, times, unit, quats = read_bag(path, self.config.topic, self.config.frame)
             units = unit if self.config.units == "unit" else self.config.units
-            return [self._demo(path, positions, times, label, "message", units)]
+            return [self._demo(path, positions, times, label, "message", units, quats)]
         if suffix in HDF5_SUFFIXES:
             from lfdkit.manipulation.robomimic_io import read_demonstrations
 
@@ -640,8 +666,11 @@ class FilesDataset(Dataset):
         label: str | None,
         sample: str,
         units: str | None = None,
+        orientations: np.ndarray | None = None,
     ) -> Demonstration:
         """The demonstration of arrays read from ``path`` (:func:`_check_samples`; ``sample``
-        names a sample in its errors: ``"frame"`` gives ``frame 0``, ...)."""
+        names a sample in its errors: ``"frame"`` gives ``frame 0``, ...), with its
+        ``orientations`` (xyzw) if the file has them."""
         _check_samples(path, positions, times, where=lambda i: f"{sample} {i}")
-        return Demonstration(positions, times, label, units or self.config.units, str(path))
+        units = units or self.config.units
+        return Demonstration(positions, times, label, units, str(path), orientations=orientations)

@@ -3,15 +3,16 @@
 A bag is a ROS 1 ``.bag`` file or a ROS 2 bag folder (``metadata.yaml`` next to its ``.db3``
 or ``.mcap`` files). One topic of the bag is one demonstration, one sample per message:
 
-* ``geometry_msgs/msg/PoseStamped``: ``pose.position`` ``(x, y, z)``, metres;
+* ``geometry_msgs/msg/PoseStamped``: ``pose.position`` ``(x, y, z)``, metres, and
+  ``pose.orientation`` as the demonstration's orientations (xyzw, ROS's order; none where
+  every message leaves it unset, all zeros);
 * ``tf2_msgs/msg/TFMessage`` (``/tf``): the ``transform.translation`` of the transforms whose
   ``child_frame_id`` is ``frame``, metres;
 * ``sensor_msgs/msg/JointState``: ``position`` (one coordinate per joint, in the message's
   order), radians.
 
 Times are the messages' header stamps (the bag's record times where the stamps are unset),
-in seconds from the first sample. Orientations are not read: a
-:class:`~lfdkit.types.Demonstration` carries positions only.
+in seconds from the first sample.
 
 Without ``topic`` the bag's one PoseStamped topic is read. A bag that cannot be opened, or
 that has no such topic (or several), raises one :class:`~lfdkit.errors.DataError` naming the
@@ -44,8 +45,9 @@ def is_ros2_bag(folder: Path) -> bool:
 
 
 def _pose(message: Any, frame: str | None) -> Iterator[tuple[Any, list[float]]]:
-    position = message.pose.position
-    yield message.header.stamp, [position.x, position.y, position.z]
+    position, orientation = message.pose.position, message.pose.orientation
+    quat = [orientation.x, orientation.y, orientation.z, orientation.w]
+    yield message.header.stamp, [position.x, position.y, position.z, *quat]
 
 
 def _tf(message: Any, frame: str | None) -> Iterator[tuple[Any, list[float]]]:
@@ -59,7 +61,8 @@ def _joints(message: Any, frame: str | None) -> Iterator[tuple[Any, list[float]]
     yield message.header.stamp, [float(value) for value in message.position]
 
 
-#: The samples of one message of each readable type: ``(header stamp, coordinates)``.
+#: The samples of one message of each readable type: ``(header stamp, coordinates)`` (a pose's
+#: position, then its orientation).
 SAMPLES: dict[str, Callable[[Any, str | None], Iterator[tuple[Any, list[float]]]]] = {
     POSE: _pose,
     TF: _tf,
@@ -137,10 +140,11 @@ def _nanoseconds(stamp: Any) -> int:
 
 def read_bag(
     path: Path, topic: str | None = None, frame: str | None = None
-) -> tuple[np.ndarray, np.ndarray, str]:
+) -> tuple[np.ndarray, np.ndarray, str, np.ndarray | None]:
     """The positions ``(n_points, n_dims)``, times ``(n_points,)`` in seconds from the first
-    sample, and unit (``"m"`` or ``"rad"``) of ``topic`` in the bag at ``path`` (module
-    docstring); ``frame`` is the TF child frame to follow."""
+    sample, unit (``"m"`` or ``"rad"``) and orientations ``(n_points, 4)`` xyzw (PoseStamped;
+    else ``None``) of ``topic`` in the bag at ``path`` (module docstring); ``frame`` is the TF
+    child frame to follow."""
     if not (path.is_file() or path.is_dir()):  # a FIFO or device would block the reader
         raise DataError(f"{path} is not a regular file; put the bag itself there")
     with _opened(path) as reader:
@@ -176,4 +180,10 @@ def read_bag(
             "message needs the same joints"
         )
     nanoseconds = np.array(stamps if any(stamps) else bag_times, dtype=np.int64)
-    return np.array(positions, dtype=float), (nanoseconds - nanoseconds[0]) / 1e9, UNITS[kind]
+    coordinates = np.array(positions, dtype=float)
+    orientations = None
+    if kind == POSE:
+        coordinates, orientations = coordinates[:, :3], coordinates[:, 3:]
+        if not np.any(orientations):  # never set (all zeros): the bag records positions only
+            orientations = None
+    return coordinates, (nanoseconds - nanoseconds[0]) / 1e9, UNITS[kind], orientations

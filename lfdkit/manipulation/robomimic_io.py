@@ -226,8 +226,11 @@ def read_demonstrations(
     ``positions`` are ``obs/robot0_eef_pos`` ``(T, 3)`` (m, world frame), ``times`` are the
     control steps (``1 / control_freq`` apart, from ``data.attrs`` or ``env_args``, else
     20 Hz), ``label`` is ``label`` or else the file's task (``Lift``), ``source`` is
-    ``<path>:data/demo_<i>``. Orientation and gripper are not carried by a Demonstration: read
-    them with :func:`read_hdf5`. Only robomimic's own keys are needed, so other robomimic
+    ``<path>:data/demo_<i>``. The channels, where the file has them (:func:`_channels`):
+    ``orientations`` the grip site's xyzw quaternions (``obs/robot0_eef_quat_site``, the frame
+    of ``eef_pos``; else robomimic's ``obs/robot0_eef_quat``), ``gripper`` 0 open .. 1 closed
+    (``lfdkit/gripper``; else the actions' last column mapped from ``[-1, 1]``), ``joints``
+    (``obs/robot0_joint_pos``, rad). Only robomimic's own keys are needed, so other robomimic
     low-dimensional datasets should read too. Problems raise one
     :class:`~lfdkit.errors.DataError` naming the file.
     """
@@ -248,8 +251,31 @@ def read_demonstrations(
             _check_num_samples(group, len(positions), path, name)
             times = np.arange(len(positions)) / control_freq
             source = f"{path}:data/{name}"
-            demos.append(Demonstration(positions, times, label or task, units, source))
+            demos.append(
+                Demonstration(
+                    positions, times, label or task, units, source, **_channels(group, path, name)
+                )
+            )
     return demos
+
+
+def _channels(group: Any, path: Path, name: str) -> dict[str, Any]:
+    """The orientations, gripper and joints of one demonstration group, those it has
+    (:func:`read_demonstrations`)."""
+    channels = {}
+    for key in ("obs/robot0_eef_quat_site", "obs/robot0_eef_quat"):
+        if key in group:
+            channels["orientations"] = _dataset(group, key, path, name)
+            break
+    if "lfdkit/gripper" in group:
+        channels["gripper"] = _dataset(group, "lfdkit/gripper", path, name)
+    elif "actions" in group:
+        actions = _dataset(group, "actions", path, name)
+        if actions.ndim == 2 and actions.shape[1] == 7:
+            channels["gripper"] = np.clip((actions[:, -1] + 1.0) / 2.0, 0.0, 1.0)
+    if "obs/robot0_joint_pos" in group:
+        channels["joints"] = _dataset(group, "obs/robot0_joint_pos", path, name)
+    return channels
 
 
 @contextmanager
