@@ -27,6 +27,7 @@ plugins:
 nav:
   - Home: index.md
   - Getting started: getting-started.md
+  - Orientation, gripper and joints: channels.md
   - Configuration: configuration.md
   - The paper: paper.md
   - The GAN learner: gan.md

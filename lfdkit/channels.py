@@ -42,8 +42,8 @@ def rotations(quats: np.ndarray) -> Rotation:
 def angle_deg(first: np.ndarray, second: np.ndarray) -> np.ndarray:
     """Angles in degrees between the rotations of two ``(n, 4)`` quaternion arrays (the sign of
     either does not matter)."""
-    dots = np.abs(np.einsum("ij,ij->i", np.atleast_2d(first), np.atleast_2d(second)))
-    return np.degrees(2.0 * np.arccos(np.clip(dots, 0.0, 1.0)))
+    relative = rotations(np.atleast_2d(first)).inv() * rotations(np.atleast_2d(second))
+    return np.degrees(relative.magnitude())
 
 
 def slerp(times: np.ndarray, quats: np.ndarray, at: np.ndarray) -> np.ndarray:

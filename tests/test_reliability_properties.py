@@ -27,6 +27,7 @@ from lfdkit.errors import ConfigError, DataError, LfdError
 from lfdkit.filters.mad import MadFilter, mad_bounds
 from lfdkit.filters.noise import NoiseFilter
 from lfdkit.filters.normalize import NormalizeFilter
+from lfdkit.filters.quat_outliers import QuatOutliersFilter
 from lfdkit.filters.resample import ResampleFilter
 from lfdkit.filters.svd_plane import SvdPlaneFilter
 from lfdkit.generalisers.affine import AffineGeneraliser, fit_affine, plane_normal
@@ -811,12 +812,77 @@ def test_demonstration_accepts_finite_data_and_names_bad_data(case: Case, corrup
         assert demo.positions.dtype == float and demo.n_points == case.n_points
 
 
+# -- channels ------------------------------------------------------------------------------
+
+CHANNEL_METRICS = ("orientation_error", "gripper_timing")
+
+
+def _walk_quaternions(n_points: int, step: float, seed: int) -> np.ndarray:
+    """``(n_points, 4)`` orientations of a random walk of ``step`` rad per sample, each with a
+    random sign."""
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(seed)
+    turns = Rotation.from_rotvec(rng.normal(0.0, step, size=(n_points, 3)))
+    walk = turns[0]
+    quats = [walk.as_quat()]
+    for turn in turns[1:]:
+        walk = turn * walk
+        quats.append(walk.as_quat())
+    return np.array(quats) * rng.choice([-1.0, 1.0], size=(n_points, 1))
+
+
+@checked(60)
+@given(
+    case=cases(min_points=2, max_points=80),
+    step=st.sampled_from([0.0, 0.01, 0.3, 2.0]),
+    seed=st.integers(0, 2**31),
+)
+def test_quat_outliers_gives_unit_continuous_orientations(case: Case, step: float, seed) -> None:
+    quats = _walk_quaternions(case.n_points, step, seed)
+    demo = Demonstration(case.positions, case.times, source="case.csv", orientations=quats)
+    step_filter = QuatOutliersFilter()
+    out = outcome(lambda: step_filter.fit_transform(DemoSet((demo,))), "quat_outliers")
+    if out is None:
+        assert case.n_points < step_filter.config.window
+        return
+    cleaned = out[0].orientations
+    np.testing.assert_allclose(np.linalg.norm(cleaned, axis=1), 1.0, atol=1e-12)
+    assert np.all(np.einsum("ij,ij->i", cleaned[1:], cleaned[:-1]) >= 0)
+    np.testing.assert_array_equal(out[0].positions, demo.positions)
+    if step < 0.1:  # a slow turn has no outlier: kept as it is
+        np.testing.assert_array_equal(cleaned, demo.orientations)
+
+
+@checked(60)
+@given(
+    n_points=st.integers(1, 80),
+    seed=st.integers(0, 2**31),
+    angle=st.floats(0.0, 179.0),
+)
+def test_channel_metrics_of_identical_and_turned_channels(n_points: int, seed, angle) -> None:
+    from scipy.spatial.transform import Rotation
+
+    quats = _walk_quaternions(n_points, 0.3, seed)
+    orientation_error, gripper_timing = (METRICS.build(name) for name in CHANNEL_METRICS)
+    assert orientation_error(quats, -quats) == pytest.approx(0.0, abs=1e-9)
+    turned = Rotation.from_rotvec([0.0, 0.0, math.radians(angle)]) * Rotation.from_quat(quats)
+    assert orientation_error(turned.as_quat(), quats) == pytest.approx(angle, abs=1e-6)
+    rng = np.random.default_rng(seed)
+    times = np.cumsum(rng.uniform(0.01, 1.0, n_points))
+    gripper = rng.uniform(0.0, 1.0, n_points)
+    shown = np.c_[times, gripper]
+    assert gripper_timing(shown, shown.copy()) == 0.0
+    other = np.c_[times, rng.uniform(0.0, 1.0, n_points)]
+    assert 0.0 <= gripper_timing(other, shown) <= times[-1] - times[0]
+
+
 #: The properties above, by the plugins they cover: a plugin registered without one fails here.
 COVERED = {
-    "filter": {"mad", "svd_plane", "resample", "normalize", "noise"},
+    "filter": {"mad", "svd_plane", "resample", "normalize", "noise", "quat_outliers"},
     "representation": {"bezier", "raw"},
     "generaliser": {"none", "affine", "dmp", "promp"},
-    "metric": set(METRIC_NAMES),
+    "metric": {*METRIC_NAMES, *CHANNEL_METRICS},
 }
 
 

@@ -36,7 +36,9 @@ def local_median(quats: np.ndarray, window: int) -> np.ndarray:
     medoid = windows[np.arange(len(quats)), np.argmax(nearness, axis=1)]  # (n, 4)
     signs = np.where(np.einsum("nwk,nk->nw", windows, medoid) < 0, -1.0, 1.0)
     median = np.median(windows * signs[..., None], axis=1)
-    return median / np.linalg.norm(median, axis=1, keepdims=True)
+    norms = np.linalg.norm(median, axis=1, keepdims=True)
+    # (a window spread over every direction has no median: its medoid stands in)
+    return np.where(norms > 1e-6, median / np.maximum(norms, 1e-6), medoid)
 
 
 @dataclass(frozen=True)
