@@ -8,6 +8,7 @@ write a report, or :meth:`Pipeline.generate` / :meth:`Pipeline.generalise` from 
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from collections.abc import Sequence
@@ -42,7 +43,7 @@ from lfdkit.rundir import (
     outputs_root,
 )
 from lfdkit.stages import Stages, build_stages
-from lfdkit.task import Task, resolve_task
+from lfdkit.task import Task, quaternion, resolve_task
 from lfdkit.types import Demonstration, DemoSet
 
 log = logging.getLogger(__name__)
@@ -465,8 +466,11 @@ class Pipeline:
         goal: Sequence[float] | None = None,
         via_points: Sequence[Sequence[float]] = (),
         trajectory: Demonstration | None = None,
+        orientations: tuple[Sequence[float], Sequence[float]] | None = None,
     ) -> Demonstration:
-        """The learned (or given) trajectory adapted to ``start``, ``goal`` and via-points.
+        """The learned (or given) trajectory adapted to ``start``, ``goal`` and via-points,
+        and with ``orientations`` (``(start, goal)`` quaternions xyzw) its orientations turned
+        to begin and end there (:mod:`lfdkit.generalisers.base`).
 
         Without ``start`` and ``goal``, the config's ``task:`` (given or derived from the
         demonstrations, :mod:`lfdkit.task`) is used.
@@ -479,6 +483,12 @@ class Pipeline:
             )
         trajectory = trajectory if trajectory is not None else self.generate()
         task = self.task(trajectory.n_dims, start, goal, via_points)
+        if orientations is not None:
+            task = dataclasses.replace(
+                task,
+                start_orientation=quaternion(orientations[0], "start orientation"),
+                goal_orientation=quaternion(orientations[1], "goal orientation"),
+            )
         return self.generaliser.generalise(trajectory, task, demos=self._demos_in_units())
 
     def task(

@@ -142,7 +142,8 @@ class Demonstration:
         object.__setattr__(self, "times", times)
         if self.label is not None:
             object.__setattr__(self, "label", str(self.label))
-        if self.orientations is not None or self.gripper is not None or self.joints is not None:
+        extras = (self.orientations, self.gripper, self.joints, self.joint_names)
+        if any(extra is not None for extra in extras):
             self._check_channels()
 
     def _check_channels(self) -> None:

@@ -359,5 +359,14 @@ def test_a_run_on_a_robomimic_file_learns_and_reports_the_channels(
     np.testing.assert_allclose(np.abs(generalised[0] @ [1, 0, 0, 0]), 1.0, atol=1e-12)
     np.testing.assert_allclose(np.abs(generalised[-1] @ [0, 1, 0, 0]), 1.0, atol=1e-12)
     assert saved["generated_joints"].shape == (60, 6)
-    again = Pipeline.from_run_dir(tmp_path).generate()
+    rebuilt = Pipeline.from_run_dir(tmp_path)
+    again = rebuilt.generate()
     np.testing.assert_allclose(again.orientations, saved["generated_orientations"], atol=1e-12)
+    goal_orientation = Rotation.from_euler("y", 30, degrees=True).as_quat()
+    moved = rebuilt.generalise(
+        [0.1, 0.0, 1.0], [0.3, 0.0, 1.0], orientations=(again.orientations[0], goal_orientation)
+    )
+    np.testing.assert_allclose(moved.orientations[0], again.orientations[0], atol=1e-12)
+    assert (
+        METRICS.build("orientation_error")(moved.orientations[-1:], goal_orientation[None]) < 1e-9
+    )
