@@ -130,32 +130,44 @@ class ChannelLayout:
         """``(n_points, n_features)`` channel columns of ``demo`` (module docstring)."""
         columns = []
         if self.reference is not None and demo.orientations is not None:
-            relative = rotations(self.reference).inv() * rotations(demo.orientations)
-            columns.append(relative.as_rotvec())
+            columns.append(self.log_map(demo.orientations))
         if self.gripper and demo.gripper is not None:
-            columns.append(demo.gripper[:, None])
+            columns.append(self.scale * demo.gripper[:, None])
         if self.n_joints and demo.joints is not None:
-            columns.append(demo.joints)
-        return self.scale * np.concatenate(columns, axis=1)
+            columns.append(self.scale * demo.joints)
+        return np.concatenate(columns, axis=1)
 
     def channels(self, features: np.ndarray) -> dict[str, np.ndarray]:
         """The channels of ``(n_points, n_features)`` columns: orientations by the exp map
         (unit quaternions), the gripper clipped to ``[0, 1]``, the joints."""
-        from lfdkit.types import continuous_quaternions
-
-        values = np.asarray(features, dtype=float) / self.scale
+        features = np.asarray(features, dtype=float)
         out: dict[str, np.ndarray] = {}
         column = 0
         if self.reference is not None:
-            turned = rotations(self.reference) * _exp(values[:, :3])
-            out["orientations"] = continuous_quaternions(turned.as_quat())
+            out["orientations"] = self.exp_map(features[:, :3])
             column = 3
         if self.gripper:
-            out["gripper"] = np.clip(values[:, column], 0.0, 1.0)
+            out["gripper"] = np.clip(features[:, column] / self.scale, 0.0, 1.0)
             column += 1
         if self.n_joints:
-            out["joints"] = values[:, column : column + self.n_joints]
+            out["joints"] = features[:, column : column + self.n_joints] / self.scale
         return out
+
+    def log_map(self, quats: np.ndarray) -> np.ndarray:
+        """``(n, 3)`` orientation columns (scaled rotation vectors of ``r^-1 q``) of ``(n, 4)``
+        quaternions."""
+        assert self.reference is not None, "the layout has no orientations"
+        relative = rotations(self.reference).inv() * rotations(quats)
+        return self.scale * relative.as_rotvec()
+
+    def exp_map(self, columns: np.ndarray) -> np.ndarray:
+        """``(n, 4)`` unit quaternions, sign-continuous, of ``(n, 3)`` orientation columns
+        (the inverse of :meth:`log_map`)."""
+        from lfdkit.types import continuous_quaternions
+
+        assert self.reference is not None, "the layout has no orientations"
+        turned = rotations(self.reference) * _exp(np.asarray(columns, dtype=float) / self.scale)
+        return continuous_quaternions(turned.as_quat())
 
     def stack(self, demo: Demonstration) -> Demonstration:
         """``demo`` with its channels as extra position columns (and no channels)."""

@@ -275,3 +275,75 @@ def promp_condition(
     )
     model = promp_module.via_points(model, np.asarray(at_phases, float), np.asarray(points, float))
     return model.weight_mean, model.weight_cov
+
+
+def _cartesian_dmp(
+    duration: float, dt: float, n_weights_per_dim: int, alpha_y: float, beta_y: float
+) -> Any:
+    """An empty ``movement_primitives.dmp.CartesianDMP`` lasting ``duration`` s."""
+    return import_library("dmp").CartesianDMP(
+        execution_time=duration,
+        dt=dt,
+        n_weights_per_dim=n_weights_per_dim,
+        alpha_y=alpha_y,
+        beta_y=beta_y,
+    )
+
+
+def _wxyz(poses: np.ndarray) -> np.ndarray:
+    """``(n, 7)`` poses ``[x, y, z, qx, qy, qz, qw]`` in pytransform3d's ``[x, y, z, qw, qx,
+    qy, qz]``."""
+    return np.concatenate([poses[..., :3], poses[..., [6, 3, 4, 5]]], axis=-1)
+
+
+def cartesian_dmp_weights(
+    times: np.ndarray,
+    poses: np.ndarray,
+    n_weights_per_dim: int,
+    alpha_y: float,
+    beta_y: float,
+    regularization: float,
+) -> np.ndarray:
+    """Forcing-term weights ``(6 * n_weights_per_dim,)`` of a Cartesian DMP (position and
+    quaternion, Ude et al. 2014: ``movement_primitives``' ``CartesianDMP``).
+
+    Args:
+        times: ``(n_points,)`` seconds.
+        poses: ``(n_points, 7)`` positions and unit quaternions xyzw, sign-continuous.
+    """
+    times = times - times[0]
+    dmp = _cartesian_dmp(
+        float(times[-1]), float(np.min(np.diff(times))), n_weights_per_dim, alpha_y, beta_y
+    )
+    dmp.imitate(times, _wxyz(poses), regularization_coefficient=regularization)
+    return np.asarray(dmp.get_weights(), dtype=float).copy()
+
+
+def cartesian_dmp_rollout(
+    weights: np.ndarray,
+    start: np.ndarray,
+    goal: np.ndarray,
+    times: np.ndarray,
+    n_weights_per_dim: int,
+    alpha_y: float,
+    beta_y: float,
+) -> np.ndarray:
+    """Integrate the Cartesian DMP open loop from the pose ``start`` to ``goal`` (each
+    ``(7,)``, position and quaternion xyzw).
+
+    Returns:
+        ``(n_points, 7)`` poses at ``times`` (positions linearly, quaternions by slerp between
+        the integration steps; unit, sign-continuous).
+    """
+    from lfdkit.channels import slerp
+
+    times = times - times[0]
+    duration = float(times[-1])
+    n_steps = max(len(times) - 1, math.ceil(4 * (alpha_y + beta_y)))
+    dmp = _cartesian_dmp(duration, duration / n_steps, n_weights_per_dim, alpha_y, beta_y)
+    dmp.set_weights(weights)
+    dmp.configure(start_y=_wxyz(start), goal_y=_wxyz(goal))
+    integration_times, poses = dmp.open_loop()
+    positions = np.stack([np.interp(times, integration_times, poses[:, k]) for k in range(3)], 1)
+    quats = slerp(integration_times, poses[:, [4, 5, 6, 3]], times)
+    return np.concatenate([positions, quats], axis=1)

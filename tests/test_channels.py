@@ -228,8 +228,26 @@ def test_every_learner_generates_unit_continuous_quaternions(
     again = type(learner).load(tmp_path).generate()
     np.testing.assert_allclose(again.orientations, made.orientations, atol=1e-9)
     if name != "gan":  # a few GAN epochs learn the channels only roughly
-        reference = METRICS.build("orientation_error")
-        assert np.mean([reference(made.orientations, d.orientations) for d in lift]) < 3.0
+        mean = _mean_orientations(lift)
+        assert METRICS.build("orientation_error")(made.orientations, mean) < 1.0
+
+
+def _mean_orientations(demos: DemoSet) -> np.ndarray:
+    """``(n_points, 4)`` the demonstrations' mean orientation at each sample."""
+    stacked = np.stack([d.orientations for d in demos], axis=1)
+    return np.array([Rotation.from_quat(row).mean().as_quat() for row in stacked])
+
+
+def test_the_dmp_learns_poses_with_a_cartesian_dmp(lift: DemoSet) -> None:
+    learner = LEARNERS.build("dmp").fit(lift)
+    assert learner._states["Lift"]["pose_weights"].shape == (6 * 30,)
+    made = learner.generate()
+    goal = _mean_orientations(lift)[-1:]
+    assert METRICS.build("orientation_error")(made.orientations[-1:], goal) < 0.5
+    planar = DemoSet(tuple(d.replace(positions=d.positions[:, :2]) for d in lift))
+    in_2d = LEARNERS.build("dmp").fit(planar)  # not poses: the log-map columns
+    assert "pose_weights" not in in_2d._states["Lift"]
+    _unit_and_continuous(in_2d.generate().orientations)
 
 
 def test_the_mean_learner_learns_the_mean_orientation_and_timing(lift: DemoSet) -> None:
