@@ -8,6 +8,7 @@ write a report, or :meth:`Pipeline.generate` / :meth:`Pipeline.generalise` from 
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from collections.abc import Sequence
@@ -22,7 +23,7 @@ from lfdkit.config import PLUGIN_GROUPS, override, plugin_entries, plugin_params
 from lfdkit.datasets.base import Dataset
 from lfdkit.discovery import untrusted
 from lfdkit.errors import CheckpointError, ConfigError, DataError
-from lfdkit.evaluation import median_ms, score, score_generalisation
+from lfdkit.evaluation import median_ms, score, score_channels, score_generalisation
 from lfdkit.filters.chain import FilterChain
 from lfdkit.filters.resample import resample_demo
 from lfdkit.generalisers.base import Generaliser
@@ -42,7 +43,7 @@ from lfdkit.rundir import (
     outputs_root,
 )
 from lfdkit.stages import Stages, build_stages
-from lfdkit.task import Task, resolve_task
+from lfdkit.task import Task, quaternion, resolve_task
 from lfdkit.types import Demonstration, DemoSet
 
 log = logging.getLogger(__name__)
@@ -100,6 +101,15 @@ def expected_drawing(demos: DemoSet, task: Task | None) -> np.ndarray:
     return np.concatenate(
         [moved, task.start[None], task.goal[None], *(v[None] for v in task.via_points)]
     )
+
+
+def channel_arrays(name: str, trajectory: Demonstration) -> dict[str, np.ndarray]:
+    """``trajectory``'s channels for ``trajectories.npz``: ``<name>_orientations`` (xyzw),
+    ``<name>_gripper``, ``<name>_joints`` (and ``<name>_joint_names``), those it carries."""
+    arrays = {f"{name}_{channel}": value for channel, value in trajectory.channels.items()}
+    if trajectory.joint_names is not None:
+        arrays[f"{name}_joint_names"] = np.array(trajectory.joint_names, dtype=str)
+    return arrays
 
 
 def split_demos(demos: DemoSet, n_test: int) -> tuple[DemoSet, DemoSet | None]:
@@ -446,6 +456,8 @@ class Pipeline:
         made = self.model.generate(label if label is not None else self.label, n_points)
         positions = self.chain.inverse(made.positions)
         units = self.raw.units if self.raw is not None else made.units
+        if made.channels:
+            return made.replace(positions=positions, units=units, source="generated")
         return Demonstration(positions, made.times, made.label, units, "generated")
 
     def generalise(
@@ -454,8 +466,11 @@ class Pipeline:
         goal: Sequence[float] | None = None,
         via_points: Sequence[Sequence[float]] = (),
         trajectory: Demonstration | None = None,
+        orientations: tuple[Sequence[float], Sequence[float]] | None = None,
     ) -> Demonstration:
-        """The learned (or given) trajectory adapted to ``start``, ``goal`` and via-points.
+        """The learned (or given) trajectory adapted to ``start``, ``goal`` and via-points,
+        and with ``orientations`` (``(start, goal)`` quaternions xyzw) its orientations turned
+        to begin and end there (:mod:`lfdkit.generalisers.base`).
 
         Without ``start`` and ``goal``, the config's ``task:`` (given or derived from the
         demonstrations, :mod:`lfdkit.task`) is used.
@@ -468,6 +483,12 @@ class Pipeline:
             )
         trajectory = trajectory if trajectory is not None else self.generate()
         task = self.task(trajectory.n_dims, start, goal, via_points)
+        if orientations is not None:
+            task = dataclasses.replace(
+                task,
+                start_orientation=quaternion(orientations[0], "start orientation"),
+                goal_orientation=quaternion(orientations[1], "goal orientation"),
+            )
         return self.generaliser.generalise(trajectory, task, demos=self._demos_in_units())
 
     def task(
@@ -615,12 +636,20 @@ class Pipeline:
             "representation": self.representation.report() if not self.stages.checkpoint else {},
             "learner": {"name": self.model.registry_name, **self.model.report()},
         }
+        if generated.channels:
+            shown = self._in_dataset_units(reference_set.with_label(label))
+            channel_scores = score_channels(self.metrics, generated, list(shown))
+            metrics["reproduction"].update(channel_scores)
+            metrics["metric_units"].update(
+                {name: METRICS.get(name).unit for name in channel_scores}
+            )
         trajectories = {
             "demos": self._in_units(train, n_points),
             "demo_labels": np.array([str(d.label) for d in train]),
             "reference": references,
             "generated": generated.positions,
             "generated_times": generated.times,
+            **channel_arrays("generated", generated),
         }
         if self.model.draws_samples:
             drawn = self.model.sample(label, SAMPLES_SHOWN, n_points, seed=0)
@@ -700,4 +729,5 @@ class Pipeline:
             "task": task.report(),
         }
         trajectories["generalised"] = generalised.positions
+        trajectories.update(channel_arrays("generalised", generalised))
         return generalised
