@@ -227,7 +227,10 @@ def test_every_learner_generates_unit_continuous_quaternions(
     learner.save(tmp_path)
     again = type(learner).load(tmp_path).generate()
     np.testing.assert_allclose(again.orientations, made.orientations, atol=1e-9)
-    if name != "gan":  # a few GAN epochs learn the channels only roughly
+    if name == "gan":  # its other outputs are positions too
+        assert learner.generate_batch(n=2).shape[-1] == 3
+        assert learner.estimate(kind="mean").shape[-1] == 3
+    else:  # a few GAN epochs learn the channels only roughly
         mean = _mean_orientations(lift)
         assert METRICS.build("orientation_error")(made.orientations, mean) < 1.0
 

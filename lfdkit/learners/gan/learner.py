@@ -540,7 +540,14 @@ class GanLearner(Learner):
         n_points = self._meta["output_points"][index] if n_points is None else int(n_points)
         if n_points < 2:
             raise DataError(f"learner 'gan': n_points must be at least 2, got {n_points}")
-        return self._resampling_matrix(n_points) @ made if n_points != len(made) else made.copy()
+        made = self._resampling_matrix(n_points) @ made if n_points != len(made) else made.copy()
+        return self._positions_only(made)
+
+    def _positions_only(self, made: np.ndarray) -> np.ndarray:
+        """``made`` without the columns of the fitted set's channels (orientations, gripper,
+        joints: :mod:`lfdkit.channels`), which only :meth:`generate` splits back."""
+        layout = self.channel_layout
+        return made if layout is None else made[..., : layout.n_dims]
 
     def generate(self, label: str | None = None, n_points: int | None = None) -> Demonstration:
         """The trajectory of class ``label``, ``n_points`` long (default: the length of that
@@ -577,7 +584,8 @@ class GanLearner(Learner):
         """
         if n < 1:
             raise DataError(f"learner 'gan': generate_batch needs n >= 1, got {n}")
-        return self._generate(self._label_index(label), n, n_points, seed, temperature)
+        made = self._generate(self._label_index(label), n, n_points, seed, temperature)
+        return self._positions_only(made)
 
     def sample(
         self,
