@@ -1,9 +1,6 @@
 # @package _global_
-# A class drawn along several paths (modes), learnt by the GAN with a mixture latent (one of
-# latent_dim codes; the default Gaussian's connected mass leaves samples between the paths) and
-# cover pairing, and the R1 weight it was measured with (1: the default 10 smooths the
-# discriminator across the gap between paths): samples on every path and none between them
-# (docs/gan.md).
+# A class drawn along several paths (modes), learnt by the default GAN: its mixture latent and
+# cover pairing give samples on every path and none between them (docs/gan.md).
 # generate() returns one of the paths (learner.estimate: mode; the default, mean, would average
 # them into a path nobody drew); Learner.sample(label, n) draws distinct trajectories on all.
 # This preset picks the data and the estimate and skips generalisation and the robot.
@@ -19,6 +16,4 @@ defaults:
 dataset:
   shape: A_two_styles
 learner:
-  latent: mixture
-  r1: 1.0
   estimate: mode

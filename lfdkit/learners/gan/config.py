@@ -58,7 +58,7 @@ class GanConfig(LearnerConfig):
         ge=0,
     )
     r1: float = param(
-        10.0,
+        1.0,
         "weight of the R1 penalty on the discriminator: r1 / 2 times its squared input gradient "
         "at real trajectories (normalised units); 0: none",
         ge=0,
@@ -140,11 +140,9 @@ class GanConfig(LearnerConfig):
         8, "samples drawn per real trajectory under pairing cover or nearest", ge=1
     )
     latent: Literal["gaussian", "mixture"] = param(
-        "gaussian",
-        "distribution of the latent vectors: gaussian (standard normal: a connected mass the "
-        "generator spreads between and around the demonstrations) or mixture (one of latent_dim "
-        "codes plus a little noise: clusters the generator maps onto separate paths, for a class "
-        "drawn along several; experiment=gan_modes)",
+        "mixture",
+        "distribution of the latent vectors: gaussian (standard normal) or mixture (one of "
+        "latent_dim codes plus a little noise, clusters the generator maps onto separate paths)",
     )
     mixture_noise: float = param(
         0.075,
