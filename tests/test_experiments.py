@@ -276,3 +276,15 @@ def test_summary_says_which_swept_values_no_job_finished(tmp_path: Path) -> None
     assert lines[2] == "| Method | sigma | MSE | Generation (ms) |"
     assert "| mean (null) | 0.0 | 1 | 10 |" in lines and "| mean (null) | 1.0 | 3 | 30 |" in lines
     assert "| dmp | 1.0 | 2 | 20 |" in lines and not any("| dmp | 0.0 |" in x for x in lines)
+
+
+def test_the_summary_command_fails_when_no_job_finished(tmp_path: Path, capsys) -> None:
+    """Its files are written (they list the failed jobs), and the exit status says that they
+    summarise nothing; one finished job is enough for 0."""
+    for number, job in enumerate([("mean", "Sshape", 0.0, None), ("dmp", "Angle", 1.0, None)]):
+        fake_job(tmp_path, number, *job)
+    (tmp_path / "multirun.yaml").write_text("hydra: {}\n")
+    assert summary.main([str(tmp_path)]) == 1
+    assert "0 of 2 jobs finished" in capsys.readouterr().out
+    fake_job(tmp_path, 2, "mean", "Sshape", 1.0, 3.0)
+    assert summary.main([str(tmp_path)]) == 0

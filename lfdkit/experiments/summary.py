@@ -542,7 +542,9 @@ def main(argv: list[str]) -> int:
     args = parser.parse_args(argv)
     print(write_summary(args.directory), end="")
     print(printable(f"written to {args.directory}: {', '.join(SUMMARY_FILES)}"))
-    return 0
+    # Like a multirun whose jobs all failed: the files are written, and the exit status says
+    # that they summarise nothing.
+    return 0 if any(job.metrics is not None for job in load_jobs(args.directory)) else 1
 
 
 class SummaryCallback(Callback):
