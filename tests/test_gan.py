@@ -429,12 +429,17 @@ def test_a_discriminator_at_chance_does_not_stop_an_improving_generator() -> Non
 
 def test_the_stop_rule_fires_on_a_balanced_problem() -> None:
     """Demonstrations the generator can reproduce exactly (one trajectory, drawn four times):
-    with the template it starts there, the discriminator cannot tell real from generated
-    (accuracy 0.5), and training stops by the balance rule long before the epoch cap."""
+    with the template, the mixture latent (codes with little noise about them) and cover pairs
+    against 8 draws it starts there, the discriminator cannot tell real from generated (accuracy
+    0.5), and training stops by the balance rule long before the epoch cap. (The default's
+    Gaussian latent and 32 draws leave most samples to the adversary, whose noise the
+    discriminator still sees in the last epochs on this toy.)"""
     t = np.linspace(0.0, 1.0, 100)
     curve = np.stack([np.sin(2 * np.pi * t), t], axis=1)
     demos = DemoSet(tuple(Demonstration(curve, t, "toy") for _ in range(4)))
-    learner = fast_learner(template=True, epochs=300, patience=10, min_epochs=10).fit(demos)
+    learner = fast_learner(
+        template=True, latent="mixture", latent_draws=8, epochs=300, patience=10, min_epochs=10
+    ).fit(demos)
     report = learner.report()
     assert report["stopped"] == "converged" and report["epochs"] < 150
     assert abs(report["final"]["clean_accuracy"] - 0.5) <= 0.1

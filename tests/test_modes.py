@@ -94,8 +94,8 @@ def small_gan(**overrides: Any):
 
 @pytest.fixture(scope="module")
 def modes_gan():
-    """The default GAN (cover pairing, mixture latent), small and short."""
-    return small_gan().fit(two_arcs())
+    """The GAN of experiment=gan_modes (cover pairing, mixture latent), small and short."""
+    return small_gan(latent="mixture", latent_draws=8).fit(two_arcs())
 
 
 def test_gan_samples_cover_two_modes_and_none_lies_between(modes_gan) -> None:
@@ -145,11 +145,16 @@ def test_a_saved_modes_gan_samples_the_same(modes_gan, tmp_path: Path) -> None:
 
 def test_nearest_pairing_and_a_gaussian_latent_are_options() -> None:
     """IMLE both ways (nearest) holds the samples onto the demonstrations; a Gaussian latent's
-    connected mass leaves some samples between two paths, which the mixture does not."""
+    (the default) connected mass leaves some samples between two paths, which the mixture does
+    not."""
     demos = two_arcs()
     positions = [d.positions for d in demos]
     radius = spread(positions)
-    nearest = small_gan(pairing="nearest").fit(demos).sample("arc", 40, 50, seed=0)
+    nearest = (
+        small_gan(pairing="nearest", latent="mixture", latent_draws=8)
+        .fit(demos)
+        .sample("arc", 40, 50, seed=0)
+    )
     assert coverage(list(nearest), positions, radius) == 1.0
     assert precision(list(nearest), positions, radius) >= 0.9
     gaussian = small_gan(latent="gaussian").fit(demos).sample("arc", 40, 50, seed=0)

@@ -137,12 +137,17 @@ class GanConfig(LearnerConfig):
         "demonstrations)",
     )
     latent_draws: int = param(
-        8, "samples drawn per real trajectory under pairing cover or nearest", ge=1
+        32,
+        "samples drawn per real trajectory under pairing cover or nearest (the more, the fewer "
+        "samples the pairing holds and the more the adversary shapes)",
+        ge=1,
     )
     latent: Literal["gaussian", "mixture"] = param(
-        "mixture",
-        "distribution of the latent vectors: gaussian (standard normal) or mixture (one of "
-        "latent_dim codes plus a little noise, clusters the generator maps onto separate paths)",
+        "gaussian",
+        "distribution of the latent vectors: gaussian (standard normal: a connected mass the "
+        "generator spreads along and between the demonstrations) or mixture (one of latent_dim "
+        "codes plus a little noise: clusters the generator maps onto separate paths, for a class "
+        "drawn along several; experiment=gan_modes)",
     )
     mixture_noise: float = param(
         0.075,
