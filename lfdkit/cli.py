@@ -195,8 +195,13 @@ def run_job(cfg: Any) -> float | None:
                 node = to_plain(cfg)
                 if multirun and figure_mode(node, multirun=True) != figure_mode(node):
                     node["report"]["figures"] = "overview"  # auto: a sweep's jobs draw one
-                result = Pipeline.from_config(node, out).run(claim=False)  # held above
-                value = result.objective
+                if "manipulation" in node:  # experiment=manipulation: its own study
+                    from lfdkit.experiments.manipulation import run as run_manipulation
+
+                    ending, value = run_manipulation(node, out), None
+                else:
+                    result = Pipeline.from_config(node, out).run(claim=False)  # held above
+                    ending, value = headline(result.metrics), result.objective
             except RunInterrupted:
                 raise
             except LfdError as err:
@@ -227,7 +232,7 @@ def run_job(cfg: Any) -> float | None:
         return None
     finally:
         _RUN_DIR = None
-    log.info("report in %s (%s)", out, headline(result.metrics))
+    log.info("report in %s (%s)", out, ending)
     return value
 
 

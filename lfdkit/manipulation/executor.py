@@ -91,6 +91,7 @@ def execute(
     check_reach: bool = True,
     settle_s: float = 0.0,
     env: Any = None,
+    frame_every: int = 0,
 ) -> ExecutionResult:
     """Reset ``task`` at env ``seed`` and track the grip-site trajectory.
 
@@ -112,10 +113,12 @@ def execute(
         settle_s: hold the last pose this long before robosuite's check.
         env: an environment of ``task`` from :func:`~lfdkit.manipulation.env.make_env` to
             reuse (reset here), else one is built.
+        frame_every: keep an offscreen frame every this many steps in the episode's
+            ``frames`` (0: none; the environment needs ``render=True``).
     """
     times, positions, quats, gripper = _checked(times, positions, quats, gripper)
     if env is None:
-        env = envs.make_env(task, seed)
+        env = envs.make_env(task, seed, render=frame_every > 0)
         observation = env._get_observations(force_update=True)
     else:
         observation = envs.reset_to_seed(env, seed)
@@ -131,7 +134,7 @@ def execute(
     else:
         setpoints, setpoint_quats = osc_setpoints(positions, quats, envs.CONTROL_FREQ)
         gain = feedback_gain
-    recorder = Recorder(env, task, seed, observation)
+    recorder = Recorder(env, task, seed, observation, frame_every)
     offset = np.zeros(3)
     desired_speed = np.zeros(n_steps)
     if n_steps > 1:

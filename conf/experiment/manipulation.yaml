@@ -1,0 +1,54 @@
+# @package _global_
+# Issue 23: skills learnt in task frames on robosuite's Lift, Stack and Door with the UR5e.
+# For each task the same recorded demonstrations train every learner; each skill runs at
+# unseen object placements (fixed env seeds) and robosuite's own _check_success() scores it.
+# The run dir gets summary.md (success rate per task and learner with a Wilson 95 % interval,
+# fit and generation times), episodes.csv, trajectories.npz (executed joint angles) and
+# videos/<task>.gif (docs/manipulation.md).
+#   lfdkit experiment=manipulation
+#   lfdkit experiment=manipulation manipulation.tasks=[lift] manipulation.learners=[mean] manipulation.placements=5
+#   lfdkit experiment=manipulation manipulation.demos=recordings/lift.hdf5
+# The pipeline's stages (dataset, preprocess, ...) are not used by this experiment.
+study: manipulation
+
+manipulation:
+  # Of lift, stack, door.
+  tasks: [lift, stack, door]
+  # Registered learners, each fitted on the same demonstrations (one class per segment).
+  learners: [gan, mean, dmp, promp]
+  # Parameters per learner (the rest: the learner's defaults, lfdkit plugins NAME). The GAN
+  # sees each segment at 64 samples (its default 32 would blur the 90-step approach) and
+  # trains at most 150 epochs, which keeps its fit under 60 s per task on 2 cores.
+  learner_params:
+    gan: {n_points: 64, epochs: 150}
+  # Unseen placements per task: env seeds placement_seed, placement_seed + 1, ...
+  placements: 50
+  placement_seed: 1000
+  # Demonstrations per task (the first that succeeded), recorded at env seeds demo_seed ..
+  # unless `demos` names them: a folder holding lift.hdf5 / stack.hdf5 / door.hdf5 (missing
+  # ones are recorded into it), or one .hdf5 file (then its own task alone runs).
+  n_demos: 10
+  demo_seed: 0
+  demos: null
+  # joblib workers executing the episodes (one thread each).
+  n_jobs: 2
+  # One GIF per task (the first learner at the first placement), with Pillow.
+  video: true
+  # Task frames per task (null: lfdkit.manipulation.skill.DEFAULT_FRAMES): one entry per
+  # gripper segment of the demonstrations (the command switching open/closed cuts them), the
+  # object whose pose at reset the segment moves with: a name, or {position: A,
+  # orientation: B}; symmetry_deg: an object's symmetry about the vertical (a cube's 90).
+  frames:
+    lift:
+      segments: [world, world, cube, cube]
+      symmetry_deg: {cube: 90}
+    stack:
+      segments:
+        - world
+        - world
+        - cubeA
+        - {position: cubeB, orientation: cubeA}
+        - {position: cubeB, orientation: cubeA}
+      symmetry_deg: {cubeA: 90, cubeB: 90}
+    door:
+      segments: [world, world, handle, handle]
