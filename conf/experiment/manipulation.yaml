@@ -17,10 +17,12 @@ manipulation:
   # Registered learners, each fitted on the same demonstrations (one class per segment).
   learners: [gan, mean, dmp, promp]
   # Parameters per learner (the rest: the learner's defaults, lfdkit plugins NAME). The GAN
-  # sees each segment at 64 samples (its default 32 would blur the 90-step approach) and
-  # trains at most 150 epochs, which keeps its fit under 60 s per task on 2 cores.
+  # sees each segment at 64 samples (its default 32 would blur the 90-step approach), adds
+  # each segment's mean to its output (template: without it the one network mixes the
+  # segments, grasps came out 20-30 cm off) and trains 100 epochs (a fit of 20-50 s
+  # per task on 2 shared cores).
   learner_params:
-    gan: {n_points: 64, epochs: 150}
+    gan: {n_points: 64, epochs: 100, min_epochs: 100, template: true}
   # Unseen placements per task: env seeds placement_seed, placement_seed + 1, ...
   placements: 50
   placement_seed: 1000

@@ -234,12 +234,13 @@ def run_episodes(task: str, jobs: list[tuple[str, int, Plan]]) -> list[dict]:
     env = envs.make_env(task, jobs[0][1])
     results = []
     for learner, seed, plan in jobs:
-        started = time.perf_counter()
+        started, cpu = time.perf_counter(), time.process_time()
         row: dict[str, Any] = {"task": task, "learner": learner, "seed": seed}
         try:
             result = execute(task, seed, *plan, env=env)
         except UnreachablePoseError as err:
             row.update(success=False, error=str(err), wall_s=time.perf_counter() - started)
+            row["cpu_s"] = time.process_time() - cpu
             results.append(row)
             continue
         row.update(
@@ -248,6 +249,7 @@ def run_episodes(task: str, jobs: list[tuple[str, int, Plan]]) -> list[dict]:
             tracking_rms_mm=result.info["tracking_rms_mm"],
             angle_rms_deg=result.info["angle_rms_deg"],
             wall_s=time.perf_counter() - started,
+            cpu_s=time.process_time() - cpu,
             arrays={
                 "times": result.times,
                 "commanded_pos": result.commanded_pos,
@@ -421,6 +423,7 @@ def run(cfg: Mapping[str, Any], out: Path) -> str:
                 videos[task] = str(path.relative_to(out))
     table = summarise(rows, fits)
     wall_s = time.perf_counter() - started
+    cpu_s = float(sum(r["cpu_s"] for r in rows))
     arrays = {
         f"{r['task']}/{r['learner']}/{r['seed']}/{name}": value
         for r in rows
@@ -433,9 +436,18 @@ def run(cfg: Mapping[str, Any], out: Path) -> str:
     notes = (
         f"\n\n{len(seeds)} placements per task (env seeds {seeds[0]}-{seeds[-1]}), "
         f"{settings.n_jobs} joblib workers; wall time {wall_s:.0f} s (fitting and planning "
-        f"{fitted_s:.0f} s, executing {executed_s:.0f} s). Success: robosuite's "
-        "env._check_success() after the trajectory. Interval: Wilson score, 95 %.\n"
+        f"{fitted_s:.0f} s, executing {executed_s:.0f} s, the episodes' own CPU time "
+        f"{cpu_s:.0f} s). Success: robosuite's env._check_success() after the trajectory. "
+        "Interval: Wilson score, 95 %.\n"
     )
+    unreachable = [
+        f"- {r['task']} {r['learner']} seed {r['seed']}: {r['error']}"
+        for r in rows
+        if r.get("error")
+    ]
+    if unreachable:
+        notes += "\nNot executed (a pose out of reach):\n\n" + "\n".join(unreachable) + "\n"
+
     write_text(
         out / "summary.md", "# Manipulation: success per task and learner\n\n" + markdown + notes
     )
@@ -451,10 +463,8 @@ def run(cfg: Mapping[str, Any], out: Path) -> str:
                 "wall_s": wall_s,
                 "fit_and_plan_s": fitted_s,
                 "execute_s": executed_s,
-                "settings": {
-                    **{k: v for k, v in cfg["manipulation"].items()},
-                    "n_jobs": settings.n_jobs,
-                },
+                "episodes_cpu_s": cpu_s,
+                "settings": dict(cfg.get("manipulation") or {}),
             },
         },
     )
@@ -464,6 +474,7 @@ def run(cfg: Mapping[str, Any], out: Path) -> str:
 
 def _write_episodes(path: Path, rows: list[dict]) -> None:
     keys = ["task", "learner", "seed", "success", "tracking_rms_mm", "angle_rms_deg", "wall_s"]
+    keys.append("cpu_s")
     buffer = io.StringIO()
     writer = csv.writer(buffer)
     writer.writerow([*keys, "error"])

@@ -30,7 +30,8 @@ part-way closed.
 
 An object with a rotational symmetry about the vertical (a cube: 90 deg) has several equal
 yaws. Fitting picks, per demonstration, the yaw that brings its grip orientation nearest the
-first demonstration's; planning picks the one that needs the least turn of the gripper.
+first demonstration's; planning picks the one that needs the least turn of the gripper among
+those that keep the open fingertips clear of the other objects (Stack's cubeB beside cubeA).
 """
 
 from __future__ import annotations
@@ -56,6 +57,14 @@ FEATURES = 7
 GRIPPER_THRESHOLD = 0.5
 #: The frame that is the world itself.
 WORLD = "world"
+#: Distance m from the grip site to each open fingertip of robosuite's 2F-85 along its
+#: closing axis (x), and the horizontal distance m a fingertip should keep from another
+#: object's centre (a 5 cm cube's half-diagonal, 3.5 cm, and a margin).
+FINGERTIP_SPAN = 0.05
+#: The smallest scale of each feature column when standardising (:func:`standardisation`):
+#: 5 mm, 0.05 rad, and the gripper's own (it is not scaled).
+SCALE_FLOOR = np.array([0.005, 0.005, 0.005, 0.05, 0.05, 0.05, 1.0])
+CLEARANCE = 0.06
 
 
 @dataclass(frozen=True)
@@ -205,7 +214,8 @@ class Skill:
         frames: the segments' frames.
         references: ``(n_segments, 4)`` xyzw, each segment's reference orientation in its
             orientation frame.
-        learner: fitted on the segments' features.
+        learner: fitted on the segments' features, standardised (:func:`standardisation`).
+        centres, scales: ``(n_segments, 7)``, each segment's standardisation.
         info: what fitting did (demonstrations used and left out, fit time s).
     """
 
@@ -213,6 +223,8 @@ class Skill:
     frames: TaskFrames
     references: np.ndarray
     learner: Learner
+    centres: np.ndarray
+    scales: np.ndarray
     info: dict[str, Any] = field(default_factory=dict)
 
     def plan(
@@ -232,13 +244,13 @@ class Skill:
         offset = 0.0
         for index, frame in enumerate(self.frames.segments):
             generated = self.learner.generate(segment_label(index))
-            values = generated.positions
+            values = generated.positions * self.scales[index] + self.centres[index]
             rotations = Rotation.from_quat(self.references[index]) * Rotation.from_rotvec(
                 values[:, 3:6]
             )
             if frame.orientation not in chosen:
-                chosen[frame.orientation] = self._nearest_yaw(
-                    frames[frame.orientation][1], frame.orientation, rotations[-1], rotation
+                chosen[frame.orientation] = self._choose_yaw(
+                    frame, frames, chosen, values[-1:, :3], rotations[-1:], rotation
                 )
             position_yaw = chosen.get(frame.position, frames[frame.position][1])
             world_pos, world_rot = from_frame(
@@ -263,12 +275,38 @@ class Skill:
             np.concatenate(grippers),
         )
 
-    def _nearest_yaw(self, yaw: float, name: str, end: Rotation, current: Rotation) -> float:
-        """Of the yaws of frame ``name`` equal to ``yaw`` under its symmetry, the one that puts
-        the segment's last orientation ``end`` (in the frame) nearest ``current`` (world)."""
+    def _choose_yaw(
+        self,
+        frame: SegmentFrame,
+        frames: Mapping[str, tuple[np.ndarray, float]],
+        chosen: Mapping[str, float],
+        end_position: np.ndarray,
+        end: Rotation,
+        current: Rotation,
+    ) -> float:
+        """Of the yaws of ``frame.orientation`` equal under its symmetry, the one that turns
+        the gripper least from ``current`` (world) to the segment's last pose (``end_position``
+        ``(1, 3)`` and ``end`` (one rotation) in the frame), among those whose open fingertips stay :data:`CLEARANCE`
+        from every other object (else the one that keeps them farthest)."""
+        name = frame.orientation
+        origin, yaw = frames[frame.position][0], frames[name][1]
         period = self.frames.period(name)
-        options = [yaw + k * period for k in range(max(1, round(2 * np.pi / period)))]
-        return min(options, key=lambda option: _angle(yaw_turn(option) * end, current))
+        others = [p for n, (p, _) in frames.items() if n not in (WORLD, frame.position, name)]
+        scored = []
+        for option in (yaw + k * period for k in range(max(1, round(2 * np.pi / period)))):
+            position_yaw = option if frame.position == name else chosen.get(frame.position, yaw)
+            position, rotation = from_frame(end_position, end, origin, position_yaw, option)
+            closing = rotation[0].apply([1.0, 0.0, 0.0])
+            tips = position[0] + np.outer([-FINGERTIP_SPAN, FINGERTIP_SPAN], closing)
+            clearance = min(
+                (float(np.linalg.norm((tips - other)[:, :2], axis=1).min()) for other in others),
+                default=np.inf,
+            )
+            scored.append((option, _angle(rotation[0], current), clearance))
+        clear = [entry for entry in scored if entry[2] >= CLEARANCE]
+        if clear:
+            return min(clear, key=lambda entry: entry[1])[0]
+        return max(scored, key=lambda entry: entry[2])[0]
 
 
 def segment_label(index: int) -> str:
@@ -370,11 +408,41 @@ def fit_skill(
     """A :class:`Skill` of ``task`` with ``learner`` fitted on the episodes' segments."""
     frames = frames or DEFAULT_FRAMES[envs.check_task(task)]
     per_segment, references, info = segment_demos(episodes, frames)
-    demos = DemoSet(tuple(d for segment in per_segment for d in segment), name=f"{task} skill")
+    centres, scales = standardisation(per_segment)
+    demos = DemoSet(
+        tuple(
+            d.with_positions((d.positions - centres[k]) / scales[k])
+            for k, segment in enumerate(per_segment)
+            for d in segment
+        ),
+        name=f"{task} skill",
+    )
     started = time.perf_counter()
     learner.fit(demos)
     info["fit_s"] = time.perf_counter() - started
-    return Skill(task, frames, references, learner, info)
+    return Skill(task, frames, references, learner, centres, scales, info)
+
+
+def standardisation(
+    per_segment: Sequence[Sequence[Demonstration]],
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each segment's per-column centre and scale ``(n_segments, 7)``: the mean and standard
+    deviation of its demonstrations' positions and rotation vectors, the deviation no smaller
+    than :data:`SCALE_FLOOR` (a column that hardly varies, such as the arm waiting, is not
+    blown up); the gripper column is kept as it is (centre 0, scale 1). The learners see every
+    segment standardised, so that one network learning all of them (the GAN, with one scale
+    for all its classes) resolves a grasp that moves millimetres as finely as an approach that
+    moves decimetres; the linear learners (mean, DMP, ProMP) learn the same trajectories
+    either way."""
+    centres, scales = [], []
+    for segment in per_segment:
+        values = np.concatenate([d.positions for d in segment])
+        centre = values.mean(axis=0)
+        scale = np.maximum(values.std(axis=0), SCALE_FLOOR)
+        centre[6], scale[6] = 0.0, 1.0
+        centres.append(centre)
+        scales.append(scale)
+    return np.array(centres), np.array(scales)
 
 
 __all__ = [
