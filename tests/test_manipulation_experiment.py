@@ -21,6 +21,8 @@ from lfdkit.experiments.manipulation import (
 from lfdkit.manipulation.episode import Episode
 from lfdkit.manipulation.motion import top_down_quat
 from lfdkit.manipulation.skill import (
+    DEFAULT_FRAMES,
+    Skill,
     TaskFrames,
     fit_skill,
     from_frame,
@@ -132,6 +134,28 @@ def test_a_segment_starts_where_the_robot_is_and_ends_in_its_frame() -> None:
     np.testing.assert_allclose(positions[-1], expected.eef_pos[-1], atol=1e-12)
 
 
+def test_a_cubes_symmetric_yaw_keeps_the_open_fingers_off_the_other_cube() -> None:
+    frames = TaskFrames.from_config(
+        {"segments": ["cubeA"], "symmetry_deg": {"cubeA": 90, "cubeB": 90}}, "Stack"
+    )
+    skill = Skill("Stack", frames, np.zeros((1, 4)), None, np.zeros((1, 7)), np.ones((1, 7)))
+    grasp = Rotation.from_quat([top_down_quat(np.pi / 4)])  # across the diagonal, in the frame
+    current = Rotation.from_quat(top_down_quat(np.pi / 4))
+    cube_a = (np.zeros(3), 0.0)
+
+    def chosen(others: dict) -> float:
+        found = {"world": (np.zeros(3), 0.0), "cubeA": cube_a, **others}
+        yaw = skill._choose_yaw(frames.segments[0], found, {}, np.zeros((1, 3)), grasp, current)
+        return float(np.mod(yaw, np.pi))
+
+    assert chosen({}) == pytest.approx(0.0)  # alone: no turn
+    # cubeB 7 cm along the diagonal the fingers would close across: the other diagonal
+    beside = 0.07 * np.array([np.cos(np.pi / 4), np.sin(np.pi / 4), 0.0])
+    assert chosen({"cubeB": (beside, 0.0)}) == pytest.approx(np.pi / 2)
+    # cubeB 20 cm away: no turn
+    assert chosen({"cubeB": (3 * beside, 0.0)}) == pytest.approx(0.0)
+
+
 def test_episodes_with_other_segment_counts_are_left_out_and_none_usable_is_one_error() -> None:
     frames = TaskFrames.from_config({"segments": ["cube"] * len(LENGTHS)}, "Lift")
     good = _episode(0, np.array([0.0, 0.0, 0.82]), 0.0, 0.0)
@@ -198,8 +222,9 @@ def test_experiment_config_composes_with_its_options() -> None:
     settings = Settings.from_config(node["manipulation"])
     assert settings.tasks == ("lift",) and settings.placements == 3
     assert settings.learners == ("gan", "mean", "dmp", "promp")
-    for task in ("lift", "stack", "door"):
-        TaskFrames.from_config(node["manipulation"]["frames"][task], task.capitalize())
+    for task in ("lift", "stack", "door"):  # the preset shows the defaults of the Python API
+        frames = TaskFrames.from_config(node["manipulation"]["frames"][task], task.capitalize())
+        assert frames == DEFAULT_FRAMES[task.capitalize()]
 
 
 @pytest.mark.slow

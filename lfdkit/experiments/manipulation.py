@@ -289,8 +289,9 @@ def _execute_all(jobs: dict[str, list[tuple[str, int, Plan]]], n_jobs: int) -> l
 
 
 def video(task: str, seed: int, plan: Plan, path: Path) -> bool:
-    """Run ``plan`` at ``seed`` once more with a camera and write an animated GIF to ``path``
-    (with Pillow; False without it)."""
+    """Run ``plan`` at ``seed`` once more with robosuite's ``agentview`` camera (facing the
+    robot across the table) and write an animated GIF to ``path`` (with Pillow; False
+    without it)."""
     try:
         from PIL import Image
     except ImportError:
@@ -299,7 +300,7 @@ def video(task: str, seed: int, plan: Plan, path: Path) -> bool:
     from lfdkit.manipulation import env as envs
     from lfdkit.manipulation.executor import UnreachablePoseError, execute
 
-    env = envs.make_env(task, seed, render=True, width=192, height=192)
+    env = envs.make_env(task, seed, render=True, camera="agentview", width=192, height=192)
     try:
         result = execute(task, seed, *plan, env=env, frame_every=4)
     except UnreachablePoseError:

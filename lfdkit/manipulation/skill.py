@@ -170,8 +170,8 @@ def yaw_turn(yaw: float) -> Rotation:
 
 def base_frames(object_poses: Mapping[str, np.ndarray]) -> dict[str, tuple[np.ndarray, float]]:
     """Each object's frame ``(origin (3,) m, yaw rad)`` from its pose ``(7,)`` (position,
-    xyzw), and ``world`` ``(0, 0)``. The yaw is the heading of the object's x axis; the
-    door's handle (the latch body, x along the door's normal) the same."""
+    xyzw), and ``world`` ``(0, 0)``. The yaw is the heading of the object's x axis (for the
+    door's handle, the latch body's, whose orientation :func:`envs.object_poses` gives it)."""
     frames = {WORLD: (np.zeros(3), 0.0)}
     for name, pose in object_poses.items():
         frames[name] = (np.asarray(pose[:3], dtype=float), yaw_of(np.asarray(pose[3:7])))
@@ -194,7 +194,9 @@ def from_frame(
     return yaw_turn(yaw).apply(positions) + origin, yaw_turn(orient_yaw) * rotations
 
 
-def features(local: np.ndarray, rotations: Rotation, reference: Rotation, gripper: np.ndarray):  # noqa: ANN201
+def features(
+    local: np.ndarray, rotations: Rotation, reference: Rotation, gripper: np.ndarray
+) -> np.ndarray:
     """``(n, 7)`` features (:data:`FEATURES`) of frame positions, rotations and the gripper."""
     rotvecs = (reference.inv() * rotations).as_rotvec()
     return np.column_stack([local, rotvecs, gripper])
