@@ -8,7 +8,8 @@ handle. :class:`TaskFrames` names the frame of each segment (``lfdkit experiment
 reads it from ``manipulation.frames``).
 
 Each segment of each demonstration (from the step before its switch, the last one's end, so
-that consecutive segments share a pose) becomes one lfdkit
+that consecutive segments share a pose; that step with the segment's own gripper command)
+becomes one lfdkit
 :class:`~lfdkit.types.Demonstration` of label ``segment<k>`` whose ``positions`` are 7 columns
 per control step (:data:`FEATURES`):
 
@@ -388,7 +389,11 @@ def segment_demos(
             )
             if number == 0:
                 references.append(rotations[0])
-            values = features(local, rotations, references[index], episode.gripper[bound])
+            # the shared first step takes this segment's gripper command (its pose only joins
+            # the two; a learner smoothing a step there would delay the grasp or the release)
+            gripper = episode.gripper[bound].copy()
+            gripper[0] = episode.gripper[cut.start]
+            values = features(local, rotations, references[index], gripper)
             times = episode.times[bound] - episode.times[bound][0]
             if len(times) < 2:
                 raise DataError(
