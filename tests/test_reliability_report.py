@@ -98,5 +98,5 @@ def test_summary_of_a_truncated_metrics_json_names_the_job(tmp_path: Path, conte
     (job / "metrics.json").write_text(content)
     (failed,) = load_jobs(tmp_path / "sweep")
     assert failed.metrics is None and "truncated" in str(failed.error)
-    assert main([str(tmp_path / "sweep")]) == 0
+    assert main([str(tmp_path / "sweep")]) == 1  # written, and no job finished
     assert "0 of 1 jobs finished" in (tmp_path / "sweep" / "summary.md").read_text()
