@@ -116,8 +116,12 @@ def rms_distances(first: Sequence[np.ndarray], second: Sequence[np.ndarray]) -> 
     n_points = len(second[0]) if len(second) else 0
     a, b = _stack(first, n_points), _stack(second, n_points)
     a, b = a.reshape(len(a), -1), b.reshape(len(b), -1)
-    squared = np.sum(a**2, 1)[:, None] + np.sum(b**2, 1)[None] - 2.0 * a @ b.T
-    return np.sqrt(np.maximum(squared, 0.0) / n_points)
+    norms = np.sum(a**2, 1)[:, None] + np.sum(b**2, 1)[None]
+    squared = norms - 2.0 * a @ b.T
+    # The expansion's rounding leaves about eps * norms where two trajectories are equal (how
+    # much depends on the BLAS): that is a distance of 0, not a tiny positive one.
+    squared[squared <= 1e-12 * norms] = 0.0
+    return np.sqrt(squared / n_points)
 
 
 def bandwidth(demos: Sequence[np.ndarray]) -> float:
