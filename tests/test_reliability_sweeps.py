@@ -95,6 +95,34 @@ def test_jobs_that_never_started_or_ran_elsewhere_are_failures(tmp_path: Path) -
     assert launchers.failure_message(sweep_dir) is None
 
 
+def test_jobs_in_folders_named_by_a_custom_subdir_are_found_by_number(tmp_path: Path) -> None:
+    """``hydra.sweep.subdir=${seed}``: the folders are not named 0, 1, ...; the stamp's job
+    number finds each in the plan, so a finished sweep is not reported as failed."""
+    sweep_dir = tmp_path / "sweep"
+    launchers.claim_sweep(sweep_config(sweep_dir, ["seed=7,8,9"]))
+    for number, seed in enumerate((7, 8)):
+        folder = finished_job(sweep_dir, number, seed, stamped=False)
+        folder = folder.rename(sweep_dir / f"seed{seed}")
+        launchers.stamp_job(sweep_dir, folder, number)
+    message = launchers.failure_message(sweep_dir)
+    assert message is not None and "1 of 3 jobs" in message
+    assert message.endswith("job 2: never started"), message
+    assert "2 of 3 jobs finished." in write_summary(sweep_dir)
+    folder = finished_job(sweep_dir, 2, 9, stamped=False).rename(sweep_dir / "seed9")
+    launchers.stamp_job(sweep_dir, folder, 2)
+    assert launchers.failure_message(sweep_dir) is None
+
+
+@pytest.mark.slow
+def test_a_custom_subdir_multirun_ends_with_status_0(tmp_path: Path) -> None:
+    done = run_cli(
+        ["-m", *QUICK, "seed=1,2", "hydra.sweep.dir=s", "hydra.sweep.subdir=seed${seed}"], tmp_path
+    )
+    assert done.returncode == 0, done.stderr
+    assert sorted(p.name for p in (tmp_path / "s").iterdir() if p.is_dir()) == ["seed1", "seed2"]
+    assert "2 of 2 jobs finished." in (tmp_path / "s" / "summary.md").read_text()
+
+
 @pytest.mark.slow
 def test_a_second_multirun_into_a_used_sweep_dir_is_refused(tmp_path: Path) -> None:
     first = run_cli(["-m", *QUICK, "seed=1,2", "hydra.sweep.dir=shared"], tmp_path)

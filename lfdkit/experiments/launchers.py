@@ -238,11 +238,24 @@ def sweep_owner(sweep_dir: Path) -> dict[str, Any] | None:
     return read_owner(sweep_dir)[0]
 
 
-def stamp_job(sweep_dir: Path, job_dir: Path) -> None:
-    """Record in ``job_dir`` that the multirun owning ``sweep_dir`` ran this job there."""
+def stamp_job(sweep_dir: Path, job_dir: Path, number: int | None = None) -> None:
+    """Record in ``job_dir`` that the multirun owning ``sweep_dir`` ran its job ``number``
+    there (the number finds the job in the plan when ``hydra.sweep.subdir`` names the folder
+    otherwise than by it)."""
     owner = sweep_owner(sweep_dir)
     if owner is not None:
-        write_text(job_dir / JOB_STAMP, json.dumps({"sweep": owner.get("id")}))
+        write_text(job_dir / JOB_STAMP, json.dumps({"sweep": owner.get("id"), "job": number}))
+
+
+def job_number(folder: Path) -> str:
+    """The number of the multirun job that ran in ``folder``: from its stamp
+    (:func:`stamp_job`), else the folder's name (Hydra's default ``hydra.sweep.subdir``)."""
+    try:
+        stamp = read_json(folder / JOB_STAMP)
+    except (OSError, ValueError):
+        stamp = None
+    number = stamp.get("job") if isinstance(stamp, dict) else None
+    return str(number) if isinstance(number, int) and not isinstance(number, bool) else folder.name
 
 
 def foreign_jobs(sweep_dir: Path, folders: list[Path]) -> list[Path]:

@@ -191,10 +191,10 @@ def _error_of(error_file: Path) -> str | None:
 def missing_jobs(sweep_dir: Path, jobs: Sequence[Job]) -> dict[str, list[str]]:
     """``{job number: its overrides}`` of the jobs the multirun planned in ``sweep_dir``
     (:func:`lfdkit.experiments.launchers.planned_jobs`) that left no folder: never started."""
-    from lfdkit.experiments.launchers import sweep_owner
+    from lfdkit.experiments.launchers import job_number, sweep_owner
 
     planned = (sweep_owner(sweep_dir) or {}).get("jobs") or []
-    present = {job.folder.name for job in jobs}
+    present = {job_number(job.folder) for job in jobs}
     return {str(n): list(o) for n, o in enumerate(planned) if str(n) not in present}
 
 
