@@ -192,6 +192,22 @@ def eval_config(run_cfg: dict[str, Any], overrides: list[str]) -> dict[str, Any]
     return result
 
 
+def _anchored(dataset: dict[str, Any], run_dir: Path) -> dict[str, Any]:
+    """``dataset`` with a relative ``path`` taken from the folder the run was started in
+    (Hydra's ``runtime.cwd``), so ``lfdkit eval RUN_DIR`` finds the run's own data from
+    anywhere; unchanged where the path is absolute or that folder is not on record."""
+    path = dataset.get("path")
+    if not isinstance(path, str) or not path or Path(path).is_absolute():
+        return dataset
+    try:
+        origin = read_yaml(run_dir / HYDRA_DIR / "hydra.yaml")["hydra"]["runtime"]["cwd"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return dataset
+    if not isinstance(origin, str) or not origin:
+        return dataset
+    return {**dataset, "path": str(Path(origin) / path)}
+
+
 def _references(
     pipeline: Any, cfg: dict[str, Any], label: str | None, n_points: int, n_dims: int
 ) -> np.ndarray:
@@ -249,6 +265,8 @@ def evaluate(run_dir: Path, overrides: list[str]) -> dict[str, Any]:
         )
     pipeline = Pipeline.from_run_dir(run_dir)
     cfg = eval_config(pipeline.cfg, overrides)
+    if not any(word.startswith(("dataset=", "dataset.path=")) for word in overrides):
+        cfg["dataset"] = _anchored(cfg["dataset"], run_dir)  # the run's own data
     wanted = cfg.get("label")
     label = pipeline.label if wanted is None else str(wanted)
     generated = pipeline.generate(label)

@@ -107,3 +107,24 @@ def test_loading_a_plugin_learners_checkpoint_names_its_plugin(cfg, tmp_path: Pa
     Pipeline.from_config(cfg(f"plugins=[{plugin}]", "learner=round4_short"), run).run()
     with pytest.raises(CheckpointError, match=rf"learner=round4_short .*'plugins=\[{plugin}\]'"):
         Pipeline.from_config(cfg(f"checkpoint.load={run}")).fit()
+
+
+@pytest.mark.slow
+def test_eval_finds_a_runs_relative_dataset_path_from_another_folder(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``dataset.path=demos`` (relative): ``lfdkit eval RUN_DIR`` run elsewhere scores the
+    run's own data, read from the folder the run was started in."""
+    from lfdkit.run_commands import evaluate
+
+    (tmp_path / "demos").mkdir()
+    t = np.linspace(0.0, 1.0, 80)
+    for i in range(3):
+        np.save(tmp_path / "demos" / f"arc_{i}.npy", np.c_[20 * t, 30 * np.sin(2 * t + 0.1 * i)])
+    done = run_cli(["dataset=files", "dataset.path=demos", "hydra.run.dir=run"], tmp_path)
+    assert done.returncode == 0, done.stderr
+    (tmp_path / "elsewhere").mkdir()
+    monkeypatch.chdir(tmp_path / "elsewhere")
+    result = evaluate(tmp_path / "run", [])
+    assert result["dataset"]["path"] == str(tmp_path / "demos")
+    assert result["n_references"] == 3 and np.isfinite(result["scores"]["dtw"])
