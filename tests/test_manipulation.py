@@ -235,21 +235,21 @@ def _one_line_error(argv: list[str], capsys: pytest.CaptureFixture[str]) -> str:
 @pytest.mark.parametrize(
     ("argv", "expected"),
     [
-        (["--task", "pick", "--out", "x.hdf5"], "--task = 'pick' should be one of"),
-        (["--task", "lift", "--n-demos", "0", "--out", "x.hdf5"], "--n-demos must be in"),
+        (["--task", "pick", "--out", "x.hdf5"], "task = 'pick' should be one of"),
+        (["--task", "lift", "--n-demos", "0", "--out", "x.hdf5"], "n_demos must be in"),
         (["--task", "lift", "--n-demos", "many", "--out", "x.hdf5"], "invalid int value"),
-        (["--task", "lift", "--seed", "-1", "--out", "x.hdf5"], "--seed = -1 should be"),
+        (["--task", "lift", "--seed", "-1", "--out", "x.hdf5"], "seed = -1 should be"),
         (["--task", "lift", "--seed", "4294967295", "--n-demos", "2", "x.hdf5"], "past the"),
         (["--task", "lift", "--variation", "nan", "x.hdf5"], "not a finite number"),
         (["--task", "lift", "--out", "{tmp}"], "is a folder, not a file"),
         (["--task", "lift", "--out", "{tmp}/x.npz"], "does not end in .hdf5 or .h5"),
-        (["--task", "lift", "--out", "{tmp}/old.hdf5"], "exists; pass --overwrite"),
+        (["--task", "lift", "--out", "{tmp}/old.hdf5"], "exists; pass overwrite=true"),
         (["--task", "lift", "--out", "{tmp}/old.hdf5/x.hdf5"], "not a folder"),
         (["--task", "lift"], "give the output file"),
         (["--task", "lift", "a.hdf5", "--out", "b.hdf5"], "two output files"),
-        (["--task", "lift", "--labels", "A", "x.hdf5"], "--labels is a handwriting option"),
-        (["--task=door", "--robot", "kinematic", "x.hdf5"], "--robot is a handwriting option"),
-        (["--task", "lift", "--colour", "x.hdf5"], "unrecognised argument '--colour'"),
+        (["--task", "lift", "--labels", "A", "x.hdf5"], "labels is a handwriting option"),
+        (["--task=door", "--robot", "kinematic", "x.hdf5"], "robot is a handwriting option"),
+        (["--task", "lift", "--colour", "x.hdf5"], "unrecognised argument 'colour'"),
     ],
 )
 def test_record_task_refuses_bad_options_in_one_line(
@@ -266,7 +266,7 @@ def test_record_task_refuses_bad_options_in_one_line(
 def test_record_without_task_is_still_handwriting(capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit):
         lfdkit_main(["record", "--help"])
-    assert "--task lift|stack|door" in capsys.readouterr().out
+    assert "task=lift|stack|door" in capsys.readouterr().out
 
 
 @pytest.fixture(scope="module")

@@ -62,3 +62,29 @@ def test_a_bad_value_given_as_an_override_is_one_line(tmp_path: Path, capsys) ->
     assert main(["record", f"out={tmp_path}", "robot=kinematic", "n_demos=0"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "n-demos" in err.replace("_", "-")
+
+
+def test_help_usage_and_errors_spell_the_options_as_keys(tmp_path: Path, capsys) -> None:
+    """The README writes ``lfdkit record out=... n_demos=4``: what the command prints of its
+    options says the same, for both recorders."""
+    from lfdkit.record_overrides import spell_keys
+
+    for argv in (["record", "--help"], ["record", "task=lift", "--help"]):
+        with pytest.raises(SystemExit):
+            main(argv)
+        printed = capsys.readouterr().out
+        assert "n_demos=N_DEMOS" in printed and "overwrite=true" in printed
+        assert "--n-demos" not in printed and "--overwrite" not in printed
+    assert "robot.KEY=VALUE" in spell_keys("[--set KEY=VALUE]")
+    assert spell_keys("[--origin X Y Z] [--labels LABELS [LABELS ...]]") == (
+        "[origin=[X,Y,Z]] [labels=[LABELS,...]]"
+    )
+    assert spell_keys("--seed 5 with --n-demos 3; give a smaller --seed") == (
+        "seed=5 with n_demos=3; give a smaller seed"
+    )
+    assert spell_keys("e.g. --out lift.hdf5 (lfdkit record --task lift --help)") == (
+        "e.g. out=lift.hdf5 (lfdkit record task=lift --help)"
+    )
+    (tmp_path / "old.hdf5").write_bytes(b"")
+    assert main(["record", "task=lift", f"out={tmp_path / 'old.hdf5'}"]) == 2
+    assert "exists; pass overwrite=true to replace it" in capsys.readouterr().err

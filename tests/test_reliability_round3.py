@@ -578,7 +578,7 @@ RECORD = ["--robot", "kinematic", "--labels", "L", "--n-demos", "1"]
         (["--spike-mm", "nan"], "--spike-mm = nan is not a finite number"),
         (["--duration-s", "inf"], "--duration-s = inf is not a finite number"),
         (["--origin", "0", "nan", "0.9"], r"--origin = \[0.0, nan, 0.9\] \(element 1\)"),
-        (["--labels", "A", "A", "--n-demos", "2"], r"--labels names \['A'\] more than once"),
+        (["--labels", "A", "A", "--n-demos", "2"], r"labels: \['A'\] given more than once"),
         (["--seed", "-1"], r"--seed = -1 should be an integer in \[0, 4294967295\]"),
         (["--spike-rate", "0.7"], r"--spike-rate must be in \[0, 0.5\)"),
         (["--set", "max_speed=nan"], "'max_speed' = nan is not a finite number"),

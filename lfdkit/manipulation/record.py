@@ -32,6 +32,7 @@ from typing import ClassVar, Literal
 
 from lfdkit.atomic import atomic_path, kind_of
 from lfdkit.errors import ConfigError, DataError
+from lfdkit.record_overrides import KeyParser
 from lfdkit.schema import MAX_SEED, Config, param
 
 #: The task names ``--task`` takes, and robosuite's.
@@ -53,7 +54,7 @@ HANDWRITING_ONLY = (
 )
 
 
-class _Parser(argparse.ArgumentParser):
+class _Parser(KeyParser):
     """An argument parser whose errors are one-line :class:`ConfigError`s (``lfdkit: error:
     record: ...``), as every other bad value of the command."""
 
@@ -130,9 +131,11 @@ def _parse(argv: list[str]) -> tuple[argparse.Namespace, Path]:
                 f"record: {flag} is a handwriting option; with --task the scripted robosuite "
                 "demonstrator runs (lfdkit record --task lift --help)"
             )
-        raise ConfigError(f"record: unrecognised argument {word!r} (lfdkit record --task --help)")
+        raise ConfigError(
+            f"record: unrecognised argument {word!r} (lfdkit record --task lift --help)"
+        )
     if args.out is not None and args.out_option is not None:
-        raise ConfigError(f"record: two output files given ({args.out}, --out {args.out_option})")
+        raise ConfigError(f"record: two output files given ({args.out}, out={args.out_option})")
     out = args.out if args.out is not None else args.out_option
     if out is None:
         raise ConfigError("record: give the output file, e.g. --out lift.hdf5")

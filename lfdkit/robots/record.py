@@ -43,7 +43,9 @@ DEMO_SUFFIXES = (".npz", ".csv", ".npy", ".hdf5", ".h5")  # what the files datas
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    from lfdkit.record_overrides import KeyParser
+
+    parser = KeyParser(
         prog="lfdkit record",
         description="Record handwriting demonstrations written by a (simulated) robot.",
         epilog=(
@@ -120,7 +122,7 @@ class RecordConfig(Config):
             self.fail(f"no handwriting template for {unknown}; available: {sorted(TEMPLATES)}")
         twice = sorted({label for label in self.labels if self.labels.count(label) > 1})
         if twice:
-            self.fail(f"--labels names {twice} more than once; give each character once")
+            self.fail(f"labels: {twice} given more than once; give each character once")
 
     @classmethod
     def from_args(cls, args: argparse.Namespace) -> RecordConfig:
@@ -167,13 +169,13 @@ def _set_value(item: str) -> dict[str, Any]:
 
     key, sep, _ = item.partition("=")
     if not sep or not key.strip():
-        raise ConfigError(f"record: --set needs KEY=VALUE, got {item!r}")
+        raise ConfigError(f"record: a robot parameter is robot.KEY=VALUE, got {item!r}")
     try:
         override = OverridesParser.create().parse_override(item.strip())
     except HydraException as err:
-        raise ConfigError(f"record: --set {item!r}: {' '.join(str(err).split())}") from err
+        raise ConfigError(f"record: robot.{item}: {' '.join(str(err).split())}") from err
     if override.is_sweep_override() or override.is_delete():
-        raise ConfigError(f"record: --set {item!r} gives several values; give one")
+        raise ConfigError(f"record: robot.{item} gives several values; give one")
     return {override.get_key_element(): override.value()}
 
 
