@@ -9,7 +9,8 @@ What is written (into ``out``, default ``RUN_DIR/export/``):
   (rad) and velocity (rad/s).
 * ``format=json``: ``trajectory.json``, the same as one document laid out like ROS
   ``trajectory_msgs/JointTrajectory`` (``joint_names`` and ``points`` with
-  ``time_from_start``, ``positions``, ``velocities``) beside a ``cartesian`` block.
+  ``time_from_start`` as ROS 2's ``{sec, nanosec}``, ``positions``, ``velocities``) beside a
+  ``cartesian`` block.
 
 A robot run exports what it commanded (the path timed within the robot's speed and
 acceleration limits, world frame, metres) and what the simulated arm executed; a run without
@@ -186,7 +187,7 @@ def write_json(trajectory: dict[str, Any], out: Path) -> list[Path]:
         document["joint_trajectory"] = {
             "joint_names": trajectory["joint_names"],
             "points": [
-                {"time_from_start": float(t), "positions": q.tolist(), "velocities": v.tolist()}
+                {"time_from_start": _duration(t), "positions": q.tolist(), "velocities": v.tolist()}
                 for t, q, v in zip(times, joints, rates, strict=True)
             ],
         }
@@ -194,6 +195,13 @@ def write_json(trajectory: dict[str, Any], out: Path) -> list[Path]:
     with atomic_path(path) as tmp:
         tmp.write_text(json.dumps(document, indent=1))
     return [path]
+
+
+def _duration(seconds: float) -> dict[str, int]:
+    """``seconds`` as ROS 2's ``builtin_interfaces/Duration`` (``sec``, ``nanosec``), the type
+    of ``JointTrajectoryPoint.time_from_start`` (ROS 1's ``secs``, ``nsecs`` hold the same)."""
+    nanoseconds = int(round(float(seconds) * 1e9))
+    return {"sec": nanoseconds // 1_000_000_000, "nanosec": nanoseconds % 1_000_000_000}
 
 
 def export(run_dir: Path | str, fmt: str = "csv", out: Path | str | None = None) -> list[Path]:

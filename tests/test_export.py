@@ -82,7 +82,10 @@ def test_the_ur5es_joint_trajectory_is_exported(cfg, tmp_path: Path) -> None:
     assert np.ptp(joints, axis=0).max() > 0.05  # the arm moved to draw
     (document,) = export(run, "json", tmp_path / "json")
     points = json.loads(document.read_text())["joint_trajectory"]["points"]
-    assert len(points) == len(joints) and points[-1]["time_from_start"] > 1.0
+    assert len(points) == len(joints) and points[-1]["time_from_start"]["sec"] >= 1
+    stamps = [p["time_from_start"]["sec"] + 1e-9 * p["time_from_start"]["nanosec"] for p in points]
+    assert all(0 <= p["time_from_start"]["nanosec"] < 1_000_000_000 for p in points)
+    np.testing.assert_allclose(stamps, rows[:, 0], atol=2e-9)  # joints.csv's time_s
     assert len(points[0]["positions"]) == len(points[0]["velocities"]) == 6
 
 
