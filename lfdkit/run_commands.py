@@ -245,9 +245,10 @@ def _references(
     )
 
 
-def evaluate(run_dir: Path, overrides: list[str]) -> dict[str, Any]:
+def evaluate(run_dir: Path, overrides: list[str], trust_plugins: bool = False) -> dict[str, Any]:
     """The scores of ``run_dir``'s learner on the data the ``overrides`` name (see the module
-    doc): ``{"run_dir", "label", "dataset", "n_references", "scores": {metric: mean}}``."""
+    doc): ``{"run_dir", "label", "dataset", "n_references", "scores": {metric: mean}}``.
+    ``trust_plugins``: import the plugins the run's config lists (their code runs)."""
     from lfdkit.evaluation import score
     from lfdkit.pipeline import Pipeline
     from lfdkit.registry import METRICS
@@ -263,7 +264,17 @@ def evaluate(run_dir: Path, overrides: list[str]) -> dict[str, Any]:
         raise CheckpointError(
             f"{run_dir} lacks {', '.join(missing)}: the run dir is incomplete (copy the whole folder)"
         )
-    pipeline = Pipeline.from_run_dir(run_dir)
+    try:
+        pipeline = Pipeline.from_run_dir(run_dir, trust_plugins=trust_plugins)
+    except CheckpointError as err:
+        if "trust_plugins=True" not in str(err):
+            raise
+        raise CheckpointError(
+            str(err).replace(
+                "load it with Pipeline.from_run_dir(..., trust_plugins=True)",
+                f"add trust_plugins=true (lfdkit eval {run_dir} trust_plugins=true ...)",
+            )
+        ) from err
     cfg = eval_config(pipeline.cfg, overrides)
     if not any(word.startswith(("dataset=", "dataset.path=")) for word in overrides):
         cfg["dataset"] = _anchored(cfg["dataset"], run_dir)  # the run's own data
@@ -290,13 +301,20 @@ def eval_main(argv: list[str]) -> int:
     ``out=FILE``)."""
     from lfdkit.report import write_json_atomic
 
-    usage = "lfdkit eval RUN_DIR [dataset=... dataset.KEY=... split.n_test=N label=L metrics=[..] out=FILE]"
+    usage = (
+        "lfdkit eval RUN_DIR [dataset=... dataset.KEY=... split.n_test=N label=L metrics=[..] "
+        "out=FILE trust_plugins=true]"
+    )
     if any(arg in ("-h", "--help") for arg in argv):
         print(f"usage: {usage}")
         return 0
     run_dir, rest = _run_dir(argv, usage)
     out = [word.partition("=")[2] for word in rest if word.startswith("out=")]
-    result = evaluate(run_dir, [word for word in rest if not word.startswith("out=")])
+    trust = [word.partition("=")[2] for word in rest if word.startswith("trust_plugins=")]
+    if trust and trust[-1].lower() not in ("true", "false"):
+        raise ConfigError(f"trust_plugins = {trust[-1]!r} should be true or false")
+    words = [w for w in rest if not w.startswith(("out=", "trust_plugins="))]
+    result = evaluate(run_dir, words, trust_plugins=bool(trust) and trust[-1].lower() == "true")
     dataset = result["dataset"]
     shown = " ".join(f"{k}={v}" for k, v in dataset.items() if k in ("name", "shape", "path"))
     print(

@@ -70,3 +70,25 @@ def test_a_run_dirs_plugins_load_only_when_trusted(tmp_path: Path) -> None:
     assert not marker.exists()
     Pipeline.from_run_dir(out, trust_plugins=True)
     assert marker.exists()
+
+
+def test_eval_imports_a_run_dirs_plugins_only_with_trust_plugins_true(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``lfdkit eval RUN_DIR``: a run whose config lists a foreign plugin is refused with the
+    command's own opt-in named, and scored once ``trust_plugins=true`` is given."""
+    from lfdkit.cli import main
+
+    out = tmp_path / "shared_model"
+    Pipeline.from_config(compose(QUICK)).run(out)
+    marker = plant(tmp_path, "theirs.py")
+    config = yaml.safe_load((out / "config.yaml").read_text())
+    config["plugins"] = [str(tmp_path / "theirs.py")]
+    (out / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
+    assert main(["eval", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "add trust_plugins=true (lfdkit eval" in err and not marker.exists()
+    assert main(["eval", str(out), "trust_plugins=maybe"]) == 2
+    assert "trust_plugins = 'maybe' should be true or false" in capsys.readouterr().err
+    assert main(["eval", str(out), "trust_plugins=true", "metrics=[dtw]"]) == 0
+    assert marker.exists() and "dtw" in capsys.readouterr().out
