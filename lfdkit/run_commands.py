@@ -100,6 +100,25 @@ def _size(path: Path) -> str:
     raise AssertionError("unreachable")
 
 
+def _manipulation_lines(node: Any) -> list[str]:
+    """``experiment=manipulation``'s success per task and learner (``success   Lift: gan
+    44/50 (88 %), ...``) and its wall time; none for another run."""
+    if not isinstance(node, dict) or not isinstance(node.get("table"), list):
+        return []
+    by_task: dict[str, list[str]] = {}
+    for row in node["table"]:
+        if not isinstance(row, dict) or not {"task", "learner", "successes", "n"} <= set(row):
+            continue
+        rate = f" ({100 * row['successes'] / row['n']:.0f} %)" if row["n"] else ""
+        by_task.setdefault(str(row["task"]), []).append(
+            f"{row['learner']} {row['successes']}/{row['n']}{rate}"
+        )
+    lines = [f"success   {task}: {', '.join(cells)}" for task, cells in by_task.items()]
+    if isinstance(node.get("wall_s"), (int, float)):
+        lines.append(f"time      {node['wall_s']:.0f} s in all (summary.md: intervals, fit times)")
+    return lines
+
+
 def describe(run_dir: Path) -> list[str]:
     """The lines ``lfdkit show`` prints for ``run_dir``."""
     from lfdkit.cli import headline
@@ -120,6 +139,7 @@ def describe(run_dir: Path) -> list[str]:
     if metrics is not None:
         if state == COMPLETE and "generation_ms" in metrics:
             lines.append("metrics   " + headline(metrics))
+        lines += _manipulation_lines(metrics.get("manipulation"))
         learner = metrics.get("learner") or {}
         trained = (
             [f"{learner['epochs']} epochs ({learner.get('stopped')})"]

@@ -252,3 +252,8 @@ def test_lift_recorded_learnt_and_run_end_to_end(tmp_path: Path) -> None:
         joints = arrays["Lift/mean/1000/joint_pos"]
         assert joints.shape[1] == 6 and len(joints) == len(arrays["Lift/mean/1000/times"])
     assert (out / "videos" / "lift.gif").stat().st_size > 0
+    from lfdkit.run_commands import describe
+
+    shown = describe(out)
+    assert f"success   Lift: mean {row['successes']}/2 (" in "\n".join(shown), shown
+    assert any(line.startswith("time      ") for line in shown)
