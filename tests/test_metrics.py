@@ -85,50 +85,12 @@ def test_every_metric_is_registered(curve) -> None:
         assert np.isfinite(value)
 
 
-#: The pairs dca is checked on: (n_points, n_dims), drawn from one seeded generator in order.
-DCA_CASES = [(2, 1), (7, 2), (200, 2), (300, 3)]
-#: dcor's distance correlation of those pairs, computed in a child process with numba's JIT off
-#: (dcor's import compiles its numba kernels otherwise: 30-40 s of the test suite on 2 cores;
-#: without the JIT dcor runs its plain Python definition of the same statistic).
-DCOR_SCRIPT = """
-import json, numpy as np, dcor
-rng = np.random.default_rng(3)
-out = []
-for n_points, n_dims in %r:
-    x = rng.normal(size=(n_points, n_dims))
-    y = np.tanh(x @ rng.normal(size=(n_dims, n_dims))) + 0.3 * rng.normal(size=x.shape)
-    out.append(float(dcor.distance_correlation(x, y, method="naive")))
-print(json.dumps(out))
-"""
-
-
-def dca_pairs() -> list[tuple[np.ndarray, np.ndarray]]:
+@pytest.mark.slow  # dcor's import compiles numba kernels (20-30 s on these machines)
+def test_dca_equals_dcor_reference() -> None:
+    dcor = pytest.importorskip("dcor")
     rng = np.random.default_rng(3)
-    pairs = []
-    for n_points, n_dims in DCA_CASES:
+    for n_points, n_dims in [(2, 1), (7, 2), (200, 2), (300, 3)]:
         x = rng.normal(size=(n_points, n_dims))
         y = np.tanh(x @ rng.normal(size=(n_dims, n_dims))) + 0.3 * rng.normal(size=x.shape)
-        pairs.append((x, y))
-    return pairs
-
-
-def test_dca_equals_dcor_reference() -> None:
-    import importlib.util
-    import json
-    import os
-    import subprocess
-    import sys
-
-    if importlib.util.find_spec("dcor") is None:  # not imported here: that compiles it
-        pytest.skip("dcor is not installed")
-    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
-    done = subprocess.run(
-        [sys.executable, "-c", DCOR_SCRIPT % (DCA_CASES,)],
-        env=env, capture_output=True, text=True, check=True, timeout=120,
-    )  # fmt: skip
-    reference = json.loads(done.stdout)
-    assert len(reference) == len(DCA_CASES)
-    for (x, y), expected in zip(dca_pairs(), reference, strict=True):
-        assert m.dca(x, y) == pytest.approx(expected, abs=1e-12)
-    rng = np.random.default_rng(3)
+        assert m.dca(x, y) == pytest.approx(dcor.distance_correlation(x, y), abs=1e-12)
     assert m.dca(np.ones((5, 2)), rng.normal(size=(5, 2))) == 0.0
