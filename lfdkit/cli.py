@@ -150,12 +150,6 @@ def _write_error(out: Path, err: BaseException) -> None:
         log.warning("could not write %s: %s", out / ERROR_FILE, failed)
 
 
-def _job_num(hydra_cfg: Any) -> int | None:
-    """The multirun job's number (``hydra.job.num``), ``None`` where Hydra gives none."""
-    number = getattr(hydra_cfg.job, "num", None)
-    return number if isinstance(number, int) else None
-
-
 def run_job(cfg: Any) -> float | None:
     """One Hydra job: build the pipeline, run it into the job's output dir, report.
 
@@ -196,7 +190,7 @@ def run_job(cfg: Any) -> float | None:
         with claim(out):  # another live run in this dir: stop before touching its files
             remove_own(out / ERROR_FILE)  # left by an earlier run into this dir
             if multirun:
-                stamp_job(Path(hydra_cfg.sweep.dir), out, _job_num(hydra_cfg))
+                stamp_job(Path(hydra_cfg.sweep.dir), out, hydra_cfg.job.num)
             try:
                 node = to_plain(cfg)
                 if multirun and figure_mode(node, multirun=True) != figure_mode(node):

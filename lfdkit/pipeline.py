@@ -192,12 +192,18 @@ class Pipeline:
         return cls(cfg, None if output_dir is None else Path(output_dir))
 
     @classmethod
-    def from_run_dir(cls, run_dir: Path | str, trust_plugins: bool = False) -> Pipeline:
+    def from_run_dir(
+        cls,
+        run_dir: Path | str,
+        trust_plugins: bool = False,
+        opt_in: str = "load it with Pipeline.from_run_dir(..., trust_plugins=True)",
+    ) -> Pipeline:
         """Rebuild a finished run without its training data: config, preprocessing, learner.
 
         A run dir's ``config.yaml`` may list ``plugins:``, and importing them runs their code:
         only plugins shipped with lfdkit are imported unless ``trust_plugins=True`` says that
-        whoever wrote the run dir is trusted (a :class:`CheckpointError` names them)."""
+        whoever wrote the run dir is trusted (a :class:`CheckpointError` names them and ends
+        with ``opt_in``, how the caller says so: a command gives its own spelling)."""
         from lfdkit import report
 
         run_dir = Path(run_dir)
@@ -214,8 +220,7 @@ class Pipeline:
         if foreign and not trust_plugins:
             raise CheckpointError(
                 f"{run_dir / CONFIG_FILE} lists the plugins {foreign}; importing them runs "
-                "their code. If you trust whoever wrote this run dir, load it with "
-                "Pipeline.from_run_dir(..., trust_plugins=True)"
+                f"their code. If you trust whoever wrote this run dir, {opt_in}"
             )
         cfg["checkpoint"] = {"load": str(run_dir / LEARNER_DIR), "resume": False}
         try:

@@ -18,6 +18,7 @@ README's form (:func:`spell_keys`).
 from __future__ import annotations
 
 import argparse
+import functools
 import re
 import typing
 
@@ -78,21 +79,22 @@ _FLAG = re.compile(
 )
 
 
-def _switches() -> set[str]:
+@functools.cache
+def _switches() -> frozenset[str]:
     """The flags of both recorders that take no value (``--overwrite``)."""
     from lfdkit.manipulation.record import _parser as manipulation
     from lfdkit.robots.record import _parser as handwriting
 
-    return {
+    return frozenset(
         option
         for parser in (handwriting(), manipulation())
         for action in parser._actions
         if action.nargs == 0
         for option in action.option_strings
-    }
+    )
 
 
-def spell_keys(text: str, switches: set[str] | None = None) -> str:
+def spell_keys(text: str, switches: typing.AbstractSet[str] | None = None) -> str:
     """``text`` with the recorders' flags written as keys: ``--n-demos N_DEMOS`` ->
     ``n_demos=N_DEMOS``, ``--origin X Y Z`` -> ``origin=[X,Y,Z]``, ``--set max_speed=0.1`` ->
     ``robot.max_speed=0.1``, ``--overwrite`` -> ``overwrite=true``; ``--help`` is kept."""

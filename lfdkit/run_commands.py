@@ -56,13 +56,22 @@ def _run_dir(argv: list[str], usage: str) -> tuple[Path, list[str]]:
     return run_dir, argv[1:]
 
 
+def _hydra_runtime(run_dir: Path) -> dict[str, Any]:
+    """``hydra.runtime`` of the run's ``.hydra/hydra.yaml`` (its ``choices``, its ``cwd``); empty
+    where the run dir has none or it cannot be read."""
+    try:
+        runtime = read_yaml(run_dir / HYDRA_DIR / "hydra.yaml")["hydra"]["runtime"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return {}
+    return runtime if isinstance(runtime, dict) else {}
+
+
 def _choices(run_dir: Path) -> dict[str, str]:
     """The option of every config group: Hydra's record of its choices when the run dir has
     one (preset names such as ``gan_paper``), else the plugin names of ``config.yaml``."""
     try:
-        hydra = read_yaml(run_dir / HYDRA_DIR / "hydra.yaml")
-        chosen = dict(hydra["hydra"]["runtime"]["choices"])
-    except (OSError, ValueError, KeyError, TypeError):
+        chosen = dict(_hydra_runtime(run_dir).get("choices") or {})
+    except (ValueError, TypeError):
         chosen = {}
     try:
         cfg = read_yaml(run_dir / CONFIG_FILE)
@@ -219,10 +228,7 @@ def _anchored(dataset: dict[str, Any], run_dir: Path) -> dict[str, Any]:
     path = dataset.get("path")
     if not isinstance(path, str) or not path or Path(path).is_absolute():
         return dataset
-    try:
-        origin = read_yaml(run_dir / HYDRA_DIR / "hydra.yaml")["hydra"]["runtime"]["cwd"]
-    except (OSError, ValueError, KeyError, TypeError):
-        return dataset
+    origin = _hydra_runtime(run_dir).get("cwd")
     if not isinstance(origin, str) or not origin:
         return dataset
     return {**dataset, "path": str(Path(origin) / path)}
@@ -284,17 +290,8 @@ def evaluate(run_dir: Path, overrides: list[str], trust_plugins: bool = False) -
         raise CheckpointError(
             f"{run_dir} lacks {', '.join(missing)}: the run dir is incomplete (copy the whole folder)"
         )
-    try:
-        pipeline = Pipeline.from_run_dir(run_dir, trust_plugins=trust_plugins)
-    except CheckpointError as err:
-        if "trust_plugins=True" not in str(err):
-            raise
-        raise CheckpointError(
-            str(err).replace(
-                "load it with Pipeline.from_run_dir(..., trust_plugins=True)",
-                f"add trust_plugins=true (lfdkit eval {run_dir} trust_plugins=true ...)",
-            )
-        ) from err
+    opt_in = f"add trust_plugins=true (lfdkit eval {run_dir} trust_plugins=true ...)"
+    pipeline = Pipeline.from_run_dir(run_dir, trust_plugins=trust_plugins, opt_in=opt_in)
     cfg = eval_config(pipeline.cfg, overrides)
     if not any(word.startswith(("dataset=", "dataset.path=")) for word in overrides):
         cfg["dataset"] = _anchored(cfg["dataset"], run_dir)  # the run's own data
