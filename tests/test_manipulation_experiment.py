@@ -26,6 +26,7 @@ from lfdkit.manipulation.skill import (
     TaskFrames,
     fit_skill,
     from_frame,
+    join_fade,
     segment_bounds,
     segment_demos,
     to_frame,
@@ -134,6 +135,61 @@ def test_a_segment_starts_where_the_robot_is_and_ends_in_its_frame() -> None:
     np.testing.assert_allclose(positions[-1], expected.eef_pos[-1], atol=1e-12)
 
 
+@pytest.mark.parametrize("join", ["path", "time"])
+def test_a_join_fades_from_all_at_the_start_to_none_at_the_end(join: str) -> None:
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        path = np.cumsum(rng.normal(scale=0.02, size=(rng.integers(2, 60), 3)), axis=0)
+        fade = join_fade(path, join)
+        assert fade[0] == 1.0 and fade[-1] == pytest.approx(0.0, abs=1e-12)
+        assert np.all(np.diff(fade) <= 1e-12)
+
+
+def test_a_path_join_is_done_before_the_descent_and_holds_while_the_path_rises() -> None:
+    # over 20 cm in 40 steps, then slowly down 5 cm onto a grasp in 40 more: the difference
+    # is nearly gone as the descent starts and gone during most of it; a fade in time is at
+    # half way there
+    over = np.column_stack([np.linspace(-0.2, 0.0, 40), np.zeros(40), np.full(40, 0.05)])
+    down = np.column_stack([np.zeros(40), np.zeros(40), np.linspace(0.05, 0.0, 41)[1:]])
+    fade, timed = (
+        join_fade(np.concatenate([over, down]), "path"),
+        join_fade(np.concatenate([over, down]), "time"),
+    )
+    assert fade[40] < 0.1 < 0.4 < timed[40] and fade[50] < 0.05 < 0.2 < timed[50]
+    # straight up 5 cm over the end, then over to it: the rise keeps all of the difference
+    rise = np.column_stack([np.zeros(20), np.zeros(20), np.linspace(0.0, 0.05, 20)])
+    carry = np.concatenate([rise, over[::-1] * [-1, 1, 1]])
+    carry[:, 0] += 0.2
+    assert np.all(join_fade(carry, "path")[:20] > 0.99) and join_fade(carry, "time")[19] < 0.99
+    # a segment that hardly moves (the arm waiting) fades in time
+    still = np.zeros((30, 3)) + np.linspace(0, 0.004, 30)[:, None]
+    np.testing.assert_array_equal(join_fade(still, "path"), join_fade(still, "time"))
+
+
+def test_a_segment_ends_at_the_demonstrations_mean_end_whatever_the_learner_made() -> None:
+    frames = TaskFrames.from_config({"segments": ["cube"] * len(LENGTHS)}, "Lift")
+    learnt = TaskFrames.from_config({"segments": ["cube"] * len(LENGTHS), "goal": "learnt"}, "Lift")
+    episodes = [_episode(0, np.array([0.0, 0.0, 0.82]), 0.2, 0.2)]
+    skill = fit_skill("Lift", episodes, LEARNERS.build("mean", {"progress": False}), frames)
+    expected = _episode(9, np.array([0.1, 0.0, 0.82]), -0.4, -0.4)
+    start = expected.eef_pos[0]
+    cube = {"cube": expected.object_poses["cube"][0]}
+    skill.goals = skill.goals.copy()
+    skill.goals[2, :3] += [0.01, -0.02, 0.005]  # the third segment's goal, 2 cm off the learnt end
+    skill.goals[2, 5] += 0.1  # and turned 0.1 rad about the vertical
+    _, positions, quats, _ = skill.plan(cube, start, expected.eef_quat[0])
+    skill.frames = learnt
+    _, as_learnt, as_learnt_quats, _ = skill.plan(cube, start, expected.eef_quat[0])
+    end = sum(LENGTHS[:3]) - 1  # the third segment's last step
+    np.testing.assert_allclose(as_learnt[end], expected.eef_pos[end], atol=1e-9)
+    # in the world the offset is turned by the cube's yaw (-0.4 rad)
+    turned = Rotation.from_rotvec([0, 0, -0.4]).apply([0.01, -0.02, 0.005])
+    np.testing.assert_allclose(positions[end] - as_learnt[end], turned, atol=1e-9)
+    np.testing.assert_allclose(positions[:6], as_learnt[:6], atol=1e-12)  # earlier: unchanged
+    angle = Rotation.from_quat(quats[end]) * Rotation.from_quat(as_learnt_quats[end]).inv()
+    assert angle.magnitude() == pytest.approx(0.1, abs=1e-6)
+
+
 def test_a_cubes_symmetric_yaw_keeps_the_open_fingers_off_the_other_cube() -> None:
     frames = TaskFrames.from_config(
         {"segments": ["cubeA"], "symmetry_deg": {"cubeA": 90, "cubeB": 90}}, "Stack"
@@ -172,6 +228,12 @@ def test_frames_config_names_the_bad_entry() -> None:
         TaskFrames.from_config({"segments": ["world", "cubeC"]}, "Stack")
     with pytest.raises(ConfigError, match="segments"):
         TaskFrames.from_config({"segment": []}, "Lift")
+    with pytest.raises(ConfigError, match=r"join = 'straight' should be one of \['path', 'time'\]"):
+        TaskFrames.from_config({"segments": ["cube"], "join": "straight"}, "Lift")
+    with pytest.raises(ConfigError, match="goal = 'mean' should be one of"):
+        TaskFrames.from_config({"segments": ["cube"], "goal": "mean"}, "Lift")
+    with pytest.raises(ConfigError, match=r"unknown key\(s\) \['jion'\]"):
+        TaskFrames.from_config({"segments": ["cube"], "jion": "time"}, "Lift")
 
 
 def test_wilson_interval_on_hand_made_counts() -> None:
@@ -257,3 +319,30 @@ def test_lift_recorded_learnt_and_run_end_to_end(tmp_path: Path) -> None:
     shown = describe(out)
     assert f"success   Lift: mean {row['successes']}/2 (" in "\n".join(shown), shown
     assert any(line.startswith("time      ") for line in shown)
+
+
+#: Lift placements (env seeds) whose cube faces lie within 5 deg of the world's axes, so that
+#: the grasp needs the gripper turned about 45 deg from its start: with the start difference
+#: faded out over the approach's duration (``join: time``), the mean learner's fingers swept
+#: into the cube on the descent and pushed it away at 6-7 of these 7 (2026-12-25).
+TURNED_LIFT_PLACEMENTS = (1012, 1013, 1032, 1039, 1040, 1042, 1049)
+
+
+@pytest.mark.slow
+def test_lift_skill_grasps_the_cubes_that_need_the_gripper_turned_45_deg(tmp_path: Path) -> None:
+    pytest.importorskip("robosuite")
+    from lfdkit.experiments.manipulation import placements, run_episodes
+    from lfdkit.manipulation.record import main as record
+    from lfdkit.manipulation.robomimic_io import read_hdf5
+
+    path = tmp_path / "lift.hdf5"
+    assert record(["--task", "lift", "--n-demos", "10", "--seed", "0", "--out", str(path)]) == 0
+    episodes = [e for e in read_hdf5(path) if e.success]
+    skill = fit_skill("Lift", episodes, LEARNERS.build("mean", {"progress": False}))
+    found = placements("Lift", list(TURNED_LIFT_PLACEMENTS))
+    jobs = [
+        ("mean", seed, skill.plan(p["objects"], p["eef_pos"], p["eef_quat"]))
+        for seed, p in found.items()
+    ]
+    rows = run_episodes("Lift", jobs)
+    assert [row["seed"] for row in rows if not row["success"]] == []

@@ -22,10 +22,13 @@ per control step (:data:`FEATURES`):
 
 Any learner fits them (one class per segment). At a new placement, :meth:`Skill.plan` maps
 each generated segment back to the world with the objects' poses at reset (the exponential map
-gives unit quaternions by construction) and makes it start where the one before ended: the
-difference at its start fades out along the segment on a minimum-jerk profile, so a segment
-that moves from one object to another (Stack's carry) leaves where the robot is and ends in
-its own frame. The learnt gripper channel is read as robosuite's 2F-85 takes it, open or
+gives unit quaternions by construction), makes it end at the demonstrations' mean end in its
+frame (``TaskFrames.goal``: where they grasped the cube, whatever the learner's end) and start
+where the one before ended: the difference at its start fades out on a minimum-jerk profile
+of the segment's progress along its path (``TaskFrames.join``; :func:`join_fade`), so a
+segment that moves from one object to another (Stack's carry) leaves where the robot is, and
+the last part of an approach (the descent onto the cube) follows the demonstrations' path in
+the object's frame. The learnt gripper channel is read as robosuite's 2F-85 takes it, open or
 closed (above :data:`GRIPPER_THRESHOLD`): a learner's 0.1 would otherwise hold the fingers
 part-way closed.
 
@@ -66,6 +69,12 @@ FINGERTIP_SPAN = 0.05
 #: 5 mm, 0.05 rad, and the gripper's own (it is not scaled).
 SCALE_FLOOR = np.array([0.005, 0.005, 0.005, 0.05, 0.05, 0.05, 1.0])
 CLEARANCE = 0.06
+#: How a planned segment may take up the difference at its start (:func:`join_fade`).
+JOINS = ("path", "time")
+#: A segment whose path moves less than this (m) fades the difference in time (a wait).
+JOIN_MIN_PATH = 0.01
+#: Where a planned segment may end in its frame (:attr:`TaskFrames.goal`).
+GOALS = ("demonstrations", "learnt")
 
 
 @dataclass(frozen=True)
@@ -86,16 +95,27 @@ class TaskFrames:
         segments: one :class:`SegmentFrame` per segment, in order.
         symmetry_deg: object name -> the angle deg of its rotational symmetry about the
             vertical (90 for a cube); objects not named have none.
+        join: how a planned segment takes up the difference between where the robot is at
+            its start and where the learnt segment starts (:func:`join_fade`): ``path``
+            (fade it out as the segment's path closes in on its end) or ``time`` (over the
+            segment's whole duration).
+        goal: where each planned segment ends in its frame: ``demonstrations`` (the mean of
+            the demonstrations' ends, position and orientation; the learnt segment's
+            difference there fades in along it, on the reverse of the join's profile, as the
+            pipeline's generalisers map a trajectory onto its goal) or ``learnt`` (wherever
+            the learner's segment ends).
     """
 
     segments: tuple[SegmentFrame, ...]
     symmetry_deg: Mapping[str, float] = field(default_factory=dict)
+    join: str = "path"
+    goal: str = "demonstrations"
 
     @classmethod
     def from_config(cls, node: Mapping[str, Any], task: str) -> TaskFrames:
         """From a config node ``{segments: [frame | {position: a, orientation: b}, ...],
-        symmetry_deg: {name: deg}}`` (a frame alone names both); a bad entry is a
-        :class:`ConfigError` naming ``task``."""
+        symmetry_deg: {name: deg}, join: path | time, goal: demonstrations | learnt}`` (a
+        frame alone names both); a bad entry is a :class:`ConfigError` naming ``task``."""
         where = f"manipulation.frames.{task.lower()}"
         if not isinstance(node, Mapping) or not isinstance(node.get("segments"), list):
             raise ConfigError(f"{where} = {node!r} should be a mapping with a 'segments' list")
@@ -124,7 +144,18 @@ class TaskFrames:
                 )
         if not segments:
             raise ConfigError(f"{where}.segments is empty; name one frame per gripper segment")
-        return cls(tuple(segments), symmetry)
+        join, goal = node.get("join", "path"), node.get("goal", "demonstrations")
+        if join not in JOINS:
+            raise ConfigError(f"{where}.join = {join!r} should be one of {list(JOINS)}")
+        if goal not in GOALS:
+            raise ConfigError(f"{where}.goal = {goal!r} should be one of {list(GOALS)}")
+        unknown = set(node) - {"segments", "symmetry_deg", "join", "goal"}
+        if unknown:
+            raise ConfigError(
+                f"{where}: unknown key(s) {sorted(unknown)}; it takes segments, symmetry_deg, "
+                "join and goal"
+            )
+        return cls(tuple(segments), symmetry, str(join), str(goal))
 
     def period(self, name: str) -> float:
         """The symmetry of frame ``name``, rad (2 pi: none)."""
@@ -220,6 +251,9 @@ class Skill:
         learner: fitted on the segments' features, standardised (:func:`standardisation`).
         centres, scales: ``(n_segments, 7)``, each segment's standardisation.
         info: what fitting did (demonstrations used and left out, fit time s).
+        goals: ``(n_segments, 6)``, each segment's mean end over the demonstrations in its
+            frame (position m, rotation vector about its reference); ``None``: none (then
+            the segments end where the learner's do, whatever ``frames.goal`` says).
     """
 
     task: str
@@ -229,6 +263,7 @@ class Skill:
     centres: np.ndarray
     scales: np.ndarray
     info: dict[str, Any] = field(default_factory=dict)
+    goals: np.ndarray | None = None
 
     def plan(
         self,
@@ -251,6 +286,10 @@ class Skill:
             rotations = Rotation.from_quat(self.references[index]) * Rotation.from_rotvec(
                 values[:, 3:6]
             )
+            if self.goals is not None and self.frames.goal == "demonstrations":
+                values, rotations = _onto_goal(
+                    values, rotations, self.goals[index], self.references[index], self.frames.join
+                )
             if frame.orientation not in chosen:
                 chosen[frame.orientation] = self._choose_yaw(
                     frame, frames, chosen, values[-1:, :3], rotations[-1:], rotation
@@ -263,7 +302,9 @@ class Skill:
                 position_yaw,
                 chosen[frame.orientation],
             )
-            world_pos, world_rot = _joined(world_pos, world_rot, position, rotation)
+            world_pos, world_rot = _joined(
+                world_pos, world_rot, position, rotation, self.frames.join
+            )
             kept = slice(0 if index == 0 else 1, None)  # a later one's first step: the last one's
             times.append(offset + (generated.times - generated.times[0])[kept])
             offset = times[-1][-1]
@@ -317,17 +358,54 @@ def segment_label(index: int) -> str:
     return f"segment{index}"
 
 
+def join_fade(positions: np.ndarray, join: str = "path") -> np.ndarray:
+    """``(T,)`` the share, 1 at the first step to 0 at the last, of the difference at a
+    segment's start that is left at each step of its path ``positions`` ``(T, 3)`` m
+    (:attr:`TaskFrames.join`). ``path``: a minimum-jerk profile of the path's progress towards
+    its end (1 - its distance to the end over the largest such distance, never going back), so
+    the difference is gone by the time the segment closes in on its end, and the last part
+    (the descent onto a grasp, the lowering onto a cube) follows the learnt path in its frame;
+    a segment that moves less than :data:`JOIN_MIN_PATH` fades in time instead. ``time``: a
+    minimum-jerk profile of the segment's duration."""
+    n_steps = len(positions)
+    if n_steps == 1:
+        return np.ones(1)
+    fade = 1.0 - np.concatenate([[0.0], minimum_jerk(n_steps - 1)])
+    remaining = np.linalg.norm(positions - positions[-1], axis=1)
+    if join == "time" or remaining.max() < JOIN_MIN_PATH or remaining[0] < JOIN_MIN_PATH:
+        return fade
+    progress = np.maximum.accumulate(1.0 - remaining / remaining.max())
+    progress = np.clip((progress - progress[0]) / (1.0 - progress[0]), 0.0, 1.0)
+    return 1.0 - (10 * progress**3 - 15 * progress**4 + 6 * progress**5)
+
+
 def _joined(
-    positions: np.ndarray, rotations: Rotation, position: np.ndarray, rotation: Rotation
+    positions: np.ndarray,
+    rotations: Rotation,
+    position: np.ndarray,
+    rotation: Rotation,
+    join: str = "path",
 ) -> tuple[np.ndarray, Rotation]:
     """A segment moved to start at ``position`` and ``rotation``: its difference there fades
-    out on a minimum-jerk profile to none at its end."""
-    n_steps = len(positions)
-    fade = 1.0 - np.concatenate([[0.0], minimum_jerk(n_steps - 1)]) if n_steps > 1 else [1.0]
-    fade = np.asarray(fade)
+    out to none at its end, on :func:`join_fade`'s profile."""
+    fade = join_fade(positions, join)
     moved = positions + fade[:, None] * (position - positions[0])
     turn = (rotation * rotations[0].inv()).as_rotvec()
     return moved, Rotation.from_rotvec(fade[:, None] * turn) * rotations
+
+
+def _onto_goal(
+    values: np.ndarray, rotations: Rotation, goal: np.ndarray, reference: np.ndarray, join: str
+) -> tuple[np.ndarray, Rotation]:
+    """A segment's features ``values`` ``(T, 7)`` and orientations in its frame moved to end
+    at ``goal`` ``(6,)`` (position, rotation vector about ``reference``): the difference at
+    the end fades in from none at the start, on the reverse of :func:`join_fade`'s profile."""
+    ramp = 1.0 - join_fade(values[:, :3], join)
+    moved = values.copy()
+    moved[:, :3] += ramp[:, None] * (goal[:3] - values[-1, :3])
+    target = Rotation.from_quat(reference) * Rotation.from_rotvec(goal[3:6])
+    turn = (target * rotations[-1].inv()).as_rotvec()
+    return moved, Rotation.from_rotvec(ramp[:, None] * turn) * rotations
 
 
 def segment_demos(
@@ -427,7 +505,8 @@ def fit_skill(
     started = time.perf_counter()
     learner.fit(demos)
     info["fit_s"] = time.perf_counter() - started
-    return Skill(task, frames, references, learner, centres, scales, info)
+    goals = np.array([np.mean([d.positions[-1, :6] for d in s], axis=0) for s in per_segment])
+    return Skill(task, frames, references, learner, centres, scales, info, goals)
 
 
 def standardisation(
