@@ -20,13 +20,14 @@ manipulation:
   # sees each segment at 64 samples (its default 32 would blur the 90-step approach), adds
   # each segment's mean to its output (template: without it the one network mixes the
   # segments, grasps came out 20-30 cm off) and trains 100 epochs (a fit of 20-50 s
-  # per task on 2 shared cores). The latent and its draws are those the rates in
-  # docs/manipulation.md were measured with (the learner's defaults before the Gaussian latent
-  # and 32 draws).
+  # per task on 2 shared cores). The latent and its draws are the learner's defaults before
+  # the Gaussian latent and 32 draws; generate() returns the densest of the samples' paths
+  # (estimate: mode), not their average: Stack 41 and 39 of 50 against 38 and 36 with the
+  # mean, on placement seeds 1000-1049 and 2000-2049 (docs/manipulation.md).
   learner_params:
     gan:
       {n_points: 64, epochs: 100, min_epochs: 100, template: true, latent: mixture,
-       latent_draws: 8}
+       latent_draws: 8, estimate: mode}
   # Unseen placements per task: env seeds placement_seed, placement_seed + 1, ...
   placements: 50
   placement_seed: 1000
