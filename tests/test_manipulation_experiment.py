@@ -289,6 +289,18 @@ def test_experiment_config_composes_with_its_options() -> None:
         assert frames == DEFAULT_FRAMES[task.capitalize()]
 
 
+def test_a_bad_frames_option_is_one_line_before_anything_is_recorded(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    args = ["experiment=manipulation", "manipulation.frames.stack.join=straight"]
+    done = run_cli([*args, f"hydra.run.dir={out}"], tmp_path, base=())
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines()[-1] == (
+        "lfdkit: error: manipulation.frames.stack.join = 'straight' should be one of "
+        "['path', 'time']"
+    )
+    assert not (out / "demos").exists()
+
+
 @pytest.mark.slow
 def test_lift_recorded_learnt_and_run_end_to_end(tmp_path: Path) -> None:
     pytest.importorskip("robosuite")

@@ -45,7 +45,7 @@ manipulation:
   # gripper segment of the demonstrations (the command switching open/closed cuts them), the
   # object whose pose at reset the segment moves with: a name, or {position: A,
   # orientation: B}; symmetry_deg: an object's symmetry about the vertical (a cube's 90).
-  # Optional per task: join (path, the default: the difference between where the robot is
+  # Per task: join (path, the default: the difference between where the robot is
   # and where a segment starts fades out with the segment's progress along its path; time:
   # over its duration) and goal (demonstrations, the default: each segment ends at the
   # demonstrations' mean end in its frame; learnt: where the learner's segment ends).
@@ -53,6 +53,8 @@ manipulation:
     lift:
       segments: [world, world, cube, cube]
       symmetry_deg: {cube: 90}
+      join: path
+      goal: demonstrations
     stack:
       segments:
         - world
@@ -61,5 +63,9 @@ manipulation:
         - {position: cubeB, orientation: cubeA}
         - {position: cubeB, orientation: cubeA}
       symmetry_deg: {cubeA: 90, cubeB: 90}
+      join: path
+      goal: demonstrations
     door:
       segments: [world, world, handle, handle]
+      join: path
+      goal: demonstrations

@@ -378,6 +378,12 @@ def run(cfg: Mapping[str, Any], out: Path) -> str:
 
         tasks = [read_hdf5(settings.demos)[0].task]  # a file: its own task alone
     seeds = list(range(settings.placement_seed, settings.placement_seed + settings.placements))
+    # every task's frames checked before any demonstration is recorded
+    task_frames = {
+        task: DEFAULT_FRAMES[task] if node is None else TaskFrames.from_config(node, task)
+        for task in tasks
+        for node in [settings.frames.get(task.lower())]
+    }
     fits: dict[tuple[str, str], dict[str, Any]] = {}
     jobs: dict[str, list[tuple[str, int, Plan]]] = {}
     first_plans: dict[str, Plan] = {}
@@ -385,8 +391,7 @@ def run(cfg: Mapping[str, Any], out: Path) -> str:
     for task in tasks:
         episodes, path = demonstrations(task, settings, out)
         sources[task] = str(path)
-        node = settings.frames.get(task.lower())
-        frames = DEFAULT_FRAMES[task] if node is None else TaskFrames.from_config(node, task)
+        frames = task_frames[task]
         scenes = placements(task, seeds)
         jobs[task] = []
         for learner_name in settings.learners:
