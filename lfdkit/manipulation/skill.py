@@ -365,8 +365,9 @@ def join_fade(positions: np.ndarray, join: str = "path") -> np.ndarray:
     its end (1 - its distance to the end over the largest such distance, never going back), so
     the difference is gone by the time the segment closes in on its end, and the last part
     (the descent onto a grasp, the lowering onto a cube) follows the learnt path in its frame;
-    a segment that moves less than :data:`JOIN_MIN_PATH` fades in time instead. ``time``: a
-    minimum-jerk profile of the segment's duration."""
+    a segment that moves less than :data:`JOIN_MIN_PATH`, or ends within it of where it
+    started, fades in time instead. ``time``: a minimum-jerk profile of the segment's
+    duration."""
     n_steps = len(positions)
     if n_steps == 1:
         return np.ones(1)
