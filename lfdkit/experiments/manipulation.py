@@ -379,11 +379,12 @@ def run(cfg: Mapping[str, Any], out: Path) -> str:
         tasks = [read_hdf5(settings.demos)[0].task]  # a file: its own task alone
     seeds = list(range(settings.placement_seed, settings.placement_seed + settings.placements))
     # every task's frames checked before any demonstration is recorded
-    task_frames = {
-        task: DEFAULT_FRAMES[task] if node is None else TaskFrames.from_config(node, task)
-        for task in tasks
-        for node in [settings.frames.get(task.lower())]
-    }
+    task_frames = {}
+    for task in tasks:
+        node = settings.frames.get(task.lower())
+        task_frames[task] = (
+            DEFAULT_FRAMES[task] if node is None else TaskFrames.from_config(node, task)
+        )
     fits: dict[tuple[str, str], dict[str, Any]] = {}
     jobs: dict[str, list[tuple[str, int, Plan]]] = {}
     first_plans: dict[str, Plan] = {}

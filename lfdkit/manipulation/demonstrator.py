@@ -22,6 +22,7 @@ from lfdkit.manipulation.motion import (
     Tolerance,
     closing_yaw,
     minimum_jerk,
+    minimum_jerk_phase,
     nearest_equivalent,
     top_down_quat,
     yaw_of,
@@ -224,8 +225,7 @@ def carry_path(
 def _profile(times: np.ndarray, begin: float, end: float) -> np.ndarray:
     """Minimum-jerk phase in [0, 1] of ``times`` (fractions) for a move from ``begin`` to
     ``end``."""
-    s = np.clip((times - begin) / (end - begin), 0.0, 1.0)
-    return 10 * s**3 - 15 * s**4 + 6 * s**5
+    return minimum_jerk_phase(np.clip((times - begin) / (end - begin), 0.0, 1.0))
 
 
 #: Half-sizes of Stack's cubes, m (robosuite's defaults: cubeA 2 cm, cubeB 2.5 cm).

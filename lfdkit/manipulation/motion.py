@@ -56,10 +56,14 @@ def quat_angle(a: np.ndarray, b: np.ndarray) -> float:
     return float(2.0 * np.arccos(np.clip(abs(float(np.dot(a, b))), 0.0, 1.0)))
 
 
-def minimum_jerk(n_steps: int) -> np.ndarray:
-    """``(n_steps,)`` path phases in ``(0, 1]``: the minimum-jerk profile 10s^3 - 15s^4 + 6s^5."""
-    s = np.arange(1, n_steps + 1) / n_steps
+def minimum_jerk_phase(s: np.ndarray) -> np.ndarray:
+    """The minimum-jerk profile 10s^3 - 15s^4 + 6s^5 of progress ``s`` in [0, 1]."""
     return 10 * s**3 - 15 * s**4 + 6 * s**5
+
+
+def minimum_jerk(n_steps: int) -> np.ndarray:
+    """``(n_steps,)`` path phases in ``(0, 1]``: :func:`minimum_jerk_phase` of even steps."""
+    return minimum_jerk_phase(np.arange(1, n_steps + 1) / n_steps)
 
 
 #: robosuite's OSC stiffness (the UR5e's default ``kp``) and damping ``2 sqrt(kp)``.

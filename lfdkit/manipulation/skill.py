@@ -52,7 +52,7 @@ from lfdkit.errors import ConfigError, DataError
 from lfdkit.learners.base import Learner
 from lfdkit.manipulation import env as envs
 from lfdkit.manipulation.episode import Episode
-from lfdkit.manipulation.motion import minimum_jerk, yaw_of
+from lfdkit.manipulation.motion import minimum_jerk, minimum_jerk_phase, yaw_of
 from lfdkit.types import Demonstration, DemoSet
 
 #: Columns of a segment's features: position m (3), rotation vector rad (3), gripper (1).
@@ -377,7 +377,7 @@ def join_fade(positions: np.ndarray, join: str = "path") -> np.ndarray:
         return fade
     progress = np.maximum.accumulate(1.0 - remaining / remaining.max())
     progress = np.clip((progress - progress[0]) / (1.0 - progress[0]), 0.0, 1.0)
-    return 1.0 - (10 * progress**3 - 15 * progress**4 + 6 * progress**5)
+    return 1.0 - minimum_jerk_phase(progress)
 
 
 def _joined(
